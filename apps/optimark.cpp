@@ -1,0 +1,2 @@
+// optimark command-line tool (being written).
+int main() { return 0; }

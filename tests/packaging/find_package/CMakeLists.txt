@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.21)
+project(optimark_find_package_consumer LANGUAGES CXX)
+find_package(optimark 0.1 REQUIRED)
+add_executable(consumer ../consumer.cpp)
+target_link_libraries(consumer PRIVATE optimark::optimark)

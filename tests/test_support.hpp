@@ -1,0 +1,74 @@
+// Helpers shared by the tests: where the shared data is, temporary paths, running the CLI.
+#pragma once
+
+#include <doctest/doctest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace optimark_test {
+
+/// ../shared next to the source tree (set by CMake).
+inline std::filesystem::path shared_dir() { return OPTIMARK_SHARED_DIR; }
+
+/// Path of a file under ../shared/data, or empty (with a printed reason) when absent.
+/// Use: `auto p = shared_data("c3d-samples/Vicon.c3d"); if (p.empty()) return;`
+inline std::filesystem::path shared_data(const std::string& relative) {
+  const auto p = shared_dir() / "data" / relative;
+  if (!std::filesystem::exists(p)) {
+    std::cout << "SKIPPED: shared data file " << p.string()
+              << " is absent (the shared/ folder is not next to the source tree)\n";
+    return {};
+  }
+  return p;
+}
+
+/// A fresh path in this test process's scratch folder (per process: ctest -j runs test
+/// cases of one binary side by side).
+inline std::filesystem::path temp_path(const std::string& name) {
+  const auto dir = std::filesystem::path(OPTIMARK_TEST_TMP) / std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  const auto p = dir / name;
+  std::filesystem::remove_all(p);
+  return p;
+}
+
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline void write_text(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+/// Result of running the optimark CLI.
+struct CliResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+/// Runs `optimark <args>` (args already shell-quoted as needed), capturing its output.
+inline CliResult run_cli(const std::string& args) {
+  const auto out = temp_path("cli_output.txt");
+  const std::string cmd =
+      std::string("\"") + OPTIMARK_CLI + "\" " + args + " > \"" + out.string() + "\" 2>&1";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = read_text(out);
+  return r;
+}
+
+}  // namespace optimark_test
