@@ -33,7 +33,9 @@ target_link_libraries(optimark INTERFACE Eigen3::Eigen)
 
 # Flags for our own targets only (never put on the INTERFACE target).
 add_library(optimark_dev_flags INTERFACE)
-target_compile_options(optimark_dev_flags INTERFACE -Wall -Wextra -Wpedantic)
+target_compile_options(optimark_dev_flags INTERFACE -Wall -Wextra -Wpedantic
+  # GCC 12 reports false positives inside its own AVX-512 intrinsics headers under Eigen.
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 if(OPTIMARK_NATIVE)
   target_compile_options(optimark_dev_flags INTERFACE -march=native)
 endif()

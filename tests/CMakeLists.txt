@@ -30,7 +30,9 @@ foreach(suite ${_suites})
     OPTIMARK_SHARED_DIR="${OPTIMARK_SHARED_DIR}"
     OPTIMARK_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp_${suite}"
     OPTIMARK_CLI="$<TARGET_FILE:optimark_cli>")
-  add_dependencies(${target} optimark_cli)
+  if(suite STREQUAL "cli")
+    add_dependencies(${target} optimark_cli)  # the CLI suite runs the built tool
+  endif()
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp_${suite})
   doctest_discover_tests(${target} ADD_LABELS 1 PROPERTIES TIMEOUT 300)
 endforeach()

@@ -1,0 +1,282 @@
+// Method steps 1-10 per region: the layout pipeline, and the target-count search.
+//
+// Recipe:
+//   optimark::LayoutParameters params;           // stride 5, refinement 1.0
+//   auto result = optimark::compute_layout(capture, regions, params);
+//   for (const auto& m : result.layout) ...      // name, region, position at t_0 (mm)
+//
+// LayoutOptimizer<Scalar, Metric, ClusterPolicy, Kernel> is the configurable form: Scalar is
+// the precision of the correlation (float or double), Metric consolidates the per-axis
+// correlations (PearsonSum), ClusterPolicy clusters each region (SeedClustering), Kernel
+// computes covariances (RankUpdateCovariance).
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "cluster.hpp"
+#include "correlation.hpp"
+#include "covariance.hpp"
+#include "displacement.hpp"
+#include "errors.hpp"
+#include "regions.hpp"
+#include "sample.hpp"
+#include "types.hpp"
+
+namespace optimark {
+
+/// Parameters of the layout method (method.md "Input").
+struct LayoutParameters {
+  /// Use frames 0, stride, 2*stride, ... (>= 1). default = 5.
+  Index stride = 5;
+  /// Refinement factor f: threshold tau = f * mean correlation (> 0, finite). Larger f,
+  /// stricter threshold, more markers. default = 1.0. Ignored when target_count > 0.
+  double refinement = 1.0;
+  /// When > 0: search the refinement factor so that the layout has this many markers (or the
+  /// closest reachable count; see LayoutResult::target). default = 0 (off).
+  Index target_count = 0;
+};
+
+/// What the analysis stage (steps 1-7) gives for one region; independent of the refinement.
+template <typename Scalar>
+struct RegionAnalysis {
+  RegionSample<Scalar> sample;
+  Matrix<Scalar> similarity;     // R, size = [m, m]
+  Eigen::VectorXd displacement;  // d, size = [m], mm
+  double mean_correlation = 0;   // mu (0 when m = 1)
+};
+
+/// One region's outcome.
+struct RegionLayout {
+  std::string name;
+  std::vector<std::string> markers;  // the region's markers, in its order
+  std::vector<Index> marker_indices; // their capture indices
+  Index frames_sampled = 0;          // every stride-th frame
+  Index frames_used = 0;             // after listwise deletion (N)
+  Index rest_frame = 0;              // t_0, the capture frame of the rest pose
+  double mean_correlation = 0;       // mu
+  double threshold = 0;              // tau = f * mu
+  Eigen::VectorXd displacement;      // d, size = [m], mm
+  Clustering clustering;             // region-local indices, clusters in creation order
+};
+
+/// One marker of the optimized layout.
+struct LayoutMarker {
+  std::string name;
+  std::string region;
+  Index marker = -1;         // capture marker index
+  Index cluster = -1;        // cluster number within its region
+  Eigen::Vector3d position;  // at the region's rest frame t_0, mm
+};
+
+/// The result of the target-count search (LayoutParameters::target_count > 0).
+struct TargetSearch {
+  Index requested = 0;  // K asked for
+  Index achieved = 0;   // marker count of the returned layout
+  bool exact = false;   // achieved == requested
+  Index candidates = 0; // refinement factors tried
+};
+
+struct LayoutResult {
+  LayoutParameters parameters;
+  std::string metric;             // the metric policy's name
+  double refinement = 1.0;        // the factor used (the searched one in target-count mode)
+  TargetSearch target;            // filled in target-count mode
+  std::vector<RegionLayout> regions;
+  std::vector<LayoutMarker> layout;  // representatives, region by region, creation order
+  std::vector<std::string> excluded; // capture markers in no region
+};
+
+namespace detail {
+inline void validate_parameters(const LayoutParameters& p) {
+  if (p.stride < 1)
+    throw invalid_input("parameters.stride",
+                        "stride must be at least 1 (every frame), got " + std::to_string(p.stride));
+  if (!std::isfinite(p.refinement) || !(p.refinement > 0))
+    throw invalid_input("parameters.refinement",
+                        "refinement factor must be a positive finite number, got " +
+                            std::to_string(p.refinement));
+  if (p.target_count < 0)
+    throw invalid_input("parameters.target_count",
+                        "target count must be positive (or 0 for off), got " +
+                            std::to_string(p.target_count));
+}
+}  // namespace detail
+
+template <typename Scalar = double, typename Metric = PearsonSum,
+          typename ClusterPolicy = SeedClustering, typename Kernel = RankUpdateCovariance>
+class LayoutOptimizer {
+  static_assert(std::is_same<Scalar, float>::value || std::is_same<Scalar, double>::value,
+                "LayoutOptimizer: Scalar must be float or double");
+  static_assert(is_consolidating_metric<Metric, Scalar>::value,
+                "LayoutOptimizer: the metric must consolidate the per-axis correlations into one "
+                "matrix (consolidate() returning Matrix<Scalar>): clustering needs one similarity "
+                "per marker pair. PearsonPerAxis gives three; use PearsonSum or PearsonMean.");
+
+ public:
+  explicit LayoutOptimizer(LayoutParameters parameters = {}, Metric metric = {},
+                           ClusterPolicy policy = {})
+      : parameters_(parameters), metric_(std::move(metric)), policy_(std::move(policy)) {
+    detail::validate_parameters(parameters_);
+  }
+
+  const LayoutParameters& parameters() const { return parameters_; }
+  const Metric& metric() const { return metric_; }
+  Metric& metric() { return metric_; }
+  const ClusterPolicy& cluster_policy() const { return policy_; }
+  ClusterPolicy& cluster_policy() { return policy_; }
+
+  /// Steps 1-7 for every region of `regions` (resolved against `capture`).
+  std::vector<RegionAnalysis<Scalar>> analyze(const Capture& capture,
+                                              const ResolvedRegions& regions) const {
+    std::vector<RegionAnalysis<Scalar>> out;
+    Kernel kernel;
+    for (const ResolvedRegion& region : regions.regions) {
+      RegionAnalysis<Scalar> a;
+      a.sample = sample_region<Scalar>(capture, region, parameters_.stride);
+      a.similarity = correlation(a.sample, metric_, kernel);
+      a.displacement = max_displacement(a.sample);
+      a.mean_correlation = mean_off_diagonal(a.similarity);
+      out.push_back(std::move(a));
+    }
+    return out;
+  }
+
+  /// Steps 6-10 at refinement factor f, on analysed regions.
+  LayoutResult cluster(const Capture& capture, const ResolvedRegions& regions,
+                       const std::vector<RegionAnalysis<Scalar>>& analyses, double f) const {
+    LayoutResult result;
+    result.parameters = parameters_;
+    result.metric = Metric::name;
+    result.refinement = f;
+    result.excluded = regions.excluded;
+    for (std::size_t r = 0; r < analyses.size(); ++r) {
+      const RegionAnalysis<Scalar>& a = analyses[r];
+      RegionLayout region;
+      region.name = a.sample.region;
+      region.marker_indices = a.sample.markers;
+      for (Index m : a.sample.markers) region.markers.push_back(capture.marker_names[std::size_t(m)]);
+      region.frames_sampled = a.sample.sampled_frames;
+      region.frames_used = a.sample.frame_count();
+      region.rest_frame = a.sample.frames.front();
+      region.mean_correlation = a.mean_correlation;
+      region.threshold = f * a.mean_correlation;
+      region.displacement = a.displacement;
+      policy_(ClusterProblem<Scalar>{a.similarity, a.displacement, region.threshold}, region.clustering);
+      for (std::size_t k = 0; k < region.clustering.clusters.size(); ++k) {
+        const Index local = region.clustering.clusters[k].representative;
+        const Index m = a.sample.markers[std::size_t(local)];
+        result.layout.push_back(LayoutMarker{capture.marker_names[std::size_t(m)], region.name, m,
+                                             Index(k), capture.point(region.rest_frame, m)});
+      }
+      result.regions.push_back(std::move(region));
+    }
+    return result;
+  }
+
+  /// The whole method: validate, analyse, cluster at the refinement factor (or search the
+  /// factor for parameters().target_count markers).
+  LayoutResult run(const Capture& capture, const RegionMap& map) const {
+    validate_capture(capture);
+    const ResolvedRegions regions = resolve_regions(capture, map);
+    const auto analyses = analyze(capture, regions);
+    if (parameters_.target_count == 0) return cluster(capture, regions, analyses, parameters_.refinement);
+    return search_count(capture, regions, analyses);
+  }
+
+ private:
+  Index count_at(const std::vector<RegionAnalysis<Scalar>>& analyses, double f) const {
+    Index total = 0;
+    Clustering c;
+    for (const auto& a : analyses) {
+      policy_(ClusterProblem<Scalar>{a.similarity, a.displacement, f * a.mean_correlation}, c);
+      total += Index(c.clusters.size());
+    }
+    return total;
+  }
+
+  /// Target-count mode. The count can only change where tau = f * mu crosses some R_ij, that
+  /// is at the breakpoints f = R_ij / mu of every region; between two neighbours it is
+  /// constant. So the midpoints between consecutive breakpoints (plus one point below the
+  /// first and one above the last) try every reachable count. Counts are not monotone in f,
+  /// so all are tried (at most max_candidates, evenly spread over the sorted breakpoints).
+  /// Chosen: the count closest to K; among those, the factor closest to the requested
+  /// refinement; then the smaller factor.
+  LayoutResult search_count(const Capture& capture, const ResolvedRegions& regions,
+                            const std::vector<RegionAnalysis<Scalar>>& analyses) const {
+    const Index k = parameters_.target_count;
+    Index total_markers = 0;
+    for (const auto& a : analyses) total_markers += a.sample.marker_count();
+    if (k > total_markers)
+      throw invalid_input("parameters.target_count",
+                          "target count " + std::to_string(k) + " exceeds the " +
+                              std::to_string(total_markers) + " markers in the regions");
+    std::vector<double> breaks;
+    for (const auto& a : analyses) {
+      if (a.mean_correlation == 0) continue;
+      const Index m = a.similarity.rows();
+      for (Index j = 0; j < m; ++j)
+        for (Index i = 0; i < j; ++i) {
+          const double b = double(a.similarity(i, j)) / a.mean_correlation;
+          if (std::isfinite(b) && b > 0) breaks.push_back(b);
+        }
+    }
+    std::sort(breaks.begin(), breaks.end());
+    breaks.erase(std::unique(breaks.begin(), breaks.end()), breaks.end());
+    constexpr std::size_t max_candidates = 8192;
+    if (breaks.size() > max_candidates) {
+      std::vector<double> kept;
+      for (std::size_t i = 0; i < max_candidates; ++i)
+        kept.push_back(breaks[i * (breaks.size() - 1) / (max_candidates - 1)]);
+      breaks.swap(kept);
+    }
+    std::vector<double> candidates;
+    if (breaks.empty()) {
+      candidates.push_back(parameters_.refinement);
+    } else {
+      candidates.push_back(breaks.front() / 2);
+      for (std::size_t i = 0; i + 1 < breaks.size(); ++i)
+        candidates.push_back(breaks[i] + (breaks[i + 1] - breaks[i]) / 2);
+      candidates.push_back(breaks.back() * 2);
+    }
+    double best_f = candidates.front();
+    Index best_count = -1;
+    for (double f : candidates) {
+      const Index count = count_at(analyses, f);
+      const auto gap = [&](Index c) { return std::abs(c - k); };
+      const bool better =
+          best_count < 0 || gap(count) < gap(best_count) ||
+          (gap(count) == gap(best_count) &&
+           (std::abs(f - parameters_.refinement) < std::abs(best_f - parameters_.refinement) ||
+            (std::abs(f - parameters_.refinement) == std::abs(best_f - parameters_.refinement) &&
+             f < best_f)));
+      if (better) {
+        best_f = f;
+        best_count = count;
+      }
+    }
+    LayoutResult result = cluster(capture, regions, analyses, best_f);
+    result.target.requested = k;
+    result.target.achieved = Index(result.layout.size());
+    result.target.exact = result.target.achieved == k;
+    result.target.candidates = Index(candidates.size());
+    return result;
+  }
+
+  LayoutParameters parameters_;
+  Metric metric_;
+  ClusterPolicy policy_;
+};
+
+/// The seed method with default policies (double, PearsonSum, SeedClustering).
+inline LayoutResult compute_layout(const Capture& capture, const RegionMap& regions,
+                                   const LayoutParameters& parameters = {}) {
+  return LayoutOptimizer<>(parameters).run(capture, regions);
+}
+
+}  // namespace optimark

@@ -1,0 +1,90 @@
+// Tests of correlation.hpp: per-axis Pearson, consolidation, mean correlation, the
+// zero-variance rule; all against values derived by hand or from the definition.
+#include <optimark/correlation.hpp>
+#include <optimark/regions.hpp>
+#include <optimark/sample.hpp>
+
+#include <cmath>
+#include <doctest/doctest.h>
+
+#include "fixtures.hpp"
+
+using optimark::Index;
+
+namespace {
+optimark::RegionSample<double> hand_sample() {
+  const auto c = fixtures::hand_capture();
+  return optimark::sample_region<double>(c, optimark::resolve_regions(c, optimark::RegionMap::single(c)).regions[0], 1);
+}
+}  // namespace
+
+TEST_SUITE("correlation") {
+  TEST_CASE("per-axis Pearson of the hand capture") {
+    // x: a = 0 1 2 3 (deviations -1.5 -.5 .5 1.5, sum of squares 5), d = 0 1 0 1 (deviations
+    // -.5 .5 -.5 .5, sum of squares 1); cross sum .75 - .25 - .25 + .75 = 1, so
+    // r(a,d) = 1 / sqrt(5 * 1) = 1/sqrt(5). b = 2a so r(a,b) = 1; c = 3 - a so r(a,c) = -1.
+    // y: a is constant (zero-variance rule: 0 off the diagonal, 1 on it); b = c = t + 1 and
+    // d = 4 - t, so r(b,c) = 1, r(b,d) = r(c,d) = -1. z: all equal, every r = 1.
+    const auto r = optimark::pearson_per_axis(hand_sample(), optimark::NaiveCovariance{});
+    const double s5 = 1 / std::sqrt(5.0);
+    const double ex[4][4] = {{1, 1, -1, s5}, {1, 1, -1, s5}, {-1, -1, 1, -s5}, {s5, s5, -s5, 1}};
+    const double ey[4][4] = {{1, 0, 0, 0}, {0, 1, 1, -1}, {0, 1, 1, -1}, {0, -1, -1, 1}};
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        CHECK(r[0](i, j) == doctest::Approx(ex[i][j]).epsilon(1e-14));
+        CHECK(r[1](i, j) == doctest::Approx(ey[i][j]).epsilon(1e-14));
+        CHECK(r[2](i, j) == doctest::Approx(1.0).epsilon(1e-14));
+      }
+  }
+
+  TEST_CASE("PearsonSum, PearsonMean and the mean off-diagonal correlation by hand") {
+    // Sums of the three matrices above: R(a,b) = 1+0+1 = 2, R(a,c) = -1+0+1 = 0,
+    // R(a,d) = 1/sqrt5 + 0 + 1, R(b,c) = -1+1+1 = 1, R(b,d) = 1/sqrt5 - 1 + 1,
+    // R(c,d) = -1/sqrt5 - 1 + 1. Mean over the 6 pairs: (4 + 1/sqrt5) / 6.
+    const auto sample = hand_sample();
+    const double s5 = 1 / std::sqrt(5.0);
+    const auto R = optimark::correlation(sample, optimark::PearsonSum{}, optimark::NaiveCovariance{});
+    const double e[4][4] = {{3, 2, 0, 1 + s5}, {2, 3, 1, s5}, {0, 1, 3, -s5}, {1 + s5, s5, -s5, 3}};
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) CHECK(R(i, j) == doctest::Approx(e[i][j]).epsilon(1e-14));
+    CHECK(optimark::mean_off_diagonal(R) == doctest::Approx((4 + s5) / 6).epsilon(1e-14));
+
+    const auto Rm = optimark::correlation(sample, optimark::PearsonMean{});
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) CHECK(Rm(i, j) == doctest::Approx(e[i][j] / 3).epsilon(1e-12));
+    CHECK(optimark::mean_off_diagonal(Rm) == doctest::Approx((4 + s5) / 18).epsilon(1e-12));
+
+    const auto per_axis = optimark::correlation(sample, optimark::PearsonPerAxis{});
+    CHECK(per_axis.size() == 3);
+    CHECK(per_axis[1](0, 1) == 0.0);
+  }
+
+  TEST_CASE("mean correlation of one marker is 0") {
+    optimark::Matrix<double> one(1, 1);
+    one(0, 0) = 3;
+    CHECK(optimark::mean_off_diagonal(one) == 0.0);
+  }
+
+  TEST_CASE_TEMPLATE("zero-variance rule and clamping", Scalar, float, double) {
+    // Column 0 is constant far from the origin (1e6 mm): exactly 0 with the others, 1 with
+    // itself, whatever rounding the centring would do. Columns 1 and 2 are exactly
+    // proportional: the correlation must not leave [-1, 1].
+    optimark::Matrix<Scalar> X(5, 3);
+    X << 1e6, 0.1, 0.3, 1e6, 0.2, 0.6, 1e6, 0.7, 2.1, 1e6, 0.4, 1.2, 1e6, 0.9, 2.7;
+    optimark::NaiveCovariance naive;
+    optimark::RankUpdateCovariance fast;
+    for (const auto& R : {optimark::pearson(X, naive), optimark::pearson(X, fast)}) {
+      CHECK(R(0, 0) == Scalar(1));
+      CHECK(R(0, 1) == Scalar(0));
+      CHECK(R(2, 0) == Scalar(0));
+      CHECK(R(1, 2) <= Scalar(1));
+      CHECK(R(1, 2) == doctest::Approx(1.0).epsilon(1e-6));
+    }
+  }
+
+  TEST_CASE("the metric trait tells which metrics can drive a layout") {
+    CHECK(optimark::is_consolidating_metric<optimark::PearsonSum, double>::value);
+    CHECK(optimark::is_consolidating_metric<optimark::PearsonMean, float>::value);
+    CHECK_FALSE(optimark::is_consolidating_metric<optimark::PearsonPerAxis, double>::value);
+  }
+}
