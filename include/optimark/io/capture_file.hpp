@@ -1,0 +1,52 @@
+// Reading and writing a capture by file extension (the CLI's --input / --output).
+#pragma once
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "../errors.hpp"
+#include "../types.hpp"
+#include "csv.hpp"
+
+namespace optimark {
+namespace io {
+
+/// Lower-case extension of a path, without the dot ("csv"), or "".
+inline std::string extension_of(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  if (!e.empty() && e[0] == '.') e.erase(0, 1);
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return e;
+}
+
+/// A capture read from `path`, with any warnings the reader had.
+struct CaptureReadResult {
+  Capture capture;
+  std::vector<std::string> warnings;
+};
+
+/// Reads a capture, choosing the reader by extension. Throws invalid_input for an unknown
+/// extension, io_error / parse_error from the readers.
+inline CaptureReadResult read_capture(const std::string& path) {
+  const std::string ext = extension_of(path);
+  if (ext == "csv" || ext == "tsv" || ext == "txt") {
+    CsvReadResult r = read_csv(path);
+    return {std::move(r.capture), std::move(r.warnings)};
+  }
+  throw invalid_input("io.unknown_format", "cannot read '" + path + "': unknown extension '" + ext +
+                                               "' (known: .csv, .tsv, .txt)");
+}
+
+/// Writes a capture, choosing the writer by extension.
+inline void write_capture(const std::string& path, const Capture& capture) {
+  const std::string ext = extension_of(path);
+  if (ext == "csv") return write_csv(path, capture);
+  throw invalid_input("io.unknown_format", "cannot write '" + path + "': unknown extension '" + ext +
+                                               "' (known: .csv)");
+}
+
+}  // namespace io
+}  // namespace optimark
