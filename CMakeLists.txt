@@ -40,6 +40,10 @@ if(OPTIMARK_NATIVE)
   target_compile_options(optimark_dev_flags INTERFACE -march=native)
 endif()
 
+if(OPTIMARK_BUILD_TESTS)
+  enable_testing()  # before the examples, which add their own tests
+endif()
+
 if(OPTIMARK_BUILD_APPS OR OPTIMARK_BUILD_TESTS)
   # The CLI's JSON and argument parsing come from Debian's nlohmann-json3-dev and libcli11-dev.
   find_package(nlohmann_json 3.10 REQUIRED)
@@ -52,7 +56,6 @@ if(OPTIMARK_BUILD_EXAMPLES)
 endif()
 
 if(OPTIMARK_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 

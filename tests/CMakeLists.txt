@@ -14,7 +14,7 @@ get_filename_component(OPTIMARK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABS
 file(GLOB _suites LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
      ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(suite ${_suites})
-  if(NOT IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${suite})
+  if(NOT IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${suite} OR suite STREQUAL "packaging")
     continue()
   endif()
   file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*.cpp)

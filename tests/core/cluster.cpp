@@ -53,7 +53,7 @@ TEST_SUITE("cluster") {
     CHECK(c.clusters[0].members == v({0, 1, 2, 3}));
   }
 
-  TEST_CASE("ties: equal displacement picks the lowest index, equal similarity the earliest cluster") {
+  TEST_CASE("ties: equal displacement picks the lowest index - equal similarity the earliest cluster") {
     // All displacements equal: rep 0 first. tau = 2: nothing joins 0 (all R0j = 1), so each
     // later marker in index order... 1 founds cluster 1 and takes 2 (R12 = 2 >= 2); 3 founds
     // cluster 2. Reallocation of 2: R21 = 2 vs R23 = 2 (tie) vs R20 = 1: earliest, cluster 1.
@@ -67,7 +67,7 @@ TEST_SUITE("cluster") {
     CHECK(c.clusters[1].members == v({1, 2}));
   }
 
-  TEST_CASE("every marker is in exactly one cluster, representatives in their own") {
+  TEST_CASE("every marker is in exactly one cluster - representatives in their own") {
     const auto c = optimark::cluster_markers(R, d, -10.0);  // everything similar: one cluster
     REQUIRE(c.clusters.size() == 1);
     CHECK(c.clusters[0].members.size() == 4);
@@ -76,7 +76,7 @@ TEST_SUITE("cluster") {
     for (std::size_t k = 0; k < 4; ++k) CHECK(all.clusters[k].members == v({all.clusters[k].representative}));
   }
 
-  TEST_CASE("reallocation needs clusters, and sizes must agree") {
+  TEST_CASE("reallocation needs clusters - and sizes must agree") {
     optimark::Clustering empty;
     const Eigen::VectorXd d4 = d;
     CHECK_THROWS_WITH_AS(optimark::Reallocation{}(optimark::ClusterProblem<double>{R, d4, 0.5}, empty),

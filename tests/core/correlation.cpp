@@ -37,7 +37,7 @@ TEST_SUITE("correlation") {
       }
   }
 
-  TEST_CASE("PearsonSum, PearsonMean and the mean off-diagonal correlation by hand") {
+  TEST_CASE("PearsonSum - PearsonMean and the mean off-diagonal correlation by hand") {
     // Sums of the three matrices above: R(a,b) = 1+0+1 = 2, R(a,c) = -1+0+1 = 0,
     // R(a,d) = 1/sqrt5 + 0 + 1, R(b,c) = -1+1+1 = 1, R(b,d) = 1/sqrt5 - 1 + 1,
     // R(c,d) = -1/sqrt5 - 1 + 1. Mean over the 6 pairs: (4 + 1/sqrt5) / 6.

@@ -10,7 +10,7 @@
 using optimark::io::parse_csv;
 
 TEST_SUITE("csv") {
-  TEST_CASE("header suffix variants, any case, any column order within a triple") {
+  TEST_CASE("header suffix variants - any case - any column order within a triple") {
     const std::string text =
         "Frame,Time,a_x,a_y,a_z,B.X,B.Y,B.Z,c:z,c:x,c:y,d X,d Y,d Z\n"
         "0,0,1,2,3,4,5,6,9,7,8,10,11,12\n"
@@ -35,7 +35,7 @@ TEST_SUITE("csv") {
     }
   }
 
-  TEST_CASE("missing samples: empty, NaN, NA, short rows") {
+  TEST_CASE("missing samples: empty - NaN - NA - short rows") {
     const auto r = parse_csv("a_x,a_y,a_z,b_x,b_y,b_z\n1,2,3,4,5,6\n,2,3,NaN,na,NA\n1,2,3\n\n7,8,9,1,2,3\n", "t");
     const auto& c = r.capture;
     REQUIRE(c.frames() == 4);  // the blank line is skipped
@@ -62,7 +62,7 @@ TEST_SUITE("csv") {
     CHECK(r.capture.marker_names[0] == "lip,corner");
   }
 
-  TEST_CASE("errors name file, line and what was expected") {
+  TEST_CASE("errors name file - line and what was expected") {
     CHECK_THROWS_WITH_AS(parse_csv("", "e.csv"), doctest::Contains("[optimark.csv.empty] e.csv, line 0: expected a header row"),
                          optimark::parse_error);
     CHECK_THROWS_WITH_AS(parse_csv("frame,foo,bar\n1,2,3\n", "e.csv"),
@@ -81,7 +81,7 @@ TEST_SUITE("csv") {
     CHECK_THROWS_AS(optimark::io::read_csv(optimark_test::temp_path("absent.csv").string()), optimark::io_error);
   }
 
-  TEST_CASE("write then read is exact, gaps included") {
+  TEST_CASE("write then read is exact - gaps included") {
     auto c = fixtures::random_capture(5, 40, 77);
     c.positions(3, 4) = c.positions(3, 3) = c.positions(3, 5) = std::numeric_limits<double>::quiet_NaN();
     c.positions(0, 0) = 0.1 + 0.2;  // needs all 17 digits

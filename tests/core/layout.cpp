@@ -67,7 +67,7 @@ TEST_SUITE("layout") {
     CHECK(strict.layout[1].name == "c");
   }
 
-  TEST_CASE("regions never mix, keep their order, and unlisted markers are excluded") {
+  TEST_CASE("regions never mix - keep their order - and unlisted markers are excluded") {
     const auto capture = fixtures::random_capture(9, 50, 3);
     optimark::RegionMap map;
     map.regions = {{"second", {"m5", "m1", "m4"}}, {"first", {"m0", "m2", "m3"}}};
@@ -141,7 +141,7 @@ TEST_SUITE("layout") {
     CHECK(f.regions[0].mean_correlation == doctest::Approx(d.regions[0].mean_correlation).epsilon(1e-5));
   }
 
-  TEST_CASE("PearsonMean gives the clusters of PearsonSum, and the naive kernel those of the fast one") {
+  TEST_CASE("PearsonMean gives the clusters of PearsonSum - and the naive kernel those of the fast one") {
     const auto capture = fixtures::random_capture(30, 300, 29);
     const auto map = optimark::RegionMap::single(capture);
     const auto sum = optimark::compute_layout(capture, map, every_frame());

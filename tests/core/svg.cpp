@@ -17,7 +17,7 @@ std::size_t count(const std::string& s, const std::string& what) {
 }  // namespace
 
 TEST_SUITE("svg") {
-  TEST_CASE("every dense marker drawn, representatives larger, legend with counts") {
+  TEST_CASE("every dense marker drawn - representatives larger - legend with counts") {
     const auto capture = fixtures::random_capture(12, 80, 5, 4);
     optimark::LayoutParameters p;
     p.stride = 1;

@@ -1,0 +1,125 @@
+// The optimark command-line tool end to end: a small CSV through `layout`, the built-in
+// capture through `synth` and back, determinism, and every error path's exit code 2.
+#include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using optimark_test::read_text;
+using optimark_test::run_cli;
+using optimark_test::temp_path;
+using optimark_test::write_text;
+
+namespace {
+// The four-marker capture of tests/core/fixtures.hpp (hand_capture), as a CSV file:
+// its layout at stride 1 and refinement 1 is derived by hand in tests/core/layout.cpp:
+// clusters {a, b, c} around b, and {d}.
+const char* kHandCsv =
+    "frame,time,a_x,a_y,a_z,b_x,b_y,b_z,c_x,c_y,c_z,d_x,d_y,d_z\n"
+    "0,0,0,5,0,0,1,0,3,1,0,0,4,0\n"
+    "1,0.1,1,5,1,2,2,1,2,2,1,1,3,1\n"
+    "2,0.2,2,5,2,4,3,2,1,3,2,0,2,2\n"
+    "3,0.3,3,5,3,6,4,3,0,4,3,1,1,3\n";
+
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+}  // namespace
+
+TEST_SUITE("cli") {
+  TEST_CASE("layout on a small CSV: JSON as derived by hand - an SVG - a summary") {
+    const auto csv = temp_path("hand.csv"), json = temp_path("hand.json"), svg = temp_path("hand.svg");
+    write_text(csv, kHandCsv);
+    const auto r = run_cli("layout --input " + q(csv) + " --stride 1 --json " + q(json) + " --svg " + q(svg));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("layout: 2 markers") != std::string::npos);
+    const auto j = nlohmann::json::parse(read_text(json));
+    CHECK(j["parameters"]["stride"] == 1);
+    CHECK(j["input"]["frame_rate"].get<double>() == doctest::Approx(10.0));
+    const auto& region = j["regions"][0];
+    CHECK(region["name"] == "all");
+    CHECK(region["clusters"][0]["representative"] == "b");
+    CHECK(region["clusters"][0]["members"] == nlohmann::json({"a", "b", "c"}));
+    CHECK(region["clusters"][1]["members"] == nlohmann::json({"d"}));
+    CHECK(j["layout"].size() == 2);
+    CHECK(read_text(svg).find("<svg") != std::string::npos);
+
+    // --target-count 3 reaches 3 (at f = 1.5 the hand derivation gives b, c, d).
+    const auto r3 = run_cli("layout --input " + q(csv) + " --stride 1 --target-count 3 --json " + q(json));
+    REQUIRE(r3.exit_code == 0);
+    const auto j3 = nlohmann::json::parse(read_text(json));
+    CHECK(j3["layout"].size() == 3);
+    CHECK(j3["target"]["exact"] == true);
+  }
+
+  TEST_CASE("deterministic: two runs write identical bytes") {
+    const auto a = temp_path("a.json"), b = temp_path("b.json"), sa = temp_path("a.svg"), sb = temp_path("b.svg");
+    REQUIRE(run_cli("layout --quiet --json " + q(a) + " --svg " + q(sa)).exit_code == 0);
+    REQUIRE(run_cli("layout --quiet --json " + q(b) + " --svg " + q(sb)).exit_code == 0);
+    CHECK(read_text(a) == read_text(b));
+    CHECK(read_text(sa) == read_text(sb));
+    CHECK(read_text(a).size() > 1000);
+  }
+
+  TEST_CASE("the built-in capture: six regions - synth writes it and layout reads it back to the same layout") {
+    const auto builtin = temp_path("builtin.json");
+    const auto r = run_cli("layout --json " + q(builtin));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const auto jb = nlohmann::json::parse(read_text(builtin));
+    REQUIRE(jb["regions"].size() == 6);
+    CHECK(jb["regions"][0]["name"] == "eyebrow_forehead");
+    CHECK(jb["input"]["markers"] == 141);
+
+    const auto csv = temp_path("synth.csv"), regions = temp_path("synth_regions.json"), back = temp_path("back.json");
+    REQUIRE(run_cli("synth --out " + q(csv) + " --regions-out " + q(regions)).exit_code == 0);
+    const auto r2 = run_cli("layout --input " + q(csv) + " --regions " + q(regions) + " --json " + q(back));
+    INFO(r2.output);
+    REQUIRE(r2.exit_code == 0);
+    const auto jr = nlohmann::json::parse(read_text(back));
+    CHECK(jr["regions"] == jb["regions"]);
+    CHECK(jr["layout"] == jb["layout"]);
+  }
+
+  TEST_CASE("bad input: one line naming the problem - exit code 2 - the input untouched") {
+    const auto csv = temp_path("in.csv");
+    write_text(csv, kHandCsv);
+    auto expect_error = [](const optimark_test::CliResult& r, const std::string& what) {
+      INFO(r.output);
+      CHECK(r.exit_code == 2);
+      CHECK(r.output.find(what) != std::string::npos);
+      CHECK(r.output.find("optimark: error: ") != std::string::npos);
+    };
+    expect_error(run_cli("layout --quiet --input " + q(temp_path("absent.csv"))), "cannot open");
+    expect_error(run_cli("layout --quiet --input " + q(csv) + " --refinement 0"), "[optimark.parameters.refinement]");
+    expect_error(run_cli("layout --quiet --input " + q(csv) + " --refinement nan"), "refinement");
+    expect_error(run_cli("layout --quiet --input " + q(csv) + " --stride 0"), "[optimark.parameters.stride]");
+    expect_error(run_cli("layout --quiet --input " + q(csv) + " --stride 4"), "[optimark.region.too_few_frames]");
+    expect_error(run_cli("layout --quiet --input " + q(csv) + " --stride 1 --target-count 9"), "exceeds the 4 markers");
+    expect_error(run_cli("layout --quiet --input " + q(csv) + " --refinement 1 --target-count 2"), "excludes");
+    expect_error(run_cli("layout --quiet --input " + q(csv) + " --metric bogus"), "--metric");
+    expect_error(run_cli("layout --quiet --input " + q(temp_path("x.xyz"))), "[optimark.io.unknown_format]");
+    expect_error(run_cli("frobnicate"), "unknown command 'frobnicate'");
+
+    const auto regions = temp_path("bad_regions.json");
+    write_text(regions, R"({"regions": {"r": ["a", "zz"]}})");
+    expect_error(run_cli("layout --quiet --input " + q(csv) + " --regions " + q(regions)),
+                 "region 'r' lists marker 'zz'");
+
+    const std::string before = read_text(csv);
+    expect_error(run_cli("layout --quiet --input " + q(csv) + " --json " + q(csv)), "refusing to overwrite");
+    CHECK(read_text(csv) == before);
+
+    write_text(csv, "a_x,a_y,a_z\n1,2,oops\n");
+    expect_error(run_cli("layout --quiet --input " + q(csv)), "line 2");
+  }
+
+  TEST_CASE("excluded markers are reported") {
+    const auto csv = temp_path("ex.csv"), regions = temp_path("ex_regions.json"), json = temp_path("ex.json");
+    write_text(csv, kHandCsv);
+    write_text(regions, R"({"regions": {"left": ["a", "b", "c"]}})");
+    const auto r = run_cli("layout --input " + q(csv) + " --regions " + q(regions) + " --stride 1 --json " + q(json));
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("1 marker(s) in no region") != std::string::npos);
+    CHECK(nlohmann::json::parse(read_text(json))["excluded"] == nlohmann::json({"d"}));
+  }
+}
