@@ -146,7 +146,10 @@ inline std::string layout_svg(const Capture& capture, const LayoutResult& result
       hi = hi.cwiseMax(d.p);
     }
   }
-  const double margin = 40, face = options.face_size_px, legend_w = 300;
+  // Legend width from its longest line (about 7 px per character at 12 px).
+  std::size_t longest = 40;
+  for (const auto& r : result.regions) longest = std::max(longest, r.name.size() + 36);
+  const double margin = 40, face = options.face_size_px, legend_w = 20 + 7.0 * double(longest);
   const Eigen::Vector2d extent = (hi - lo).cwiseMax(1e-9);
   const double scale = face / std::max(extent.x(), extent.y());
   const double width = face + 2 * margin + legend_w;
@@ -228,7 +231,7 @@ inline std::string layout_svg(const Capture& capture, const LayoutResult& result
   line(buf, 12);
   ly += 6;
   for (const auto& r : result.regions) {
-    std::snprintf(buf, sizeof buf, "%s: %zu markers -> %zu (mean corr. %.3g)", r.name.c_str(), r.markers.size(),
+    std::snprintf(buf, sizeof buf, "%s: %zu -> %zu markers (mean corr. %.3g)", r.name.c_str(), r.markers.size(),
                   r.clustering.clusters.size(), r.mean_correlation);
     line(buf, 12);
   }
