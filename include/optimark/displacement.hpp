@@ -10,6 +10,7 @@
 namespace optimark {
 
 /// d_j = max over kept frames t of |p_j(t) - p_j(t_0)| (mm), size = [m]. Computed in double.
+/// Frames where marker j is missing (NaN, pairwise-complete mode only) are skipped.
 template <typename Scalar>
 Eigen::VectorXd max_displacement(const RegionSample<Scalar>& sample) {
   const Index n = sample.frame_count(), m = sample.marker_count();
@@ -21,7 +22,7 @@ Eigen::VectorXd max_displacement(const RegionSample<Scalar>& sample) {
         const double delta = double(sample.axis[a](t, j)) - double(sample.axis[a](0, j));
         s += delta * delta;
       }
-      d(j) = std::max(d(j), std::sqrt(s));
+      if (std::isfinite(s)) d(j) = std::max(d(j), std::sqrt(s));
     }
   return d;
 }

@@ -24,6 +24,7 @@
 #include "covariance.hpp"
 #include "displacement.hpp"
 #include "errors.hpp"
+#include "gaps.hpp"
 #include "regions.hpp"
 #include "sample.hpp"
 #include "types.hpp"
@@ -40,6 +41,9 @@ struct LayoutParameters {
   /// When > 0: search the refinement factor so that the layout has this many markers (or the
   /// closest reachable count; see LayoutResult::target). default = 0 (off).
   Index target_count = 0;
+  /// Gap rule: false = listwise deletion (method.md, default); true = pairwise-complete
+  /// correlation (gaps.hpp), each pair over the sampled frames where both are present.
+  bool pairwise_complete = false;
 };
 
 /// What the analysis stage (steps 1-7) gives for one region; independent of the refinement.
@@ -138,8 +142,14 @@ class LayoutOptimizer {
     Kernel kernel;
     for (const ResolvedRegion& region : regions.regions) {
       RegionAnalysis<Scalar> a;
-      a.sample = sample_region<Scalar>(capture, region, parameters_.stride);
-      a.similarity = correlation(a.sample, metric_, kernel);
+      a.sample = sample_region<Scalar>(capture, region, parameters_.stride, !parameters_.pairwise_complete);
+      if (parameters_.pairwise_complete) {
+        AxisCorrelations<Scalar> r;
+        for (std::size_t ax = 0; ax < 3; ++ax) r[ax] = pearson_pairwise_complete(a.sample.axis[ax]);
+        a.similarity = metric_.consolidate(std::move(r));
+      } else {
+        a.similarity = correlation(a.sample, metric_, kernel);
+      }
       a.displacement = max_displacement(a.sample);
       a.mean_correlation = mean_off_diagonal(a.similarity);
       out.push_back(std::move(a));

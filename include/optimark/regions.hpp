@@ -68,4 +68,36 @@ inline ResolvedRegions resolve_regions(const Capture& capture, const RegionMap& 
   return out;
 }
 
+/// Regions inferred from marker names, for files whose names encode them (`--regions-by-prefix`).
+/// Rule: a marker's region is its name up to the first separator (_ . - space) or digit,
+/// lower-cased; a leading side letter L or R is dropped when swapping it gives another marker
+/// of the capture (Leye_Up and Reye_Up are both "eye"; Lips_Up stays "lips"). A name with no
+/// such prefix goes to region "other". Regions in order of first appearance, markers in
+/// capture order.
+inline RegionMap regions_by_prefix(const Capture& capture) {
+  RegionMap map;
+  std::unordered_map<std::string, std::size_t> where;
+  for (const std::string& name : capture.marker_names) {
+    std::string stem = name;
+    if (stem.size() > 1 && (stem[0] == 'L' || stem[0] == 'R')) {
+      std::string twin = stem;
+      twin[0] = stem[0] == 'L' ? 'R' : 'L';
+      if (capture.find(twin) >= 0) stem.erase(0, 1);
+    }
+    std::string prefix;
+    for (char c : stem) {
+      if (c == '_' || c == '.' || c == '-' || c == ' ' || (c >= '0' && c <= '9')) break;
+      prefix += char((c >= 'A' && c <= 'Z') ? c - 'A' + 'a' : c);
+    }
+    if (prefix.empty()) prefix = "other";
+    auto it = where.find(prefix);
+    if (it == where.end()) {
+      it = where.emplace(prefix, map.regions.size()).first;
+      map.regions.push_back(Region{prefix, {}});
+    }
+    map.regions[it->second].markers.push_back(name);
+  }
+  return map;
+}
+
 }  // namespace optimark

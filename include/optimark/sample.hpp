@@ -36,11 +36,14 @@ struct RegionSample {
 
 /// Builds the sample of one region: frames 0, stride, 2*stride, ... of `capture`, minus every
 /// frame where any marker of `region` is missing (listwise deletion, method.md step 1).
+/// With `listwise = false` (pairwise-complete mode, gaps.hpp) the sampled frames from the
+/// first complete one on are all kept, NaN where a marker is missing; that first complete
+/// frame is the rest pose t_0 (error "region.no_complete_frame" when there is none).
 /// Throws invalid_input "parameters.stride" for stride < 1 and "region.too_few_frames"
 /// when fewer than 2 frames remain.
 template <typename Scalar = double>
 RegionSample<Scalar> sample_region(const Capture& capture, const ResolvedRegion& region,
-                                   Index stride) {
+                                   Index stride, bool listwise = true) {
   if (stride < 1)
     throw invalid_input("parameters.stride",
                         "stride must be at least 1 (every frame), got " + std::to_string(stride));
@@ -51,8 +54,12 @@ RegionSample<Scalar> sample_region(const Capture& capture, const ResolvedRegion&
     ++s.sampled_frames;
     bool complete = true;
     for (Index m : region.markers) complete = complete && capture.present(t, m);
-    if (complete) s.frames.push_back(t);
+    if (complete || (!listwise && !s.frames.empty())) s.frames.push_back(t);
   }
+  if (!listwise && s.frames.empty())
+    throw invalid_input("region.no_complete_frame",
+                        "region '" + region.name + "': no sampled frame has all its markers present; "
+                        "pairwise-complete correlation still needs one complete frame as the rest pose");
   if (s.frames.size() < 2)
     throw invalid_input("region.too_few_frames",
                         "region '" + region.name + "': " + std::to_string(s.frames.size()) +
