@@ -25,12 +25,22 @@ TEST_SUITE("svg") {
     map.regions = {{"upper <&>", {"m0", "m1", "m2", "m3", "m4", "m5"}}, {"lower", {"m6", "m7", "m8", "m9", "m10", "m11"}}};
     const auto result = optimark::compute_layout(capture, map, p);
     const std::string svg = optimark::layout_svg(capture, result);
-    CHECK(count(svg, "r=\"8\" fill=") == result.layout.size() + 1);  // + the legend's sample
-    CHECK(count(svg, "r=\"4\" fill=") == 12 - result.layout.size() + 1);  // + the legend's sample dot
+    // Front and side views each draw every marker; the legend adds one sample of each kind.
+    CHECK(count(svg, "r=\"8\" fill=\"#") == 2 * result.layout.size() + 1);
+    CHECK(count(svg, "r=\"4\" fill=") == 2 * (12 - result.layout.size()) + 1);
+    CHECK(svg.find("side view (+z right, +y up)") != std::string::npos);
     CHECK(svg.find("upper &lt;&amp;&gt;") != std::string::npos);         // names escaped
     CHECK(svg.find(std::to_string(result.layout.size()) + " layout markers from 12") != std::string::npos);
     CHECK(svg.find("refinement factor 1") != std::string::npos);
     CHECK(svg == optimark::layout_svg(capture, result));  // deterministic
+    // Twins and stabilisation markers are drawn distinctly, in both views.
+    optimark::SvgOptions extras;
+    extras.twins = {optimark::MirroredMarker{"twin", "upper", result.layout[0].name, Eigen::Vector3d(1, 2, 3)}};
+    extras.stable_markers = {"m0", "m1", "m2"};
+    const std::string with = optimark::layout_svg(capture, result, extras);
+    CHECK(count(with, "(mirror of " + result.layout[0].name + ")") == 2);
+    CHECK(count(with, "width=\"6\" height=\"6\"/>") == 2 * 3);
+    CHECK(with.find("mirrored twin") != std::string::npos);
     optimark::SvgOptions same_axes;
     same_axes.horizontal_axis = same_axes.vertical_axis = 1;
     CHECK_THROWS_AS(optimark::layout_svg(capture, result, same_axes), optimark::invalid_input);
