@@ -19,6 +19,7 @@
 
 #include "../errors.hpp"
 #include "../layout.hpp"
+#include "../mirror.hpp"
 #include "../types.hpp"
 #include "../version.hpp"
 #include "detail/file_io.hpp"
@@ -136,6 +137,20 @@ inline ordered_json layout_to_json(const LayoutResult& result, const Capture& ca
   j["layout"] = layout;
   j["excluded"] = result.excluded;
   return j;
+}
+
+/// The "mirror" section of the layout report: the plane and its twins.
+inline ordered_json mirror_to_json(const SymmetryPlane& plane, const std::vector<MirroredMarker>& twins,
+                                   double tolerance_mm) {
+  ordered_json t = ordered_json::array();
+  for (const auto& m : twins) t.push_back({{"name", m.name}, {"mirror_of", m.mirror_of}});
+  return {{"plane", {{"normal", {plane.normal.x(), plane.normal.y(), plane.normal.z()}},
+                     {"offset_mm", plane.offset},
+                     {"method", plane.method},
+                     {"markers_used", plane.markers_used},
+                     {"rms_mm", plane.rms_mm}}},
+          {"tolerance_mm", tolerance_mm},
+          {"twins", t}};
 }
 
 inline void write_layout_json(const std::string& path, const LayoutResult& result, const Capture& capture) {
