@@ -1,0 +1,111 @@
+// Shared command-line helpers (see cli.hpp).
+#include "cli.hpp"
+
+#include <filesystem>
+#include <sstream>
+
+#include <optimark/gaps.hpp>
+#include <optimark/io/capture_file.hpp>
+#include <optimark/io/json.hpp>
+#include <optimark/stabilize.hpp>
+#include <optimark/synth.hpp>
+
+namespace optimark_cli {
+
+void refuse_overwrite(const std::string& output, const std::vector<std::string>& inputs) {
+  if (output.empty()) return;
+  std::error_code ec;
+  const auto out = std::filesystem::weakly_canonical(output, ec);
+  for (const auto& in : inputs) {
+    if (in.empty()) continue;
+    std::error_code ec2;
+    if (!ec && std::filesystem::weakly_canonical(in, ec2) == out && !ec2)
+      throw optimark::invalid_input("cli.output_is_input",
+                                    "output '" + output + "' is the input file '" + in + "'; refusing to overwrite it");
+  }
+}
+
+void Preprocess::add_options(CLI::App* app) {
+  app->add_option("--input", input,
+                  "capture file (.csv, .c3d, .trc, .ma); default: the built-in dense capture");
+  app->add_option("--regions", regions,
+                  "regions JSON {\"regions\": {name: [markers]}}; default: the built-in capture's regions, "
+                  "or one region of all markers");
+  app->add_flag("--regions-by-prefix", regions_by_prefix,
+                "infer regions from marker names (the name up to the first _ . - or digit)");
+  app->add_option("--stabilize", stabilize,
+                  "head stabilisation: none (default), auto (the most rigid markers) or NAME,NAME,...");
+  app->add_option("--fill-gaps", fill_gaps, "fill interior gaps of at most this many frames (default 0: off)");
+  app->add_option("--fill-method", fill_method, "gap filling: linear (default) or cubic")
+      ->check(CLI::IsMember({"linear", "cubic"}));
+}
+
+namespace {
+std::vector<std::string> split_names(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream s(list);
+  std::string item;
+  while (std::getline(s, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+}  // namespace
+
+Input Preprocess::load(const Log& log) {
+  if (!regions.empty() && regions_by_prefix)
+    throw optimark::invalid_input("cli.regions", "--regions and --regions-by-prefix exclude each other");
+  Input in;
+  if (input.empty()) {
+    log("no --input: using the built-in dense capture (synthetic, 141 markers)");
+    optimark::SynthCapture synth = optimark::synthesize_face();
+    in.capture = std::move(synth.capture);
+    in.regions = std::move(synth.regions);
+    in.midline = std::move(synth.midline);
+    in.credit = "built-in synthetic dense capture (optimark synth, seed 1)";
+    in.builtin = true;
+  } else {
+    log("reading %s", input.c_str());
+    optimark::io::CaptureReadResult r = optimark::io::read_capture(input);
+    for (const auto& w : r.warnings) log("warning: %s", w.c_str());
+    in.capture = std::move(r.capture);
+    in.regions = optimark::RegionMap::single(in.capture);
+    in.credit = "input: " + std::filesystem::path(input).filename().string();
+  }
+  log("%lld frames, %lld markers, %.6g Hz", static_cast<long long>(in.capture.frames()),
+      static_cast<long long>(in.capture.markers()), in.capture.frame_rate);
+
+  if (fill_gaps > 0) {
+    const auto method = fill_method == "cubic" ? optimark::GapFill::cubic : optimark::GapFill::linear;
+    optimark::GapFillResult filled = optimark::fill_gaps(in.capture, fill_gaps, method);
+    log("filled %lld gap(s) (%lld samples) of at most %lld frames; %lld gap(s) left",
+        static_cast<long long>(filled.report.gaps_filled), static_cast<long long>(filled.report.samples_filled),
+        static_cast<long long>(fill_gaps), static_cast<long long>(filled.report.gaps_left));
+    report["gap_filling"] = {{"max_frames", fill_gaps},
+                             {"method", fill_method},
+                             {"gaps_filled", filled.report.gaps_filled},
+                             {"samples_filled", filled.report.samples_filled},
+                             {"gaps_left", filled.report.gaps_left}};
+    in.capture = std::move(filled.capture);
+  }
+  if (stabilize != "none") {
+    optimark::StabilizeOptions o;
+    if (stabilize != "auto") o.markers = split_names(stabilize);
+    optimark::StabilizeResult st = optimark::stabilize(in.capture, o);
+    std::string names;
+    for (const auto& n : st.report.markers) names += (names.empty() ? "" : ",") + n;
+    log("stabilised on %s (%s): RMS residual %.3f mm, max %.3f mm", names.c_str(),
+        st.report.automatic ? "automatic" : "given", st.report.rms_residual_mm, st.report.max_residual_mm);
+    report["stabilization"] = {{"markers", st.report.markers},
+                               {"automatic", st.report.automatic},
+                               {"rest_frame", st.report.rest_frame},
+                               {"rms_residual_mm", st.report.rms_residual_mm},
+                               {"max_residual_mm", st.report.max_residual_mm},
+                               {"frames_unaligned", st.report.frames_unaligned}};
+    in.capture = std::move(st.capture);
+  }
+  if (!regions.empty()) in.regions = optimark::io::read_regions_json(regions);
+  if (regions_by_prefix) in.regions = optimark::regions_by_prefix(in.capture);
+  return in;
+}
+
+}  // namespace optimark_cli

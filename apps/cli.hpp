@@ -1,0 +1,70 @@
+// Shared by the optimark tool's commands: logging, the input capture (a file or the built-in
+// one), the pre-processing options every analysis command offers, and the guard that never
+// lets an output overwrite an input.
+//
+// Each command lives in its own cmd_<name>.cpp and registers itself through an
+// add_<name>_command(CLI::App&) that returns the subcommand and the function that runs it.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include <optimark/optimark.hpp>
+
+namespace optimark_cli {
+
+using json = nlohmann::ordered_json;
+
+/// Progress on stderr, one line each, unless --quiet.
+struct Log {
+  bool quiet = false;
+  template <typename... A>
+  void operator()(const char* format, A... args) const {
+    if (quiet) return;
+    std::fprintf(stderr, "optimark: ");
+    std::fprintf(stderr, format, args...);
+    std::fprintf(stderr, "\n");
+  }
+};
+
+/// A registered command: its CLI11 subcommand and what runs it after parsing.
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+Command add_layout_command(CLI::App& app);
+Command add_synth_command(CLI::App& app);
+Command add_convert_command(CLI::App& app);
+
+/// Throws invalid_input "cli.output_is_input" when `output` names one of `inputs`.
+void refuse_overwrite(const std::string& output, const std::vector<std::string>& inputs);
+
+/// A capture with what the analysis needs around it.
+struct Input {
+  optimark::Capture capture;
+  optimark::RegionMap regions;         // the built-in regions, a --regions file, or one region
+  std::vector<std::string> midline;    // known midline markers (built-in capture), else empty
+  std::string credit;                  // for pictures: where the data come from
+  bool builtin = false;
+};
+
+/// The pre-processing every analysis command offers, in the order applied:
+/// gap filling, head stabilisation, then the region map (file, by prefix, or one region).
+struct Preprocess {
+  std::string input, regions, stabilize = "none", fill_method = "linear";
+  optimark::Index fill_gaps = 0;
+  bool regions_by_prefix = false;
+  json report = json::object();  // what was done, for the JSON outputs
+
+  /// Adds --input, --regions, --regions-by-prefix, --stabilize, --fill-gaps, --fill-method.
+  void add_options(CLI::App* app);
+  /// Reads the input (or builds the built-in capture) and applies the steps above.
+  Input load(const Log& log);
+};
+
+}  // namespace optimark_cli
