@@ -123,3 +123,103 @@ TEST_SUITE("cli") {
     CHECK(nlohmann::json::parse(read_text(json))["excluded"] == nlohmann::json({"d"}));
   }
 }
+
+TEST_SUITE("cli") {
+  TEST_CASE("convert between CSV C3D and TRC keeps the trajectories") {
+    const auto csv = temp_path("conv.csv"), c3d = temp_path("conv.c3d"), trc = temp_path("conv.trc"),
+               back = temp_path("conv_back.csv");
+    write_text(csv, kHandCsv);
+    REQUIRE(run_cli("convert -q --input " + q(csv) + " --output " + q(c3d)).exit_code == 0);
+    REQUIRE(run_cli("convert -q --input " + q(c3d) + " --output " + q(trc)).exit_code == 0);
+    const auto r = run_cli("convert -q --input " + q(trc) + " --output " + q(back));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    // C3D stores float32: the hand values are small integers, exact in float.
+    const std::string text = read_text(back);
+    CHECK(text.find("a_x,a_y,a_z,b_x,b_y,b_z,c_x,c_y,c_z,d_x,d_y,d_z") != std::string::npos);
+    const auto conv_json = temp_path("conv.json");
+    const auto j = run_cli("layout -q --input " + q(c3d) + " --stride 1 --json " + q(conv_json));
+    REQUIRE(j.exit_code == 0);
+    const auto layout = nlohmann::json::parse(read_text(conv_json));
+    CHECK(layout["regions"][0]["clusters"][0]["members"] == nlohmann::json({"a", "b", "c"}));
+    // The input is never an output.
+    const std::string before = read_text(csv);
+    const auto refused = run_cli("convert -q --input " + q(csv) + " --output " + q(csv));
+    CHECK(refused.exit_code == 2);
+    CHECK(refused.output.find("refusing to overwrite") != std::string::npos);
+    CHECK(read_text(csv) == before);
+    CHECK(run_cli("convert -q --input " + q(csv) + " --output " + q(temp_path("x.ma"))).exit_code == 2);
+  }
+
+  TEST_CASE("mirroring the built-in layout adds twins across the midline plane") {
+    const auto json = temp_path("mirror.json");
+    const auto r = run_cli("layout -q --mirror --json " + q(json));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const auto j = nlohmann::json::parse(read_text(json));
+    CHECK(j["mirror"]["plane"]["method"] == "midline");
+    // The built-in midline is the plane x = 0: the normal is the x axis.
+    CHECK(std::abs(j["mirror"]["plane"]["normal"][0].get<double>()) > 0.999);
+    std::size_t twins = 0, originals = 0;
+    for (const auto& m : j["layout"]) {
+      if (!m.contains("mirror_of")) {
+        ++originals;
+        continue;
+      }
+      ++twins;
+      CHECK(m["name"].get<std::string>() == m["mirror_of"].get<std::string>() + "_mirror");
+      CHECK(m["position"][0].get<double>() > 0);  // the captured half has x <= 0
+    }
+    CHECK(twins > 0);
+    CHECK(twins < originals);  // midline markers are kept once
+  }
+
+  TEST_CASE("a real take with regions by prefix and stabilisation and mirroring") {
+    const auto take = optimark_test::shared_data("animface-mocap/JawMoCap.ma");
+    if (take.empty()) return;
+    const auto json = temp_path("jaw.json"), svg = temp_path("jaw.svg");
+    const auto r = run_cli("layout --input " + q(take) + " --regions-by-prefix --stabilize auto --mirror --json " +
+                           q(json) + " --svg " + q(svg));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const auto j = nlohmann::json::parse(read_text(json));
+    CHECK(j["input"]["markers"] == 41);
+    CHECK(j["stabilization"]["automatic"] == true);
+    CHECK(j["stabilization"]["markers"].size() >= 4);
+    CHECK(j["stabilization"]["rms_residual_mm"].get<double>() < 2.0);
+    CHECK(j["mirror"]["plane"]["method"] == "pairs");
+    for (const auto& m : j["layout"])
+      if (m.contains("mirror_of")) {
+        // Twins take their real counterpart's name (Rcheek_Up <-> Lcheek_Up); a midline
+        // marker that lies beyond the tolerance (ForeHead_M is 7 mm off the pairs' plane on
+        // this face) has no counterpart and becomes <name>_mirror.
+        const std::string a = m["name"], b = m["mirror_of"];
+        const bool counterpart = a.size() == b.size() && a != b;
+        CHECK((counterpart || a == b + "_mirror"));
+      }
+    CHECK(read_text(svg).find("mirror of") != std::string::npos);
+    CHECK(read_text(svg).find("stabilisation marker") != std::string::npos);
+    // Naming stable markers explicitly, and a bad name.
+    CHECK(run_cli("layout -q --input " + q(take) + " --stabilize ForeHead_M,ForeHead_L,ForeHead_R,NoseTop").exit_code == 0);
+    const auto bad = run_cli("layout -q --input " + q(take) + " --stabilize ForeHead_M,Nope,NoseTop");
+    CHECK(bad.exit_code == 2);
+    CHECK(bad.output.find("stabilisation marker 'Nope'") != std::string::npos);
+  }
+
+  TEST_CASE("gap filling and pairwise correlation through the CLI") {
+    const auto csv = temp_path("gappy.csv"), json = temp_path("gappy.json");
+    // b misses frame 2: listwise deletion drops it; filling (1 frame) brings it back.
+    write_text(csv,
+               "a_x,a_y,a_z,b_x,b_y,b_z\n0,0,0,0,0,0\n1,2,0,2,1,0\n2,1,1,,,\n3,3,0,6,2,1\n4,2,2,8,5,0\n");
+    REQUIRE(run_cli("layout -q --input " + q(csv) + " --stride 1 --json " + q(json)).exit_code == 0);
+    CHECK(nlohmann::json::parse(read_text(json))["regions"][0]["frames_used"] == 4);
+    REQUIRE(run_cli("layout -q --input " + q(csv) + " --stride 1 --fill-gaps 1 --json " + q(json)).exit_code == 0);
+    auto j = nlohmann::json::parse(read_text(json));
+    CHECK(j["regions"][0]["frames_used"] == 5);
+    CHECK(j["gap_filling"]["samples_filled"] == 1);
+    REQUIRE(run_cli("layout -q --input " + q(csv) + " --stride 1 --pairwise --json " + q(json)).exit_code == 0);
+    j = nlohmann::json::parse(read_text(json));
+    CHECK(j["parameters"]["gaps"] == "pairwise-complete");
+    CHECK(j["regions"][0]["frames_used"] == 5);
+  }
+}
