@@ -18,6 +18,7 @@ option(OPTIMARK_BUILD_EXAMPLES "Build optimark's examples" ${PROJECT_IS_TOP_LEVE
 option(OPTIMARK_BUILD_APPS "Build the optimark command-line tool" ${PROJECT_IS_TOP_LEVEL})
 option(OPTIMARK_INSTALL "Generate optimark's install rules" ${PROJECT_IS_TOP_LEVEL})
 option(OPTIMARK_NATIVE "Compile our own tests, tools and benchmarks with -march=native" ON)
+option(OPTIMARK_BUILD_FUZZERS "Build the libFuzzer targets (clang only; see fuzz/README.md)" OFF)
 
 include(GNUInstallDirs)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -61,6 +62,10 @@ endif()
 
 if(OPTIMARK_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+if(OPTIMARK_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- install + package config -------------------------------------------------------------
