@@ -41,8 +41,8 @@ if(OPTIMARK_NATIVE)
   target_compile_options(optimark_dev_flags INTERFACE -march=native)
 endif()
 
-if(OPTIMARK_BUILD_TESTS)
-  enable_testing()  # before the examples, which add their own tests
+if(OPTIMARK_BUILD_TESTS OR OPTIMARK_BUILD_FUZZERS)
+  enable_testing()  # before the examples and fuzzers, which add their own tests
 endif()
 
 if(OPTIMARK_BUILD_APPS OR OPTIMARK_BUILD_TESTS)
