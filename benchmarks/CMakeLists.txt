@@ -4,8 +4,32 @@ find_package(benchmark REQUIRED)
 add_executable(bench_correlation correlation.cpp)
 target_link_libraries(bench_correlation PRIVATE optimark::optimark optimark_dev_flags benchmark::benchmark)
 target_compile_options(bench_correlation PRIVATE -O3)
+
+# OpenBLAS (Debian libopenblas-dev) for BM_CorrelationOpenBLAS; skipped when absent.
+find_library(OPTIMARK_OPENBLAS_LIBRARY NAMES openblas)
+find_path(OPTIMARK_OPENBLAS_INCLUDE_DIR cblas.h
+          PATH_SUFFIXES x86_64-linux-gnu/openblas-pthread openblas-pthread openblas)
+if(OPTIMARK_OPENBLAS_LIBRARY AND OPTIMARK_OPENBLAS_INCLUDE_DIR)
+  message(STATUS "bench_correlation: OpenBLAS ${OPTIMARK_OPENBLAS_LIBRARY}")
+  target_include_directories(bench_correlation PRIVATE ${OPTIMARK_OPENBLAS_INCLUDE_DIR})
+  target_link_libraries(bench_correlation PRIVATE ${OPTIMARK_OPENBLAS_LIBRARY})
+  target_compile_definitions(bench_correlation PRIVATE OPTIMARK_HAVE_OPENBLAS=1)
+else()
+  message(STATUS "bench_correlation: OpenBLAS not found, BM_CorrelationOpenBLAS not built")
+endif()
+
+# Peak-memory driver for the matrix-free layout: run it under /usr/bin/time -v.
+add_executable(bench_matrix_free_rss bench_matrix_free_rss.cpp)
+target_link_libraries(bench_matrix_free_rss PRIVATE optimark::optimark optimark_dev_flags)
+target_compile_options(bench_matrix_free_rss PRIVATE -O3)
+
 if(OPTIMARK_BUILD_TESTS)
   add_test(NAME benchmarks.correlation.smoke
            COMMAND bench_correlation --benchmark_filter=markers:25/frames:600$ --benchmark_min_time=0.01)
-  set_tests_properties(benchmarks.correlation.smoke PROPERTIES LABELS benchmark-smoke TIMEOUT 120)
+  add_test(NAME benchmarks.matrix_free.smoke
+           COMMAND bench_correlation --benchmark_filter=BM_LayoutMatrixFree/markers:2000/frames:200/
+                   --benchmark_min_time=0.01)
+  add_test(NAME benchmarks.matrix_free_rss.smoke COMMAND bench_matrix_free_rss 3000 100)
+  set_tests_properties(benchmarks.correlation.smoke benchmarks.matrix_free.smoke
+                       benchmarks.matrix_free_rss.smoke PROPERTIES LABELS benchmark-smoke TIMEOUT 120)
 endif()

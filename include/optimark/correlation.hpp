@@ -53,12 +53,28 @@ Matrix<typename Derived::Scalar> pearson(const Eigen::MatrixBase<Derived>& X, Ke
   return C;
 }
 
+/// True when Kernel offers a fused three-axis path,
+/// `AxisCorrelations<Scalar> fused_correlation(const RegionSample<Scalar>&)` (same rules as
+/// pearson(): zero-variance rule, clamping), which pearson_per_axis then uses.
+template <typename Kernel, typename Scalar, typename = void>
+struct has_fused_correlation : std::false_type {};
+template <typename Kernel, typename Scalar>
+struct has_fused_correlation<
+    Kernel, Scalar,
+    std::void_t<decltype(std::declval<Kernel&>().fused_correlation(std::declval<const RegionSample<Scalar>&>()))>>
+    : std::is_same<decltype(std::declval<Kernel&>().fused_correlation(std::declval<const RegionSample<Scalar>&>())),
+                   AxisCorrelations<Scalar>> {};
+
 /// The three per-axis correlation matrices of a region sample.
 template <typename Scalar, typename Kernel = RankUpdateCovariance>
 AxisCorrelations<Scalar> pearson_per_axis(const RegionSample<Scalar>& sample, Kernel&& kernel = {}) {
-  AxisCorrelations<Scalar> r;
-  for (std::size_t a = 0; a < 3; ++a) r[a] = pearson(sample.axis[a], kernel);
-  return r;
+  if constexpr (has_fused_correlation<std::remove_reference_t<Kernel>, Scalar>::value) {
+    return kernel.fused_correlation(sample);
+  } else {
+    AxisCorrelations<Scalar> r;
+    for (std::size_t a = 0; a < 3; ++a) r[a] = pearson(sample.axis[a], kernel);
+    return r;
+  }
 }
 
 /// The three matrices, unconsolidated (for analysis; a layout needs one matrix).

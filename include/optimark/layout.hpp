@@ -25,6 +25,7 @@
 #include "displacement.hpp"
 #include "errors.hpp"
 #include "gaps.hpp"
+#include "matrix_free.hpp"
 #include "regions.hpp"
 #include "sample.hpp"
 #include "types.hpp"
@@ -44,6 +45,11 @@ struct LayoutParameters {
   /// Gap rule: false = listwise deletion (method.md, default); true = pairwise-complete
   /// correlation (gaps.hpp), each pair over the sampled frames where both are present.
   bool pairwise_complete = false;
+  /// Regions of more than this many markers are clustered matrix-free (matrix_free.hpp: rows
+  /// of R on demand, O(K m N) time, O(K m + N m) memory) when the metric is PearsonSum or
+  /// PearsonMean, the cluster policy SeedClustering, target_count is 0 and pairwise_complete
+  /// is false; 0 = never. default = 4096.
+  Index matrix_free_threshold = 4096;
 };
 
 /// What the analysis stage (steps 1-7) gives for one region; independent of the refinement.
@@ -105,6 +111,10 @@ inline void validate_parameters(const LayoutParameters& p) {
     throw invalid_input("parameters.refinement",
                         "refinement factor must be a positive finite number, got " +
                             std::to_string(p.refinement));
+  if (p.matrix_free_threshold < 0)
+    throw invalid_input("parameters.matrix_free_threshold",
+                        "matrix-free threshold must be 0 (off) or a marker count, got " +
+                            std::to_string(p.matrix_free_threshold));
   if (p.target_count < 0)
     throw invalid_input("parameters.target_count",
                         "target count must be positive (or 0 for off), got " +
@@ -194,12 +204,64 @@ class LayoutOptimizer {
   LayoutResult run(const Capture& capture, const RegionMap& map) const {
     validate_capture(capture);
     const ResolvedRegions regions = resolve_regions(capture, map);
+    if constexpr (supports_matrix_free) {
+      bool large = false;
+      for (const ResolvedRegion& r : regions.regions)
+        large = large || (parameters_.matrix_free_threshold > 0 &&
+                          Index(r.markers.size()) > parameters_.matrix_free_threshold);
+      if (large && parameters_.target_count == 0 && !parameters_.pairwise_complete)
+        return run_matrix_free(capture, regions);
+    }
     const auto analyses = analyze(capture, regions);
     if (parameters_.target_count == 0) return cluster(capture, regions, analyses, parameters_.refinement);
     return search_count(capture, regions, analyses);
   }
 
  private:
+  static constexpr bool supports_matrix_free =
+      (std::is_same<Metric, PearsonSum>::value || std::is_same<Metric, PearsonMean>::value) &&
+      std::is_same<ClusterPolicy, SeedClustering>::value;
+
+  /// run() when some region exceeds matrix_free_threshold: those regions matrix-free, the
+  /// others as in analyze() + cluster(), at parameters().refinement.
+  LayoutResult run_matrix_free(const Capture& capture, const ResolvedRegions& regions) const {
+    LayoutResult result;
+    result.parameters = parameters_;
+    result.metric = Metric::name;
+    result.refinement = parameters_.refinement;
+    result.excluded = regions.excluded;
+    for (const ResolvedRegion& r : regions.regions) {
+      if (Index(r.markers.size()) <= parameters_.matrix_free_threshold) {
+        ResolvedRegions one;
+        one.regions.push_back(r);
+        LayoutResult part = cluster(capture, one, analyze(capture, one), parameters_.refinement);
+        for (auto& marker : part.layout) result.layout.push_back(std::move(marker));
+        result.regions.push_back(std::move(part.regions.front()));
+        continue;
+      }
+      const MatrixFreeCorrelation<Scalar> mf(capture, r, parameters_.stride,
+                                             std::is_same<Metric, PearsonMean>::value ? 1.0 / 3.0 : 1.0);
+      RegionLayout region;
+      region.name = r.name;
+      region.marker_indices = r.markers;
+      for (Index m : r.markers) region.markers.push_back(capture.marker_names[std::size_t(m)]);
+      region.frames_sampled = mf.sampled_frames();
+      region.frames_used = mf.frame_count();
+      region.rest_frame = mf.frames().front();
+      region.mean_correlation = mf.mean_correlation();
+      region.threshold = parameters_.refinement * mf.mean_correlation();
+      region.displacement = mf.displacement();
+      region.clustering = cluster_matrix_free(mf, region.threshold);
+      for (std::size_t k = 0; k < region.clustering.clusters.size(); ++k) {
+        const Index m = r.markers[std::size_t(region.clustering.clusters[k].representative)];
+        result.layout.push_back(LayoutMarker{capture.marker_names[std::size_t(m)], region.name, m,
+                                             Index(k), capture.point(region.rest_frame, m)});
+      }
+      result.regions.push_back(std::move(region));
+    }
+    return result;
+  }
+
   Index count_at(const std::vector<RegionAnalysis<Scalar>>& analyses, double f) const {
     Index total = 0;
     Clustering c;
