@@ -111,8 +111,9 @@ inline void validate_capture(const Capture& capture) {
                               "' is used by markers " + std::to_string(ins.first->second) +
                               " and " + std::to_string(i));
   }
-  for (Index t = 0; t < capture.frames(); ++t)
-    for (Index c = 0; c < capture.positions.cols(); ++c)
+  // Column by column: the matrix is column-major, and a dense capture has 10^5 columns.
+  for (Index c = 0; c < capture.positions.cols(); ++c)
+    for (Index t = 0; t < capture.frames(); ++t)
       if (std::isinf(capture.positions(t, c)))
         throw invalid_input("capture.infinite",
                             "capture '" + capture.source + "': marker '" +
