@@ -40,6 +40,9 @@ struct Command {
 Command add_layout_command(CLI::App& app);
 Command add_synth_command(CLI::App& app);
 Command add_convert_command(CLI::App& app);
+Command add_influence_command(CLI::App& app);
+Command add_drive_command(CLI::App& app);
+Command add_evaluate_command(CLI::App& app);
 
 /// Throws invalid_input "cli.output_is_input" when `output` names one of `inputs`.
 void refuse_overwrite(const std::string& output, const std::vector<std::string>& inputs);

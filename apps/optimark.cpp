@@ -17,6 +17,9 @@ int main(int argc, char** argv) {
       optimark_cli::add_layout_command(app),
       optimark_cli::add_synth_command(app),
       optimark_cli::add_convert_command(app),
+      optimark_cli::add_influence_command(app),
+      optimark_cli::add_drive_command(app),
+      optimark_cli::add_evaluate_command(app),
   };
   std::string names;
   bool known = argc < 2 || argv[1][0] == '-';

@@ -10,6 +10,8 @@
 //   This shape is a contract: fields may be added, never renamed or removed. Regions in the
 //   regions file's order, clusters in creation order, members after reallocation including
 //   the representative, in the region's marker order. Positions in mm at the rest frame.
+//   With --mirror, "layout" also holds the twins (with "mirror_of") and "mirror" the plane.
+//   Read back with parse_layout_json / read_layout_json (LayoutReport).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -49,6 +51,8 @@ inline ordered_json parse_json_strict(const std::string& text, const std::string
     return j;
   } catch (const ordered_json::parse_error& e) {
     throw parse_error("json.syntax", name, "byte " + std::to_string(e.byte), e.what());
+  } catch (const ordered_json::out_of_range& e) {  // a number beyond double's range: 1e400
+    throw parse_error("json.number", name, "", e.what());
   }
 }
 
@@ -155,6 +159,116 @@ inline ordered_json mirror_to_json(const SymmetryPlane& plane, const std::vector
 
 inline void write_layout_json(const std::string& path, const LayoutResult& result, const Capture& capture) {
   detail::write_file_atomically(path, layout_to_json(result, capture).dump(2) + "\n");
+}
+
+/// A layout report read back (parse_layout_json): what influence, drive and evaluate need.
+struct LayoutReport {
+  struct Cluster {
+    std::string representative;
+    std::vector<std::string> members;
+  };
+  struct Region {
+    std::string name;
+    std::vector<std::string> markers;
+    Index rest_frame = 0;  // "rest_frame" (0 when absent)
+    std::vector<Cluster> clusters;
+  };
+  struct Marker {
+    std::string name, region;
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();  // mm
+    std::string mirror_of;                               // empty unless a mirrored twin
+  };
+  std::string source;            // "input"."source" ("" when absent)
+  Index frames = -1, markers = -1;  // "input"."frames" / "markers" (-1 when absent)
+  std::vector<Region> regions;
+  std::vector<Marker> layout;
+  bool has_plane = false;        // "mirror"."plane" present
+  SymmetryPlane plane;
+};
+
+/// Parses a layout report (the shape at the top of this header). Throws parse_error
+/// "layout_json.shape" naming the missing or mistyped field.
+inline LayoutReport parse_layout_json(const std::string& text, const std::string& name = "<layout>") {
+  const ordered_json j = parse_json_strict(text, name);
+  const auto bad = [&](const std::string& what) { return parse_error("layout_json.shape", name, "", what); };
+  const auto str = [&](const ordered_json& o, const char* key, const std::string& where) {
+    if (!o.is_object() || !o.contains(key) || !o[key].is_string())
+      throw bad(where + ": expected a string \"" + key + "\"");
+    return o[key].get<std::string>();
+  };
+  const auto names = [&](const ordered_json& o, const char* key, const std::string& where) {
+    if (!o.contains(key) || !o[key].is_array()) throw bad(where + ": expected an array \"" + key + "\"");
+    std::vector<std::string> out;
+    for (const auto& e : o[key]) {
+      if (!e.is_string()) throw bad(where + ": \"" + key + "\" must hold marker names");
+      out.push_back(e.get<std::string>());
+    }
+    return out;
+  };
+  if (!j.is_object() || !j.contains("regions") || !j["regions"].is_array() || !j.contains("layout") ||
+      !j["layout"].is_array())
+    throw bad("expected a layout report {\"regions\": [...], \"layout\": [...], ...} (optimark layout --json)");
+  LayoutReport r;
+  if (j.contains("input") && j["input"].is_object()) {
+    const auto& in = j["input"];
+    if (in.contains("source") && in["source"].is_string()) r.source = in["source"].get<std::string>();
+    if (in.contains("frames") && in["frames"].is_number_integer()) r.frames = in["frames"].get<Index>();
+    if (in.contains("markers") && in["markers"].is_number_integer()) r.markers = in["markers"].get<Index>();
+  }
+  for (std::size_t i = 0; i < j["regions"].size(); ++i) {
+    const auto& g = j["regions"][i];
+    const std::string where = "regions[" + std::to_string(i) + "]";
+    LayoutReport::Region region;
+    region.name = str(g, "name", where);
+    region.markers = names(g, "markers", where);
+    if (g.contains("rest_frame")) {
+      if (!g["rest_frame"].is_number_integer() || g["rest_frame"].get<Index>() < 0)
+        throw bad(where + ": \"rest_frame\" must be a frame index");
+      region.rest_frame = g["rest_frame"].get<Index>();
+    }
+    if (!g.contains("clusters") || !g["clusters"].is_array()) throw bad(where + ": expected an array \"clusters\"");
+    for (std::size_t k = 0; k < g["clusters"].size(); ++k) {
+      const std::string cw = where + ".clusters[" + std::to_string(k) + "]";
+      const auto& c = g["clusters"][k];
+      region.clusters.push_back({str(c, "representative", cw), names(c, "members", cw)});
+    }
+    r.regions.push_back(std::move(region));
+  }
+  for (std::size_t i = 0; i < j["layout"].size(); ++i) {
+    const auto& m = j["layout"][i];
+    const std::string where = "layout[" + std::to_string(i) + "]";
+    LayoutReport::Marker marker;
+    marker.name = str(m, "name", where);
+    marker.region = str(m, "region", where);
+    if (!m.contains("position") || !m["position"].is_array() || m["position"].size() != 3)
+      throw bad(where + ": expected \"position\": [x, y, z]");
+    for (int a = 0; a < 3; ++a) {
+      if (!m["position"][std::size_t(a)].is_number()) throw bad(where + ": \"position\" must hold 3 numbers");
+      marker.position(a) = m["position"][std::size_t(a)].get<double>();
+    }
+    if (m.contains("mirror_of")) marker.mirror_of = str(m, "mirror_of", where);
+    r.layout.push_back(std::move(marker));
+  }
+  if (j.contains("mirror") && j["mirror"].is_object() && j["mirror"].contains("plane")) {
+    const auto& p = j["mirror"]["plane"];
+    if (!p.is_object() || !p.contains("normal") || !p["normal"].is_array() || p["normal"].size() != 3 ||
+        !p.contains("offset_mm") || !p["offset_mm"].is_number())
+      throw bad("mirror.plane: expected {\"normal\": [x, y, z], \"offset_mm\": d}");
+    for (int a = 0; a < 3; ++a) {
+      if (!p["normal"][std::size_t(a)].is_number()) throw bad("mirror.plane.normal must hold 3 numbers");
+      r.plane.normal(a) = p["normal"][std::size_t(a)].get<double>();
+    }
+    if (!(r.plane.normal.norm() > 0)) throw bad("mirror.plane.normal is zero");
+    r.plane.normal.normalize();
+    r.plane.offset = p["offset_mm"].get<double>();
+    if (p.contains("method") && p["method"].is_string()) r.plane.method = p["method"].get<std::string>();
+    r.has_plane = true;
+  }
+  return r;
+}
+
+inline LayoutReport read_layout_json(const std::string& path) {
+  return parse_layout_json(detail::read_file_bytes(path), path);
 }
 
 }  // namespace io

@@ -1,0 +1,397 @@
+// optimark evaluate: how well layouts of K markers reconstruct the whole dense capture
+// (include/optimark/evaluate.hpp states the protocol), for the seed method and baselines at the
+// same K (baselines.hpp) and the greedy held-out optimiser (select.hpp); a table on stdout,
+// JSON {"protocol", "results"} and the RMSE-versus-K plot (SVG).
+#include <optimark/baselines.hpp>
+#include <optimark/eval_svg.hpp>
+#include <optimark/evaluate.hpp>
+#include <optimark/gaps.hpp>
+#include <optimark/io/capture_file.hpp>
+#include <optimark/io/json.hpp>
+#include <optimark/layout.hpp>
+#include <optimark/mirror.hpp>
+#include <optimark/select.hpp>
+#include <optimark/stabilize.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "cli.hpp"
+
+namespace optimark_cli {
+namespace {
+
+using optimark::Index;
+
+struct EvalArgs {
+  Preprocess pre;
+  std::string inputs, credit, counts = "6,10,15,20", methods = "seed,random,farthest,kmedoids,qr,greedy", json_out, svg_out;
+  Index stride = 5, folds = 5, draws = 20, max_count = 60;
+  double ridge = 1e-6, max_rmse = 0;
+  std::uint64_t seed = 1;
+  bool no_symmetry = false, no_region_minimum = false, quiet = false;
+};
+
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream s(list);
+  std::string item;
+  while (std::getline(s, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+/// --inputs: several takes of the same markers back to back, then the pre-processing of
+/// Preprocess (gap filling, stabilisation onto the first take's rest frame, regions).
+Input load_takes(Preprocess& pre, const std::vector<std::string>& files, const Log& log) {
+  Input in;
+  for (const auto& f : files) {
+    log("reading %s", f.c_str());
+    optimark::io::CaptureReadResult r = optimark::io::read_capture(f);
+    for (const auto& w : r.warnings) log("warning: %s", w.c_str());
+    if (in.capture.marker_names.empty()) {
+      in.capture = std::move(r.capture);
+      in.capture.residuals.resize(0, 0);
+      continue;
+    }
+    if (r.capture.marker_names != in.capture.marker_names)
+      throw optimark::invalid_input("cli.inputs", "take '" + f + "' does not have the markers of the first take, in its order");
+    if (r.capture.frame_rate != in.capture.frame_rate)
+      throw optimark::invalid_input("cli.inputs", "take '" + f + "' is at " + std::to_string(r.capture.frame_rate) +
+                                                      " Hz, the first at " + std::to_string(in.capture.frame_rate));
+    Eigen::MatrixXd p(in.capture.frames() + r.capture.frames(), in.capture.positions.cols());
+    p << in.capture.positions, r.capture.positions;
+    in.capture.positions = std::move(p);
+  }
+  std::string names;
+  for (const auto& f : files) names += (names.empty() ? "" : "+") + std::filesystem::path(f).filename().string();
+  in.capture.source = names;
+  in.credit = "input: " + names;
+  in.regions = optimark::RegionMap::single(in.capture);
+  log("%zu takes back to back: %lld frames, %lld markers", files.size(), static_cast<long long>(in.capture.frames()),
+      static_cast<long long>(in.capture.markers()));
+  if (pre.fill_gaps > 0) {
+    const auto method = pre.fill_method == "cubic" ? optimark::GapFill::cubic : optimark::GapFill::linear;
+    optimark::GapFillResult filled = optimark::fill_gaps(in.capture, pre.fill_gaps, method);
+    pre.report["gap_filling"] = {{"max_frames", pre.fill_gaps}, {"method", pre.fill_method},
+                                 {"gaps_filled", filled.report.gaps_filled}, {"gaps_left", filled.report.gaps_left}};
+    in.capture = std::move(filled.capture);
+  }
+  if (pre.stabilize != "none") {
+    optimark::StabilizeOptions o;
+    if (pre.stabilize != "auto") o.markers = split(pre.stabilize);
+    optimark::StabilizeResult st = optimark::stabilize(in.capture, o);
+    std::string stable;
+    for (const auto& n : st.report.markers) stable += (stable.empty() ? "" : ",") + n;
+    log("stabilised on %s (%s): RMS residual %.3f mm, max %.3f mm", stable.c_str(),
+        st.report.automatic ? "automatic" : "given", st.report.rms_residual_mm, st.report.max_residual_mm);
+    pre.report["stabilization"] = {{"markers", st.report.markers},
+                                   {"automatic", st.report.automatic},
+                                   {"rest_frame", st.report.rest_frame},
+                                   {"rms_residual_mm", st.report.rms_residual_mm},
+                                   {"max_residual_mm", st.report.max_residual_mm},
+                                   {"frames_unaligned", st.report.frames_unaligned}};
+    in.capture = std::move(st.capture);
+  }
+  if (!pre.regions.empty()) in.regions = optimark::io::read_regions_json(pre.regions);
+  if (pre.regions_by_prefix) in.regions = optimark::regions_by_prefix(in.capture);
+  return in;
+}
+
+json stats_json(const optimark::ErrorStats& s) {
+  return {{"rmse_mm", s.rmse_mm}, {"mean_mm", s.mean_mm}, {"p95_mm", s.p95_mm}, {"max_mm", s.max_mm}};
+}
+
+struct Row {
+  std::string method;
+  Index requested = 0;
+  std::vector<Index> markers;
+  optimark::ReconstructionReport linear, influence;
+  double rmse_sd = 0, rmse_influence_sd = 0;
+  json extra = json::object();
+};
+
+Row evaluate_row(const optimark::EvaluationData& d, const std::string& method, Index requested,
+                 const std::vector<Index>& sel, const std::vector<Index>* owner = nullptr) {
+  Row r;
+  r.method = method;
+  r.requested = requested;
+  r.markers = sel;
+  r.linear = optimark::evaluate_linear(d, sel);
+  const std::vector<Index> own = owner ? *owner : optimark::assign_by_correlation(d, sel);
+  r.influence = optimark::evaluate_weights(d, sel, optimark::evaluation_influence(d, sel, own));
+  return r;
+}
+
+int run(const EvalArgs& a) {
+  const Log log{a.quiet};
+  refuse_overwrite(a.json_out, {a.pre.input, a.pre.regions});
+  refuse_overwrite(a.svg_out, {a.pre.input, a.pre.regions});
+  if (!a.inputs.empty() && !a.pre.input.empty())
+    throw optimark::invalid_input("cli.inputs", "--input and --inputs exclude each other");
+  const std::vector<std::string> methods = split(a.methods);
+  const std::vector<std::string> known = {"seed", "random", "farthest", "kmedoids", "qr", "greedy"};
+  if (methods.empty()) throw optimark::invalid_input("cli.methods", "--methods names no method");
+  for (const auto& m : methods)
+    if (std::find(known.begin(), known.end(), m) == known.end())
+      throw optimark::invalid_input("cli.methods", "unknown method '" + m +
+                                                       "' (known: seed, random, farthest, kmedoids, qr, greedy)");
+  std::vector<Index> counts;
+  for (const auto& c : split(a.counts)) {
+    char* end = nullptr;
+    const long long v = std::strtoll(c.c_str(), &end, 10);
+    if (end != c.c_str() + c.size() || v < 1)
+      throw optimark::invalid_input("cli.counts", "--counts must be positive integers, got '" + c + "'");
+    counts.push_back(Index(v));
+  }
+  if (counts.empty() && !(a.max_rmse > 0)) throw optimark::invalid_input("cli.counts", "--counts names no count");
+  if (a.draws < 1) throw optimark::invalid_input("cli.draws", "--draws must be at least 1");
+  if (a.max_rmse < 0 || !std::isfinite(a.max_rmse))
+    throw optimark::invalid_input("cli.max_rmse", "--max-rmse-mm must be a positive number of mm");
+
+  Preprocess pre = a.pre;
+  Input in = a.inputs.empty() ? pre.load(log) : load_takes(pre, split(a.inputs), log);
+  if (!a.credit.empty()) in.credit += "; " + a.credit;
+  optimark::EvaluationProtocol protocol;
+  protocol.stride = a.stride;
+  protocol.folds = a.folds;
+  protocol.ridge = a.ridge;
+  const optimark::EvaluationData d = optimark::prepare_evaluation(in.capture, in.regions, protocol);
+  const Index m = d.marker_count();
+  for (Index k : counts)
+    if (k > m)
+      throw optimark::invalid_input("cli.counts", "count " + std::to_string(k) + " exceeds the " + std::to_string(m) +
+                                                      " evaluated markers");
+  log("evaluating on %lld frames (stride %lld, %lld blocks), %lld markers in %zu regions",
+      static_cast<long long>(d.frame_count()), static_cast<long long>(a.stride), static_cast<long long>(a.folds),
+      static_cast<long long>(m), d.regions.size());
+
+  // Symmetric pairs among the evaluated markers (for greedy).
+  optimark::GreedyOptions gopt;
+  gopt.region_minimum = !a.no_region_minimum;
+  for (const auto& p : optimark::find_side_pairs(in.capture)) {
+    const Index l = d.find(in.capture.marker_names[std::size_t(p.left)]);
+    const Index r = d.find(in.capture.marker_names[std::size_t(p.right)]);
+    if (l >= 0 && r >= 0) gopt.pairs.emplace_back(l, r);
+  }
+  gopt.symmetric = !a.no_symmetry && !gopt.pairs.empty();
+
+  std::vector<Row> rows;
+  const auto has = [&](const char* name) { return std::find(methods.begin(), methods.end(), name) != methods.end(); };
+  Eigen::MatrixXd svd_v;
+  if (has("qr")) svd_v = Eigen::BDCSVD<Eigen::MatrixXd>(d.displacement, Eigen::ComputeThinV).matrixV();
+  std::unique_ptr<optimark::GreedySelector> greedy;
+  if (has("greedy") || a.max_rmse > 0) greedy = std::make_unique<optimark::GreedySelector>(d, gopt);
+
+  for (Index k : counts) {
+    for (const auto& method : methods) {
+      log("%s at K = %lld", method.c_str(), static_cast<long long>(k));
+      if (method == "seed") {
+        optimark::LayoutParameters p;
+        p.stride = a.stride;
+        p.target_count = k;
+        const optimark::LayoutResult layout = optimark::compute_layout(in.capture, in.regions, p);
+        std::vector<Index> sel;
+        for (const auto& lm : layout.layout) sel.push_back(d.find(lm.name));
+        std::vector<Index> owner(std::size_t(m), -1);
+        for (const auto& r : layout.regions)
+          for (const auto& c : r.clustering.clusters) {
+            const Index rep = d.find(r.markers[std::size_t(c.representative)]);
+            const Index pos = Index(std::find(sel.begin(), sel.end(), rep) - sel.begin());
+            for (Index mm : c.members) owner[std::size_t(d.find(r.markers[std::size_t(mm)]))] = pos;
+          }
+        Row row = evaluate_row(d, "seed", k, sel, &owner);
+        row.extra = {{"refinement", layout.refinement}, {"exact_count", layout.target.exact}};
+        rows.push_back(std::move(row));
+      } else if (method == "random") {
+        std::vector<Row> draws;
+        for (Index i = 0; i < a.draws; ++i)
+          draws.push_back(evaluate_row(d, "random", k, optimark::random_markers(m, k, a.seed + std::uint64_t(i))));
+        Row row = draws.front();
+        const auto mean_sd = [&](auto get, double& sd) {
+          double s = 0, s2 = 0;
+          for (const auto& r : draws) {
+            s += get(r);
+            s2 += get(r) * get(r);
+          }
+          const double mean = s / double(draws.size());
+          sd = draws.size() > 1 ? std::sqrt(std::max(0.0, (s2 - double(draws.size()) * mean * mean) /
+                                                            double(draws.size() - 1)))
+                                : 0.0;
+          return mean;
+        };
+        double unused = 0;
+        row.linear.overall.rmse_mm = mean_sd([](const Row& r) { return r.linear.overall.rmse_mm; }, row.rmse_sd);
+        row.linear.overall.mean_mm = mean_sd([](const Row& r) { return r.linear.overall.mean_mm; }, unused);
+        row.linear.overall.p95_mm = mean_sd([](const Row& r) { return r.linear.overall.p95_mm; }, unused);
+        row.linear.overall.max_mm = mean_sd([](const Row& r) { return r.linear.overall.max_mm; }, unused);
+        row.influence.overall.rmse_mm =
+            mean_sd([](const Row& r) { return r.influence.overall.rmse_mm; }, row.rmse_influence_sd);
+        for (std::size_t g = 0; g < d.regions.size(); ++g) {
+          row.linear.per_region[g].rmse_mm =
+              mean_sd([g](const Row& r) { return r.linear.per_region[g].rmse_mm; }, unused);
+          row.influence.per_region[g].rmse_mm =
+              mean_sd([g](const Row& r) { return r.influence.per_region[g].rmse_mm; }, unused);
+        }
+        json per_draw = json::array();
+        for (const auto& r : draws) per_draw.push_back(r.linear.overall.rmse_mm);
+        row.extra = {{"draws", a.draws},
+                     {"seed", a.seed},
+                     {"statistic", "mean over draws; markers = the first draw's"},
+                     {"rmse_mm_sd", row.rmse_sd},
+                     {"rmse_mm_influence_sd", row.rmse_influence_sd},
+                     {"rmse_mm_draws", per_draw}};
+        rows.push_back(std::move(row));
+      } else if (method == "farthest") {
+        rows.push_back(evaluate_row(d, "farthest", k, optimark::farthest_point_order(d.rest, k)));
+      } else if (method == "kmedoids") {
+        const Eigen::MatrixXd dist = (1.0 - d.similarity.array() / 3.0).matrix();
+        const auto km = optimark::k_medoids(dist, k);
+        rows.push_back(evaluate_row(d, "kmedoids", k, km.medoids));
+      } else if (method == "qr") {
+        rows.push_back(evaluate_row(d, "qr", k, optimark::qr_markers(d.displacement, k, &svd_v)));
+      } else if (method == "greedy") {
+        const auto g = greedy->select(k);
+        Row row = evaluate_row(d, "greedy", k, g.markers);
+        row.extra = {{"cv_rmse_path_mm", g.cv_rmse}, {"symmetric", gopt.symmetric},
+                     {"region_minimum_met", g.region_minimum_met}};
+        rows.push_back(std::move(row));
+      }
+    }
+  }
+  if (a.max_rmse > 0) {
+    log("greedy until the held-out RMSE is at most %.3f mm (at most %lld markers)", a.max_rmse,
+        static_cast<long long>(a.max_count));
+    const auto g = greedy->select_until(a.max_rmse, a.max_count);
+    Row row = evaluate_row(d, "greedy", 0, g.markers);
+    row.extra = {{"max_rmse_mm", a.max_rmse}, {"target_met", g.target_met}, {"cv_rmse_path_mm", g.cv_rmse},
+                 {"symmetric", gopt.symmetric}, {"region_minimum_met", g.region_minimum_met}};
+    if (!g.target_met)
+      log("note: no greedy layout of at most %lld markers reaches %.3f mm", static_cast<long long>(a.max_count),
+          a.max_rmse);
+    rows.push_back(std::move(row));
+  }
+
+  // Table.
+  std::printf("| method | K | RMSE linear (mm) | mean | p95 | max | RMSE influence (mm) |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|\n");
+  for (const Row& r : rows) {
+    char buf[64];
+    if (r.method == "random") std::snprintf(buf, sizeof buf, "%.3f ± %.3f", r.linear.overall.rmse_mm, r.rmse_sd);
+    else std::snprintf(buf, sizeof buf, "%.3f", r.linear.overall.rmse_mm);
+    std::string label = r.method;
+    if (r.requested == 0) label += " (RMSE <= " + std::to_string(a.max_rmse).substr(0, 5) + ")";
+    else if (r.requested != Index(r.markers.size())) label += " (asked " + std::to_string(r.requested) + ")";
+    std::printf("| %s | %zu | %s | %.3f | %.3f | %.3f | %.3f |\n", label.c_str(), r.markers.size(), buf,
+                r.linear.overall.mean_mm, r.linear.overall.p95_mm, r.linear.overall.max_mm,
+                r.influence.overall.rmse_mm);
+  }
+
+  if (!a.json_out.empty()) {
+    json j;
+    j["optimark_version"] = optimark::version_string;
+    j["input"] = {{"source", in.capture.source}, {"frames", in.capture.frames()}, {"markers", in.capture.markers()},
+                  {"frame_rate", in.capture.frame_rate}, {"credit", in.credit}};
+    for (const auto& item : pre.report.items()) j[item.key()] = item.value();
+    j["protocol"] = {
+        {"frames", "every " + std::to_string(a.stride) + "-th frame; frames where any evaluated marker is missing "
+                   "dropped; the first kept frame is the rest pose"},
+        {"stride", a.stride},
+        {"frames_used", d.frame_count()},
+        {"rest_frame", d.frames.front()},
+        {"markers_evaluated", m},
+        {"regions", d.regions},
+        {"folds", a.folds},
+        {"split", "contiguous blocks of the kept frames; each block tested once, fitted on the others"},
+        {"reconstruction_linear",
+         "least squares with intercept and ridge, per output coordinate over all 3K layout coordinates"},
+        {"ridge_relative", a.ridge},
+        {"ridge_definition", "lambda = ridge_relative * trace(Xc^T Xc) / (3K), Xc the centred training inputs"},
+        {"reconstruction_influence",
+         "d_j(t) = sum_k w_k(x_j) d_k(t), WendlandC2, radius 2 x median nearest-neighbour distance; clusters: "
+         "the seed layout's own, else each marker to the layout marker it correlates with most (PearsonSum)"},
+        {"error", "3D Euclidean distance (mm) between true and reconstructed displacement from the rest frame, over "
+                  "every test frame and every evaluated marker (layout markers included)"},
+        {"p95", "linear interpolation between order statistics"},
+        {"selection", "layouts are chosen on all kept frames; only the reconstruction map is held out (greedy "
+                      "minimises this same cross-validated error)"}};
+    json results = json::array();
+    for (const Row& r : rows) {
+      json names = json::array();
+      for (Index s : r.markers) names.push_back(d.markers[std::size_t(s)]);
+      json per_region = json::array();
+      for (std::size_t g = 0; g < d.regions.size(); ++g)
+        per_region.push_back({{"region", d.regions[g]},
+                              {"rmse_mm", r.linear.per_region[g].rmse_mm},
+                              {"rmse_mm_influence", r.influence.per_region[g].rmse_mm},
+                              {"p95_mm", r.linear.per_region[g].p95_mm},
+                              {"max_mm", r.linear.per_region[g].max_mm}});
+      json row = {{"method", r.method},
+                  {"count", Index(r.markers.size())},
+                  {"requested", r.requested},
+                  {"markers", names},
+                  {"rmse_mm", r.linear.overall.rmse_mm},
+                  {"rmse_mm_influence", r.influence.overall.rmse_mm},
+                  {"mean_mm", r.linear.overall.mean_mm},
+                  {"p95_mm", r.linear.overall.p95_mm},
+                  {"max_mm", r.linear.overall.max_mm},
+                  {"influence", stats_json(r.influence.overall)},
+                  {"per_region", per_region}};
+      for (const auto& item : r.extra.items()) row[item.key()] = item.value();
+      results.push_back(std::move(row));
+    }
+    j["results"] = results;
+    optimark::io::detail::write_file_atomically(a.json_out, j.dump(2) + "\n");
+    log("wrote %s", a.json_out.c_str());
+  }
+  if (!a.svg_out.empty()) {
+    std::vector<optimark::EvalSeries> series;
+    for (const auto& method : methods) {
+      optimark::EvalSeries s{method, {}};
+      for (const Row& r : rows)
+        if (r.method == method && r.requested > 0)
+          s.points.push_back({double(r.markers.size()), r.linear.overall.rmse_mm, r.influence.overall.rmse_mm,
+                              r.method == "random" ? r.rmse_sd : 0.0});
+      if (!s.points.empty()) series.push_back(std::move(s));
+    }
+    optimark::EvalSvgOptions o;
+    o.credit = in.credit + "; " + std::to_string(d.frame_count()) + " frames used, " + std::to_string(m) +
+               " markers, " + std::to_string(a.folds) + "-block cross-validation (docs/evaluation.md)";
+    optimark::io::detail::write_file_atomically(a.svg_out, optimark::eval_svg(series, o));
+    log("wrote %s", a.svg_out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_evaluate_command(CLI::App& app) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "evaluate", "held-out reconstruction error of layouts at marker counts K: the seed method against baselines");
+  args->pre.add_options(cmd);
+  cmd->add_option("--inputs", args->inputs, "several takes FILE,FILE,... back to back (instead of --input)");
+  cmd->add_option("--counts", args->counts, "marker counts K (default 6,10,15,20)");
+  cmd->add_option("--methods", args->methods,
+                  "methods: seed,random,farthest,kmedoids,qr,greedy (default all)");
+  cmd->add_option("--stride", args->stride, "use every N-th frame (default 5, as the layout)");
+  cmd->add_option("--folds", args->folds, "contiguous cross-validation blocks (default 5)");
+  cmd->add_option("--ridge", args->ridge, "relative ridge term of the linear map (default 1e-6)");
+  cmd->add_option("--draws", args->draws, "random layouts per count (default 20)");
+  cmd->add_option("--seed", args->seed, "seed of the first random draw (default 1; draw i uses seed + i)");
+  cmd->add_option("--max-rmse-mm", args->max_rmse,
+                  "also: the smallest greedy layout whose held-out RMSE is at most this (mm)");
+  cmd->add_option("--max-count", args->max_count, "at most this many markers for --max-rmse-mm (default 60)");
+  cmd->add_flag("--no-symmetry", args->no_symmetry, "greedy: do not choose left/right pairs together");
+  cmd->add_flag("--no-region-minimum", args->no_region_minimum, "greedy: do not require a marker per region");
+  cmd->add_option("--credit", args->credit, "data credit line for the JSON and the picture (e.g. the data's licence)");
+  cmd->add_option("--json", args->json_out, "write the evaluation (JSON) here");
+  cmd->add_option("--svg", args->svg_out, "write the RMSE-versus-K plot (SVG) here");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress messages on stderr");
+  return {cmd, [args] { return run(*args); }};
+}
+
+}  // namespace optimark_cli

@@ -1,0 +1,95 @@
+// optimark influence: per-vertex weights over the layout markers (the paper's region of main
+// influence; include/optimark/influence.hpp) for a mesh, or for the dense markers themselves;
+// weights as CSV or JSON, and the influence picture (SVG).
+#include <optimark/influence.hpp>
+#include <optimark/influence_svg.hpp>
+#include <optimark/io/influence.hpp>
+#include <optimark/io/json.hpp>
+#include <optimark/io/mesh_file.hpp>
+
+#include "cli.hpp"
+#include "layout_input.hpp"
+
+namespace optimark_cli {
+namespace {
+
+struct InfluenceArgs {
+  Preprocess pre;
+  std::string layout, mesh, out, json_out, svg_out, kernel = "wendland-c2";
+  double radius = 0;
+  optimark::Index max_influences = 0;
+  bool quiet = false;
+};
+
+int run(const InfluenceArgs& a) {
+  const Log log{a.quiet};
+  for (const auto& o : {a.out, a.json_out, a.svg_out}) refuse_overwrite(o, {a.pre.input, a.pre.regions, a.layout, a.mesh});
+  Preprocess pre = a.pre;
+  Input in = pre.load(log);
+  const LayoutInput layout = read_layout_for(a.layout, in.capture);
+  optimark::Mesh mesh;
+  if (!a.mesh.empty()) {
+    mesh = optimark::io::read_mesh(a.mesh);
+    log("mesh %s: %lld vertices, %zu faces", a.mesh.c_str(), static_cast<long long>(mesh.vertex_count()),
+        mesh.faces.size());
+  } else {
+    std::vector<optimark::Index> rows;
+    for (optimark::Index i = 0; i < layout.sources.size(); ++i)
+      if (!layout.sources.reflected[std::size_t(i)]) rows.push_back(i);
+    mesh.vertices.resize(optimark::Index(rows.size()), 3);
+    for (std::size_t i = 0; i < rows.size(); ++i) mesh.vertices.row(optimark::Index(i)) = layout.sources.positions.row(rows[i]);
+    log("no --mesh: weights for the %zu dense markers themselves (their rest positions)", rows.size());
+  }
+  optimark::InfluenceParameters p;
+  p.radius_mm = a.radius;
+  p.max_influences = a.max_influences;
+  const optimark::InfluenceWeights w =
+      a.kernel == "gaussian" ? optimark::compute_influence<optimark::Gaussian>(layout.sources, mesh.vertices, p)
+                             : optimark::compute_influence<optimark::WendlandC2>(layout.sources, mesh.vertices, p);
+  double per_vertex = w.vertices() > 0 ? double(w.weights.nonZeros()) / double(w.vertices()) : 0;
+  std::printf("influence: %lld vertices over %zu layout markers (kernel %s, radius %.3f mm%s), %.2f influences per "
+              "vertex, %lld vertex(es) beyond the radius of every dense marker (nearest cluster)\n",
+              static_cast<long long>(w.vertices()), w.markers.size(), w.kernel.c_str(), w.radius_mm,
+              a.radius > 0 ? "" : ", default: 2 x median nearest-neighbour distance", per_vertex,
+              static_cast<long long>(w.fallback));
+  optimark::io::write_weights(a.out, w);
+  log("wrote %s", a.out.c_str());
+  if (!a.json_out.empty()) {
+    auto j = optimark::io::weights_to_json(w);
+    optimark::io::detail::write_file_atomically(a.json_out, j.dump(1) + "\n");
+    log("wrote %s", a.json_out.c_str());
+  }
+  if (!a.svg_out.empty()) {
+    optimark::InfluenceSvgOptions o;
+    o.credit = in.credit;
+    optimark::io::detail::write_file_atomically(a.svg_out,
+                                                optimark::influence_svg(mesh.vertices, mesh.faces, w, layout.positions, o));
+    log("wrote %s", a.svg_out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command add_influence_command(CLI::App& app) {
+  auto args = std::make_shared<InfluenceArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "influence", "influence weights of the layout markers for a mesh (the paper's region of main influence)");
+  args->pre.add_options(cmd);
+  cmd->add_option("--layout", args->layout, "layout report from `optimark layout --json` (of the same capture)")
+      ->required();
+  cmd->add_option("--mesh", args->mesh, "mesh (.obj, .gltf, .glb) in the capture's frame, mm; default: the dense markers");
+  cmd->add_option("--out", args->out, "weights: .csv (vertex,marker,weight) or .json")->required();
+  cmd->add_option("--json", args->json_out, "also write the weights as JSON here");
+  cmd->add_option("--svg", args->svg_out, "write the influence picture (SVG) here");
+  cmd->add_option("--radius", args->radius,
+                  "fall-off radius in mm (default 0: 2 x the median nearest-neighbour distance of the dense markers)");
+  cmd->add_option("--kernel", args->kernel, "fall-off: wendland-c2 (default) or gaussian")
+      ->check(CLI::IsMember({"wendland-c2", "gaussian"}));
+  cmd->add_option("--max-influences", args->max_influences,
+                  "keep the k largest weights per vertex, renormalised (e.g. 4 or 8; default 0: all)");
+  cmd->add_flag("--quiet,-q", args->quiet, "no progress messages on stderr");
+  return {cmd, [args] { return run(*args); }};
+}
+
+}  // namespace optimark_cli

@@ -1,0 +1,402 @@
+// glTF 2.0 in and out through tinygltf (Debian: libtinygltf-dev): a mesh in; a driven sequence
+// out as one mesh with one morph target per exported frame plus an animation of the morph
+// weights.
+//
+// tinygltf is header-only with its implementation behind a macro: define
+// OPTIMARK_TINYGLTF_IMPLEMENTATION before including this header in exactly one translation
+// unit (it defines TINYGLTF_IMPLEMENTATION). Images are not supported (this header defines
+// TINYGLTF_NO_STB_IMAGE, TINYGLTF_NO_STB_IMAGE_WRITE and TINYGLTF_NO_EXTERNAL_IMAGE, so no
+// stb headers are needed; a file's images are skipped). Without <tiny_gltf.h> the functions
+// below exist and throw invalid_input "gltf.unavailable".
+//
+// Read: the first mesh of the file, all its primitives merged (mode TRIANGLES, or POINTS /
+// no indices for a point set), POSITION as float VEC3 (byteStride honoured; sparse accessors
+// refused), indices of any unsigned type; NORMAL and TEXCOORD_0 kept when every primitive has
+// them. Node transforms are ignored. No unit conversion: coordinates are taken as mm (the
+// glTF convention is metres; scale a metre mesh by 1000 first).
+//
+// Write (gltf_animation_to_string): buffers embedded (base64 data URI for .gltf, the BIN chunk
+// for .glb). Mesh 0 = the rest mesh (POSITION, triangles by fan triangulation of the faces, or
+// POINTS when the mesh has none), morph target i = frame i's displacement from the rest mesh
+// (POSITION deltas, min/max given), mesh "extras": {"targetNames": ["frame_<capture frame>"]}.
+// Animation 0 ("drive"): sampler input = times (s, from 0 at the first exported frame),
+// output = the weights (frame i: target i weighted 1, the others 0), LINEAR, on node 0.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstring>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "../drive.hpp"
+#include "../errors.hpp"
+#include "../mesh.hpp"
+#include "detail/file_io.hpp"
+
+#if defined(__has_include)
+#if __has_include(<tiny_gltf.h>)
+#define OPTIMARK_HAS_TINYGLTF 1
+#endif
+#endif
+
+#ifdef OPTIMARK_HAS_TINYGLTF
+#ifndef TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE
+#endif
+#ifndef TINYGLTF_NO_STB_IMAGE_WRITE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#endif
+#ifndef TINYGLTF_NO_EXTERNAL_IMAGE
+#define TINYGLTF_NO_EXTERNAL_IMAGE
+#endif
+#if defined(OPTIMARK_TINYGLTF_IMPLEMENTATION) && !defined(TINYGLTF_IMPLEMENTATION)
+#define TINYGLTF_IMPLEMENTATION
+// tinygltf includes nlohmann/json with hidden visibility; including it first keeps one
+// (default-visibility) definition for the whole program.
+#include <nlohmann/json.hpp>
+#endif
+#include <tiny_gltf.h>
+#endif
+
+namespace optimark {
+namespace io {
+
+/// A glTF file read back: its mesh, and its morph targets (deltas, [V, 3] each, mm) and the
+/// key times of its first animation, if any.
+struct GltfMesh {
+  Mesh mesh;
+  std::vector<Eigen::MatrixXd> morph_targets;
+  std::vector<double> key_times;  // s
+};
+
+#ifdef OPTIMARK_HAS_TINYGLTF
+namespace detail {
+
+inline const unsigned char* gltf_data(const tinygltf::Model& m, int accessor, int components, int component_type,
+                                      std::size_t& stride, std::size_t& count, const std::string& name) {
+  if (accessor < 0 || accessor >= int(m.accessors.size()))
+    throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + " does not exist");
+  const tinygltf::Accessor& a = m.accessors[std::size_t(accessor)];
+  if (a.sparse.isSparse) throw parse_error("gltf.accessor", name, "", "sparse accessors are not supported");
+  if (component_type >= 0 && a.componentType != component_type)
+    throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + ": component type " +
+                                                     std::to_string(a.componentType) + ", expected " +
+                                                     std::to_string(component_type) + " (float)");
+  if (tinygltf::GetNumComponentsInType(std::uint32_t(a.type)) != components)
+    throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + ": " +
+                                                     std::to_string(tinygltf::GetNumComponentsInType(std::uint32_t(a.type))) +
+                                                     " components, expected " + std::to_string(components));
+  if (a.bufferView < 0 || a.bufferView >= int(m.bufferViews.size()))
+    throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + " has no buffer view");
+  const tinygltf::BufferView& v = m.bufferViews[std::size_t(a.bufferView)];
+  const tinygltf::Buffer& b = m.buffers[std::size_t(v.buffer)];
+  const std::size_t elem = std::size_t(tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType)) * components);
+  stride = v.byteStride ? v.byteStride : elem;
+  count = a.count;
+  const std::size_t begin = v.byteOffset + a.byteOffset;
+  if (count > 0 && begin + stride * (count - 1) + elem > b.data.size())
+    throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + " reads past its buffer");
+  return b.data.data() + begin;
+}
+
+inline Eigen::MatrixXd gltf_floats(const tinygltf::Model& m, int accessor, int components, const std::string& name) {
+  std::size_t stride = 0, count = 0;
+  const unsigned char* p = gltf_data(m, accessor, components, TINYGLTF_COMPONENT_TYPE_FLOAT, stride, count, name);
+  Eigen::MatrixXd out(Index(count), components);
+  for (std::size_t i = 0; i < count; ++i)
+    for (int c = 0; c < components; ++c) {
+      float f;
+      std::memcpy(&f, p + i * stride + std::size_t(c) * 4, 4);
+      out(Index(i), c) = f;
+    }
+  return out;
+}
+
+inline std::vector<Index> gltf_indices(const tinygltf::Model& m, int accessor, const std::string& name) {
+  std::size_t stride = 0, count = 0;
+  const unsigned char* p = gltf_data(m, accessor, 1, -1, stride, count, name);
+  const int type = m.accessors[std::size_t(accessor)].componentType;
+  std::vector<Index> out(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const unsigned char* q = p + i * stride;
+    if (type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) out[i] = *q;
+    else if (type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) {
+      std::uint16_t v;
+      std::memcpy(&v, q, 2);
+      out[i] = v;
+    } else if (type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
+      std::uint32_t v;
+      std::memcpy(&v, q, 4);
+      out[i] = v;
+    } else {
+      throw parse_error("gltf.indices", name, "", "indices must be unsigned byte, short or int");
+    }
+  }
+  return out;
+}
+
+inline bool gltf_skip_image(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
+                            int, void*) {
+  return true;
+}
+
+}  // namespace detail
+
+/// Reads a .gltf or .glb file (see the top of this header).
+inline GltfMesh read_gltf_mesh(const std::string& path) {
+  const std::string bytes = detail::read_file_bytes(path);
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(&detail::gltf_skip_image, nullptr);
+  tinygltf::Model model;
+  std::string err, warn;
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  const bool binary = bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0;
+  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn,
+                                                       reinterpret_cast<const unsigned char*>(bytes.data()),
+                                                       unsigned(bytes.size()), base)
+                         : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base);
+  if (!ok) throw parse_error("gltf.read", path, "", err.empty() ? "tinygltf could not read the file" : err);
+  if (model.meshes.empty()) throw parse_error("gltf.no_mesh", path, "", "the file holds no mesh");
+  const tinygltf::Mesh& gm = model.meshes.front();
+  GltfMesh out;
+  std::vector<Eigen::MatrixXd> pos, nrm, uv;
+  std::vector<std::vector<Eigen::MatrixXd>> targets;
+  bool normals = true, texcoords = true;
+  Index offset = 0;
+  for (const tinygltf::Primitive& p : gm.primitives) {
+    if (p.mode != -1 && p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != TINYGLTF_MODE_POINTS)
+      throw parse_error("gltf.mode", path, "", "primitive mode " + std::to_string(p.mode) +
+                                                   " (only TRIANGLES and POINTS are read)");
+    const auto at = p.attributes.find("POSITION");
+    if (at == p.attributes.end()) throw parse_error("gltf.position", path, "", "a primitive has no POSITION");
+    pos.push_back(detail::gltf_floats(model, at->second, 3, path));
+    const Index n = pos.back().rows();
+    const auto na = p.attributes.find("NORMAL"), ta = p.attributes.find("TEXCOORD_0");
+    normals = normals && na != p.attributes.end();
+    texcoords = texcoords && ta != p.attributes.end();
+    if (normals) nrm.push_back(detail::gltf_floats(model, na->second, 3, path));
+    if (texcoords) uv.push_back(detail::gltf_floats(model, ta->second, 2, path));
+    if (p.mode != TINYGLTF_MODE_POINTS) {
+      std::vector<Index> ix;
+      if (p.indices >= 0) ix = detail::gltf_indices(model, p.indices, path);
+      else
+        for (Index i = 0; i < n; ++i) ix.push_back(i);
+      if (ix.size() % 3 != 0)
+        throw parse_error("gltf.indices", path, "", std::to_string(ix.size()) + " triangle indices (not a multiple of 3)");
+      for (std::size_t i = 0; i < ix.size(); i += 3) {
+        MeshFace f;
+        for (std::size_t c = 0; c < 3; ++c) {
+          if (ix[i + c] >= n)
+            throw parse_error("gltf.indices", path, "", "index " + std::to_string(ix[i + c]) + " past the " +
+                                                            std::to_string(n) + " vertices of its primitive");
+          f.vertex.push_back(offset + ix[i + c]);
+        }
+        out.mesh.faces.push_back(std::move(f));
+      }
+    }
+    for (std::size_t t = 0; t < p.targets.size(); ++t) {
+      if (targets.size() <= t) targets.resize(t + 1);
+      const auto tp = p.targets[t].find("POSITION");
+      targets[t].push_back(tp == p.targets[t].end() ? Eigen::MatrixXd::Zero(n, 3)
+                                                    : detail::gltf_floats(model, tp->second, 3, path));
+    }
+    offset += n;
+  }
+  const auto stack = [](const std::vector<Eigen::MatrixXd>& parts, Index cols) {
+    Index rows = 0;
+    for (const auto& p : parts) rows += p.rows();
+    Eigen::MatrixXd m(rows, cols);
+    Index r = 0;
+    for (const auto& p : parts) {
+      m.middleRows(r, p.rows()) = p;
+      r += p.rows();
+    }
+    return m;
+  };
+  out.mesh.vertices = stack(pos, 3);
+  if (normals && !nrm.empty()) out.mesh.normals = stack(nrm, 3);
+  if (texcoords && !uv.empty()) out.mesh.texcoords = stack(uv, 2);
+  for (MeshFace& f : out.mesh.faces) {
+    if (out.mesh.normals.rows()) f.normal = f.vertex;
+    if (out.mesh.texcoords.rows()) f.texcoord = f.vertex;
+  }
+  for (const auto& t : targets) {
+    if (t.size() != gm.primitives.size())
+      throw parse_error("gltf.targets", path, "", "primitives have different numbers of morph targets");
+    out.morph_targets.push_back(stack(t, 3));
+  }
+  if (!model.animations.empty() && !model.animations[0].samplers.empty()) {
+    const Eigen::MatrixXd t = detail::gltf_floats(model, model.animations[0].samplers[0].input, 1, path);
+    for (Index i = 0; i < t.rows(); ++i) out.key_times.push_back(t(i, 0));
+  }
+  if (out.mesh.vertices.rows() == 0) throw parse_error("gltf.no_mesh", path, "", "the mesh has no vertex");
+  return out;
+}
+
+/// The glTF text (or .glb bytes when `binary`) of `sequence` driven on `mesh` (see the top).
+inline std::string gltf_animation_to_string(const Mesh& mesh, const DrivenSequence& sequence, bool binary = false,
+                                            const std::string& node_name = "optimark_face") {
+  validate_mesh(mesh);
+  const Index v = mesh.vertex_count(), frames = Index(sequence.positions.size());
+  if (frames == 0) throw invalid_input("gltf.empty", "no frame to write");
+  for (const auto& p : sequence.positions)
+    if (p.rows() != v || p.cols() != 3)
+      throw invalid_input("gltf.size", "a frame has [" + std::to_string(p.rows()) + ", " + std::to_string(p.cols()) +
+                                           "] positions, the mesh " + std::to_string(v) + " vertices");
+  tinygltf::Model m;
+  m.asset.version = "2.0";
+  m.asset.generator = "optimark";
+  tinygltf::Buffer buffer;
+  const auto append = [&](const void* data, std::size_t bytes) {
+    while (buffer.data.size() % 4) buffer.data.push_back(0);
+    const std::size_t at = buffer.data.size();
+    buffer.data.resize(at + bytes);
+    std::memcpy(buffer.data.data() + at, data, bytes);
+    return at;
+  };
+  const auto view = [&](std::size_t offset, std::size_t bytes, int target) {
+    tinygltf::BufferView bv;
+    bv.buffer = 0;
+    bv.byteOffset = offset;
+    bv.byteLength = bytes;
+    bv.target = target;
+    m.bufferViews.push_back(bv);
+    return int(m.bufferViews.size() - 1);
+  };
+  const auto vec3_accessor = [&](const Eigen::MatrixXd& p) {
+    std::vector<float> f(std::size_t(3 * p.rows()));
+    std::vector<double> lo(3, 0), hi(3, 0);
+    for (Index i = 0; i < p.rows(); ++i)
+      for (int a = 0; a < 3; ++a) {
+        f[std::size_t(3 * i + a)] = float(p(i, a));
+        const double x = double(f[std::size_t(3 * i + a)]);
+        if (i == 0 || x < lo[std::size_t(a)]) lo[std::size_t(a)] = x;
+        if (i == 0 || x > hi[std::size_t(a)]) hi[std::size_t(a)] = x;
+      }
+    const std::size_t at = append(f.data(), f.size() * 4);
+    tinygltf::Accessor acc;
+    acc.bufferView = view(at, f.size() * 4, TINYGLTF_TARGET_ARRAY_BUFFER);
+    acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    acc.count = std::size_t(p.rows());
+    acc.type = TINYGLTF_TYPE_VEC3;
+    acc.minValues = lo;
+    acc.maxValues = hi;
+    m.accessors.push_back(acc);
+    return int(m.accessors.size() - 1);
+  };
+  tinygltf::Primitive prim;
+  prim.attributes["POSITION"] = vec3_accessor(mesh.vertices);
+  if (mesh.faces.empty()) {
+    prim.mode = TINYGLTF_MODE_POINTS;
+  } else {
+    prim.mode = TINYGLTF_MODE_TRIANGLES;
+    const auto tri = triangulate(mesh);
+    std::vector<std::uint32_t> ix;
+    for (Index r = 0; r < tri.rows(); ++r)
+      for (int c = 0; c < 3; ++c) ix.push_back(std::uint32_t(tri(r, c)));
+    const std::size_t at = append(ix.data(), ix.size() * 4);
+    tinygltf::Accessor acc;
+    acc.bufferView = view(at, ix.size() * 4, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    acc.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    acc.count = ix.size();
+    acc.type = TINYGLTF_TYPE_SCALAR;
+    m.accessors.push_back(acc);
+    prim.indices = int(m.accessors.size() - 1);
+  }
+  std::vector<tinygltf::Value> names;
+  for (Index f = 0; f < frames; ++f) {
+    prim.targets.push_back({{"POSITION", vec3_accessor(sequence.positions[std::size_t(f)] - mesh.vertices)}});
+    names.emplace_back("frame_" + std::to_string(sequence.frames.size() == std::size_t(frames)
+                                                      ? sequence.frames[std::size_t(f)]
+                                                      : f));
+  }
+  tinygltf::Mesh gm;
+  gm.name = node_name;
+  gm.primitives.push_back(prim);
+  gm.weights.assign(std::size_t(frames), 0.0);
+  tinygltf::Value::Object extras;
+  extras["targetNames"] = tinygltf::Value(names);
+  gm.extras = tinygltf::Value(extras);
+  m.meshes.push_back(gm);
+  tinygltf::Node node;
+  node.name = node_name;
+  node.mesh = 0;
+  m.nodes.push_back(node);
+  tinygltf::Scene scene;
+  scene.nodes.push_back(0);
+  m.scenes.push_back(scene);
+  m.defaultScene = 0;
+
+  // The animation: times and one-hot weights.
+  std::vector<float> times(static_cast<std::size_t>(frames)), weights(static_cast<std::size_t>(frames * frames), 0.0f);
+  const double t0 = sequence.frames.empty() ? 0.0 : double(sequence.frames.front());
+  for (Index f = 0; f < frames; ++f) {
+    const double frame = sequence.frames.size() == std::size_t(frames) ? double(sequence.frames[std::size_t(f)]) : double(f);
+    times[std::size_t(f)] = float((frame - t0) / sequence.frame_rate);
+    weights[std::size_t(f * frames + f)] = 1.0f;
+  }
+  tinygltf::Accessor ta;
+  const std::size_t tat = append(times.data(), times.size() * 4);
+  ta.bufferView = view(tat, times.size() * 4, 0);
+  ta.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  ta.count = times.size();
+  ta.type = TINYGLTF_TYPE_SCALAR;
+  ta.minValues = {double(times.front())};
+  ta.maxValues = {double(times.back())};
+  m.accessors.push_back(ta);
+  const int time_acc = int(m.accessors.size() - 1);
+  tinygltf::Accessor wa;
+  const std::size_t wat = append(weights.data(), weights.size() * 4);
+  wa.bufferView = view(wat, weights.size() * 4, 0);
+  wa.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  wa.count = weights.size();
+  wa.type = TINYGLTF_TYPE_SCALAR;
+  m.accessors.push_back(wa);
+  tinygltf::AnimationSampler sampler;
+  sampler.input = time_acc;
+  sampler.output = int(m.accessors.size() - 1);
+  sampler.interpolation = "LINEAR";
+  tinygltf::AnimationChannel channel;
+  channel.sampler = 0;
+  channel.target_node = 0;
+  channel.target_path = "weights";
+  tinygltf::Animation anim;
+  anim.name = "drive";
+  anim.samplers.push_back(sampler);
+  anim.channels.push_back(channel);
+  m.animations.push_back(anim);
+  m.buffers.push_back(buffer);
+
+  tinygltf::TinyGLTF writer;
+  std::ostringstream s;
+  if (!writer.WriteGltfSceneToStream(&m, s, !binary, binary))
+    throw io_error("tinygltf could not serialise the glTF model");
+  return s.str();
+}
+
+#else  // no tinygltf
+
+inline GltfMesh read_gltf_mesh(const std::string& path) {
+  throw invalid_input("gltf.unavailable", "cannot read '" + path + "': optimark was built without tinygltf (libtinygltf-dev)");
+}
+inline std::string gltf_animation_to_string(const Mesh&, const DrivenSequence&, bool = false,
+                                            const std::string& = "") {
+  throw invalid_input("gltf.unavailable", "cannot write glTF: optimark was built without tinygltf (libtinygltf-dev)");
+}
+
+#endif
+
+/// The mesh of a .gltf or .glb file (read_gltf_mesh without the animation).
+inline Mesh read_gltf(const std::string& path) { return read_gltf_mesh(path).mesh; }
+
+/// Writes the driven sequence as .gltf (text, buffers as base64) or, for a path ending in
+/// .glb, binary glTF.
+inline void write_gltf_animation(const std::string& path, const Mesh& mesh, const DrivenSequence& sequence) {
+  const bool glb = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
+  detail::write_file_atomically(path, gltf_animation_to_string(mesh, sequence, glb));
+}
+
+}  // namespace io
+}  // namespace optimark

@@ -1,0 +1,150 @@
+// influence -> drive -> evaluate end to end on the built-in capture, and every error path's
+// one line and exit code 2.
+#include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using optimark_test::read_text;
+using optimark_test::run_cli;
+using optimark_test::temp_path;
+using optimark_test::write_text;
+
+namespace {
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+void expect_error(const optimark_test::CliResult& r, const std::string& what) {
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find(what) != std::string::npos);
+  CHECK(r.output.find("optimark: error: ") != std::string::npos);
+}
+}  // namespace
+
+TEST_SUITE("cli") {
+  TEST_CASE("influence then drive then evaluate on the built-in capture") {
+    const auto layout = temp_path("layout.json"), weights = temp_path("w.csv"), wjson = temp_path("w.json"),
+               svg = temp_path("influence.svg"), mesh = temp_path("face.obj"), mw = temp_path("mesh_w.csv"),
+               gltf = temp_path("anim.gltf"), objseq = temp_path("anim.obj"), eval = temp_path("eval.json"),
+               curve = temp_path("curve.svg");
+    REQUIRE(run_cli("layout --quiet --mirror --json " + q(layout)).exit_code == 0);
+    const auto r = run_cli("influence --layout " + q(layout) + " --out " + q(weights) + " --json " + q(wjson) +
+                           " --svg " + q(svg) + " --max-influences 4");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("influence: 141 vertices") != std::string::npos);
+    CHECK(read_text(weights).rfind("vertex,marker,weight\n", 0) == 0);
+    const auto wj = nlohmann::json::parse(read_text(wjson));
+    CHECK(wj["vertices"] == 141);
+    CHECK(wj["max_influences"] == 4);
+    CHECK(read_text(svg).find("<svg") != std::string::npos);
+
+    // A small mesh at the first three layout markers (a triangle) plus one far vertex.
+    const auto lj = nlohmann::json::parse(read_text(layout));
+    std::string obj = "# test face\n";
+    for (int k = 0; k < 3; ++k) {
+      const auto& p = lj["layout"][std::size_t(k)]["position"];
+      obj += "v " + std::to_string(p[0].get<double>()) + " " + std::to_string(p[1].get<double>()) + " " +
+             std::to_string(p[2].get<double>()) + "\n";
+    }
+    obj += "v 500 500 500\nf 1 2 3\nf -4 -2 -1\n";
+    write_text(mesh, obj);
+    const auto ri = run_cli("influence --quiet --layout " + q(layout) + " --mesh " + q(mesh) + " --out " + q(mw));
+    INFO(ri.output);
+    REQUIRE(ri.exit_code == 0);
+    CHECK(ri.output.find("1 vertex(es) beyond the radius") != std::string::npos);
+
+    const auto rd = run_cli("drive --quiet --layout " + q(layout) + " --weights " + q(mw) + " --mesh " + q(mesh) +
+                            " --out " + q(gltf) + " --stride 2000");
+    INFO(rd.output);
+    REQUIRE(rd.exit_code == 0);
+    CHECK(rd.output.find("10 morph targets") != std::string::npos);
+    const auto g = nlohmann::json::parse(read_text(gltf));
+    CHECK(g["meshes"][0]["primitives"][0]["targets"].size() == 10);
+    CHECK(g["animations"][0]["channels"][0]["target"]["path"] == "weights");
+    const auto ro = run_cli("drive --quiet --layout " + q(layout) + " --weights " + q(mw) + " --mesh " + q(mesh) +
+                            " --out " + q(objseq) + " --stride 5000");
+    REQUIRE(ro.exit_code == 0);
+    const auto frame0 = objseq.parent_path() / "anim_000000.obj";
+    CHECK(read_text(frame0).find("\nf 1 2 3\n") != std::string::npos);
+    CHECK(std::filesystem::exists(objseq.parent_path() / "anim_015000.obj"));
+
+    const auto re = run_cli("evaluate --quiet --counts 6,8 --draws 3 --stride 25 --max-rmse-mm 2.5 --json " + q(eval) +
+                            " --svg " + q(curve));
+    INFO(re.output);
+    REQUIRE(re.exit_code == 0);
+    CHECK(re.output.find("| method | K |") != std::string::npos);
+    const auto ej = nlohmann::json::parse(read_text(eval));
+    CHECK(ej["protocol"]["folds"] == 5);
+    CHECK(ej["protocol"]["ridge_relative"].get<double>() == doctest::Approx(1e-6));
+    CHECK(ej["results"].size() == 13);  // 6 methods x 2 counts + the error target
+    for (const auto& row : ej["results"]) {
+      CHECK(row.contains("method"));
+      CHECK(row["markers"].size() == row["count"]);
+      CHECK(row["rmse_mm"].get<double>() > 0);
+      CHECK(row["rmse_mm_influence"].get<double>() > 0);
+      CHECK(row["p95_mm"].get<double>() <= row["max_mm"].get<double>());
+    }
+    CHECK(ej["results"][12]["target_met"] == true);
+    CHECK(read_text(curve).find(">greedy</text>") != std::string::npos);
+    // Deterministic.
+    const auto eval2 = temp_path("eval2.json");
+    REQUIRE(run_cli("evaluate --quiet --counts 6,8 --draws 3 --stride 25 --max-rmse-mm 2.5 --json " + q(eval2)).exit_code == 0);
+    CHECK(read_text(eval2) == read_text(eval));
+  }
+
+  TEST_CASE("influence drive and evaluate errors: one line - exit code 2") {
+    const auto layout = temp_path("layout.json"), csv = temp_path("hand.csv"), w = temp_path("w.csv"),
+               mesh = temp_path("m.obj"), out = temp_path("o.gltf");
+    REQUIRE(run_cli("layout --quiet --json " + q(layout)).exit_code == 0);
+    write_text(csv,
+               "frame,time,a_x,a_y,a_z,b_x,b_y,b_z\n0,0,0,5,0,0,1,0\n1,0.1,1,5,1,2,2,1\n2,0.2,2,5,2,4,3,2\n"
+               "3,0.3,3,5,3,6,4,3\n");
+    expect_error(run_cli("influence --quiet --layout " + q(layout) + " --input " + q(csv) + " --out " + q(w)),
+                 "layout JSON from a different capture");
+    expect_error(run_cli("influence --quiet --layout " + q(temp_path("absent.json")) + " --out " + q(w)), "cannot open");
+    const auto bad_layout = temp_path("bad_layout.json");
+    write_text(bad_layout, "{\"regions\": 3}");
+    expect_error(run_cli("influence --quiet --layout " + q(bad_layout) + " --out " + q(w)),
+                 "[optimark.layout_json.shape]");
+    expect_error(run_cli("influence --quiet --layout " + q(layout) + " --out " + q(w) + " --radius -1"),
+                 "[optimark.influence.radius]");
+    expect_error(run_cli("influence --quiet --layout " + q(layout) + " --out " + q(w) + " --kernel box"), "--kernel");
+    expect_error(run_cli("influence --quiet --layout " + q(layout) + " --out " + q(layout)), "refusing to overwrite");
+    write_text(mesh, "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
+    expect_error(run_cli("influence --quiet --layout " + q(layout) + " --mesh " + q(mesh) + " --out " + q(w)), "line 3");
+    expect_error(run_cli("influence --quiet --layout " + q(layout)), "--out is required");
+
+    write_text(mesh, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    REQUIRE(run_cli("influence --quiet --layout " + q(layout) + " --mesh " + q(mesh) + " --out " + q(w)).exit_code == 0);
+    const auto mesh4 = temp_path("m4.obj");
+    write_text(mesh4, "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3 4\n");
+    expect_error(run_cli("drive --quiet --layout " + q(layout) + " --weights " + q(w) + " --mesh " + q(mesh4) +
+                         " --out " + q(out)),
+                 "[optimark.drive.size]");
+    expect_error(run_cli("drive --quiet --layout " + q(layout) + " --weights " + q(w) + " --mesh " + q(mesh) +
+                         " --out " + q(temp_path("o.fbx"))),
+                 "[optimark.cli.drive_out]");
+    expect_error(run_cli("drive --quiet --layout " + q(layout) + " --weights " + q(w) + " --mesh " + q(mesh) +
+                         " --out " + q(out) + " --stride 0"),
+                 "[optimark.drive.stride]");
+    const auto bad_w = temp_path("bad_w.csv");
+    write_text(bad_w, "vertex,marker,weight\n0,nobody,1\n1,nobody,1\n2,nobody,1\n");
+    expect_error(run_cli("drive --quiet --layout " + q(layout) + " --weights " + q(bad_w) +
+                         " --mesh " + q(mesh) + " --out " + q(out)),
+                 "weights name layout marker 'nobody'");
+    expect_error(run_cli("drive --quiet --layout " + q(layout) + " --weights " + q(w) + " --mesh " + q(mesh) +
+                         " --out " + q(out) + " --input " + q(csv)),
+                 "layout JSON from a different capture");
+
+    expect_error(run_cli("evaluate --quiet --methods seed,magic"), "unknown method 'magic'");
+    expect_error(run_cli("evaluate --quiet --counts 6,x"), "[optimark.cli.counts]");
+    expect_error(run_cli("evaluate --quiet --counts 500"), "exceeds the 141 evaluated markers");
+    expect_error(run_cli("evaluate --quiet --input " + q(csv) + " --inputs " + q(csv)), "exclude each other");
+    expect_error(run_cli("evaluate --quiet --input " + q(csv) + " --counts 1 --stride 1"),
+                 "[optimark.evaluate.too_few_frames]");
+    expect_error(run_cli("evaluate --quiet --draws 0"), "[optimark.cli.draws]");
+    expect_error(run_cli("evaluate --quiet --max-rmse-mm -1"), "[optimark.cli.max_rmse]");
+    expect_error(run_cli("evaluate --quiet --counts 3 --folds 1"), "[optimark.evaluate.folds]");
+  }
+}

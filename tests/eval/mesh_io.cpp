@@ -1,0 +1,142 @@
+// io/obj.hpp, io/gltf.hpp, io/mesh_file.hpp: every OBJ index form, round trips, malformed
+// files with their line, and the glTF animation (morph targets, positions, key times).
+#define OPTIMARK_TINYGLTF_IMPLEMENTATION
+#include <optimark/io/gltf.hpp>
+
+#include <doctest/doctest.h>
+
+#include <optimark/io/mesh_file.hpp>
+#include <optimark/io/obj.hpp>
+
+#include "test_support.hpp"
+
+using namespace optimark;
+
+TEST_SUITE("eval") {
+  TEST_CASE("OBJ: every index form - negative indices - comments - continuation") {
+    const std::string text =
+        "# a quad and two triangles\n"
+        "o face\nmtllib face.mtl\n"
+        "v 0 0 0\nv 1 0 0 1.0\nv 1 1 0 0.5 0.5 0.5\nv 0 1 \\\n 0\n"
+        "vt 0 0\nvt 1\nvt 1 1 0\n"
+        "vn 0 0 1\r\n"
+        "g skin\ns 1\nusemtl skin\n"
+        "f 1 2 3 4  # plain\n"
+        "f 1/1 2/2 3/3\n"
+        "f 1//1 3//1 4//1\n"
+        "f -4/-3/-1 -3/-2/-1 -2/-1/-1\n"
+        "l 1 2\np 1\n";
+    const Mesh m = io::parse_obj(text, "t.obj");
+    REQUIRE(m.vertices.rows() == 4);
+    CHECK(m.vertices(3, 1) == 1.0);
+    CHECK(m.vertices(3, 2) == 0.0);
+    CHECK(m.texcoords.rows() == 3);
+    CHECK(m.texcoords(1, 1) == 0.0);
+    CHECK(m.normals.rows() == 1);
+    REQUIRE(m.faces.size() == 4);
+    CHECK(m.faces[0].vertex == std::vector<Index>{0, 1, 2, 3});
+    CHECK(m.faces[0].texcoord.empty());
+    CHECK(m.faces[1].texcoord == std::vector<Index>{0, 1, 2});
+    CHECK(m.faces[2].normal == std::vector<Index>{0, 0, 0});
+    CHECK(m.faces[2].texcoord.empty());
+    CHECK(m.faces[3].vertex == std::vector<Index>{0, 1, 2});
+    CHECK(m.faces[3].texcoord == std::vector<Index>{0, 1, 2});
+    CHECK(m.faces[3].normal == std::vector<Index>{0, 0, 0});
+    validate_mesh(m);
+    CHECK(triangulate(m).rows() == 5);
+
+    // Round trip, also with deformed positions.
+    const Mesh back = io::parse_obj(io::obj_to_string(m, nullptr, {"optimark test"}));
+    CHECK((back.vertices - m.vertices).norm() == 0);
+    CHECK((back.texcoords - m.texcoords).norm() == 0);
+    REQUIRE(back.faces.size() == m.faces.size());
+    for (std::size_t f = 0; f < m.faces.size(); ++f) {
+      CHECK(back.faces[f].vertex == m.faces[f].vertex);
+      CHECK(back.faces[f].texcoord == m.faces[f].texcoord);
+      CHECK(back.faces[f].normal == m.faces[f].normal);
+    }
+    Eigen::MatrixXd moved = m.vertices.array() + 0.123456789;
+    const Mesh mb = io::parse_obj(io::obj_to_string(m, &moved));
+    CHECK((mb.vertices - moved).norm() < 1e-8);
+    const auto p = optimark_test::temp_path("rt.obj");
+    io::write_obj(p.string(), m);
+    CHECK(io::read_mesh(p.string()).faces.size() == 4);
+  }
+
+  TEST_CASE("malformed OBJ: the error names the line and what was expected") {
+    const auto err = [](const std::string& text, const std::string& what) {
+      CHECK_THROWS_WITH_AS(io::parse_obj(text, "bad.obj"), doctest::Contains(what.c_str()), parse_error);
+    };
+    err("v 0 0 0\nv 1 x 0\n", "bad.obj, line 2: expected a finite number, found 'x'");
+    err("v 0 0\n", "line 1: 'v' needs x y z");
+    err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n", "line 4: 'f' needs at least 3 corners");
+    err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", "line 4: vertex index 4 refers to no vertex (3 defined so far)");
+    err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", "line 4: vertex index 0 (OBJ indices start at 1)");
+    err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -4 1 2\n", "line 4: vertex index -4 refers to no vertex");
+    err("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2 3\n", "line 5: corner '2' mixes index forms");
+    err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2/1 3/1\n", "line 4: texcoord index 1 refers to no texcoord");
+    err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/a 2/1 3/1\n", "line 4: expected a texcoord index, found 'a'");
+    err("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1/1/1 2 3\n", "more than two '/'");
+    err("# nothing\n\nv 0 0 0\ncurv 0 1\n", "line 4: unknown statement 'curv'");
+    err("vn 0 1\n", "line 1: 'vn' needs x y z");
+    err("vt\n", "line 1: 'vt' needs u");
+    err("v 0 0 nan\n", "line 1: expected a finite number, found 'nan'");
+    err("# only a comment\n", "no vertex");
+    CHECK_THROWS_WITH_AS(io::read_mesh("face.ply"), doctest::Contains("[optimark.mesh.unknown_format]"), invalid_input);
+    CHECK_THROWS_AS(io::read_obj(optimark_test::temp_path("absent.obj").string()), io_error);
+  }
+
+  TEST_CASE("glTF round trip: one morph target per frame - positions - key times") {
+    Mesh m;
+    m.vertices.resize(4, 3);
+    m.vertices << 0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 10, 5;
+    m.faces.push_back({{0, 1, 2, 3}, {}, {}});
+    DrivenSequence seq;
+    seq.frame_rate = 60;
+    seq.frames = {10, 15, 20};
+    for (int f = 0; f < 3; ++f) seq.positions.push_back(m.vertices.array() + 0.5 * f);
+    for (const char* name : {"anim.gltf", "anim.glb"}) {
+      const auto p = optimark_test::temp_path(name);
+      io::write_gltf_animation(p.string(), m, seq);
+      const io::GltfMesh g = io::read_gltf_mesh(p.string());
+      CHECK((g.mesh.vertices - m.vertices).norm() < 1e-6);
+      REQUIRE(g.mesh.faces.size() == 2);  // the quad, fan-triangulated
+      CHECK(g.mesh.faces[1].vertex == std::vector<Index>{0, 2, 3});
+      REQUIRE(g.morph_targets.size() == 3);
+      for (std::size_t f = 0; f < 3; ++f)
+        CHECK((m.vertices + g.morph_targets[f] - seq.positions[f]).norm() < 1e-5);
+      REQUIRE(g.key_times.size() == 3);
+      CHECK(g.key_times[0] == doctest::Approx(0));
+      CHECK(g.key_times[2] == doctest::Approx(10.0 / 60).epsilon(1e-6));
+      CHECK(io::read_mesh(p.string()).vertices.rows() == 4);
+    }
+    const std::string text = io::gltf_animation_to_string(m, seq);
+    CHECK(text.find("\"targetNames\"") != std::string::npos);
+    CHECK(text.find("frame_15") != std::string::npos);
+    CHECK(text.find("data:application/octet-stream;base64,") != std::string::npos);
+    // A point set (no faces) is written as POINTS and read back as such.
+    Mesh pts = m;
+    pts.faces.clear();
+    const auto pp = optimark_test::temp_path("points.gltf");
+    io::write_gltf_animation(pp.string(), pts, seq);
+    const io::GltfMesh gp = io::read_gltf_mesh(pp.string());
+    CHECK(gp.mesh.faces.empty());
+    CHECK(gp.mesh.vertices.rows() == 4);
+  }
+
+  TEST_CASE("glTF errors: not glTF - no frames - wrong sizes") {
+    const auto p = optimark_test::temp_path("bad.gltf");
+    optimark_test::write_text(p, "{\"asset\": 3}");
+    CHECK_THROWS_WITH_AS(io::read_gltf(p.string()), doctest::Contains("[optimark.gltf.read]"), parse_error);
+    optimark_test::write_text(p, R"({"asset": {"version": "2.0"}})");
+    CHECK_THROWS_WITH_AS(io::read_gltf(p.string()), doctest::Contains("[optimark.gltf.no_mesh]"), parse_error);
+    Mesh m;
+    m.vertices = Eigen::MatrixXd::Zero(3, 3);
+    DrivenSequence seq;
+    CHECK_THROWS_WITH_AS(io::gltf_animation_to_string(m, seq), doctest::Contains("[optimark.gltf.empty]"), invalid_input);
+    seq.positions.push_back(Eigen::MatrixXd::Zero(2, 3));
+    CHECK_THROWS_WITH_AS(io::gltf_animation_to_string(m, seq), doctest::Contains("[optimark.gltf.size]"), invalid_input);
+    m.faces.push_back({{0, 1, 5}, {}, {}});
+    CHECK_THROWS_WITH_AS(validate_mesh(m), doctest::Contains("vertex index 5 outside [0, 3)"), invalid_input);
+  }
+}
