@@ -65,21 +65,25 @@ void check_constant_columns(const optimark::AxisCorrelations<Scalar>& r, Index m
 
 TEST_SUITE("simd_covariance") {
   TEST_CASE_TEMPLATE("fused correlation agrees with the naive reference on awkward sizes", Scalar, double, float) {
-    for (Isa isa : isas())
-      for (auto acc : {optimark::Accumulation::native, optimark::Accumulation::double_precision})
-        for (Index m : {1, 7, 141, 1023})
-          for (Index n : {2, 3, 601})
-            for (double offset : {0.0, 1e6}) {
-              if (m == 1023 && (n != 601 || isa == Isa::portable)) continue;  // time
+    // The naive reference is computed once per shape (it dominates the time, and more so
+    // under the sanitizers), then every instruction set and accumulation is checked against it.
+    for (Index m : {1, 7, 141, 1023})
+      for (Index n : {2, 3, 601})
+        for (double offset : {0.0, 1e6}) {
+          if (m == 1023 && n != 601) continue;  // time
+          if (std::is_same<Scalar, float>::value && offset == 1e6 && n > 3) continue;  // float cannot hold the signal at 1e6 mm
+          const auto s = random_sample<Scalar>(n, m, offset, std::uint64_t(m * 1000 + n));
+          optimark::NaiveCovariance naive;
+          const auto ref = optimark::pearson_per_axis(s, naive);
+          check_constant_columns(ref, m);
+          for (Isa isa : isas())
+            for (auto acc : {optimark::Accumulation::native, optimark::Accumulation::double_precision}) {
+              if (m == 1023 && isa == Isa::portable) continue;  // time
               if (std::is_same<Scalar, double>::value && acc != optimark::Accumulation::native) continue;
-              if (std::is_same<Scalar, float>::value && offset == 1e6 && n > 3) continue;  // float cannot hold the signal at 1e6 mm
               CAPTURE(optimark::simd::isa_name(isa));
               CAPTURE(m);
               CAPTURE(n);
               CAPTURE(offset);
-              const auto s = random_sample<Scalar>(n, m, offset, std::uint64_t(m * 1000 + n));
-              optimark::NaiveCovariance naive;
-              const auto ref = optimark::pearson_per_axis(s, naive);
               optimark::SimdCovariance kernel(1, acc, isa);
               REQUIRE(kernel.isa() == isa);
               const auto got = optimark::pearson_per_axis(s, kernel);
@@ -87,8 +91,8 @@ TEST_SUITE("simd_covariance") {
                                  : acc == optimark::Accumulation::native ? 2e-4 : 1e-6;
               CHECK(max_error(got, ref) <= tol);
               check_constant_columns(got, m);
-              check_constant_columns(ref, m);
             }
+        }
   }
 
   TEST_CASE_TEMPLATE("compute() gives the population covariance of one axis", Scalar, double, float) {
