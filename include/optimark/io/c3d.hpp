@@ -24,7 +24,8 @@
 //   * A sample is invalid (missing) when its 4th word is negative as a 16-bit value: for
 //     float storage, truncated values < 0 or in 32768..65535. A truncated value above 65535
 //     counts as valid with residual 0 and camera mask 0. Missing samples and NaN coordinates
-//     become NaN, never zeros.
+//     become NaN, never zeros. An infinite coordinate in a valid sample is a parse_error
+//     (c3d.infinite, with its byte).
 //   * The parameter section ends at the larger of (header data-start block) and (parameter
 //     start block + its block count), and never past the file. A "next record" offset that
 //     points past that end stops the parameter walk (warning recorded, as for c3d.org's
@@ -183,7 +184,8 @@ struct C3DFile {
   }
 
   /// The capture: positions and residuals as above, frame_rate, source. Residuals are -1
-  /// wherever the position is NaN (NaN coordinates with a valid word count as missing).
+  /// wherever the position is NaN (NaN coordinates with a valid word count as missing, and
+  /// all three coordinates of such a sample become NaN).
   /// Marker names: the labels, made unique as a Capture requires: an empty label becomes
   /// "POINT<k>" (k = 1-based point index), and the 2nd, 3rd ... use of a label becomes
   /// "<label>#2", "<label>#3" ... (Motion Analysis and Qualisys files repeat labels).
@@ -196,8 +198,11 @@ struct C3DFile {
     for (Index t = 0; t < positions.rows(); ++t)
       for (Index m = 0; m < point_count; ++m)
         if (!(std::isfinite(positions(t, 3 * m)) && std::isfinite(positions(t, 3 * m + 1)) &&
-              std::isfinite(positions(t, 3 * m + 2))))
+              std::isfinite(positions(t, 3 * m + 2)))) {
           c.residuals(t, m) = -1;
+          // Missing means all three coordinates NaN (types.hpp), also when only one was.
+          c.positions.block<1, 3>(t, 3 * m).setConstant(std::numeric_limits<double>::quiet_NaN());
+        }
     std::unordered_map<std::string, int> used;
     for (const auto& l : labels) used[l] = 0;
     std::unordered_map<std::string, int> taken;
@@ -671,6 +676,11 @@ inline C3DFile parse_c3d(const std::string& bytes, const std::string& name,
         word = in.s16(q + 6);
       }
       if (word < 0) continue;  // invalid: NaN, residual -1, mask -1
+      for (int a = 0; a < 3; ++a)
+        if (std::isinf(xyz[a]))  // a Capture holds no infinity (validate_capture)
+          in.fail("c3d.infinite", q + std::size_t(a) * ws,
+                  "expected a finite coordinate for point " + std::to_string(m + 1) + " at frame " +
+                      std::to_string(t + 1) + " of the data section, got " + (xyz[a] > 0 ? "+inf" : "-inf"));
       const long long w16 = word > 65535 ? 0 : word;
       f.residuals(t, m) = static_cast<double>(w16 & 0xFF) * abs_scale * f.mm_per_unit;
       f.camera_masks(t, m) = static_cast<int>((w16 >> 8) & 0xFF);
@@ -910,7 +920,10 @@ inline std::string write_c3d_buffer(const Capture& capture, const C3DWriteOption
       long long byte = 0;
       if (capture.residuals.size() != 0) {
         const double r = capture.residuals(t, m);
-        if (r > 0) byte = std::min<long long>(255, std::llround(r / (abs_scale * mm_per_unit)));
+        if (r > 0) {  // clamp before rounding: llround of a huge residual (1e37) is LLONG_MIN
+          const double steps = r / (abs_scale * mm_per_unit);
+          byte = steps >= 255 ? 255 : std::llround(steps);
+        }
       }
       long long mask = 0;
       if (options.camera_masks.size() != 0) {

@@ -266,6 +266,10 @@ inline CsvReadResult parse_csv(const std::string& text, const std::string& name 
     }
     std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
     cap.frame_rate = 1.0 / steps[steps.size() / 2];
+    if (!std::isfinite(cap.frame_rate))  // a median step below 1/DBL_MAX s (5e-324)
+      fail("frame_rate", header_line + 1,
+           "the time column's median step " + csv_detail::format_number(steps[steps.size() / 2]) +
+               " s gives no finite frame rate");
   }
   return result;
 }

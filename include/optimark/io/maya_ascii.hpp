@@ -509,9 +509,22 @@ inline MayaAsciiTake parse_maya_ascii(const std::string& text, const std::string
     for (Index m = 0; m < M; ++m)
       if (missing(t, m))
         for (int a = 0; a < 3; ++a) cap.positions(t, 3 * m + a) = std::numeric_limits<double>::quiet_NaN();
+  // Finite values in the file can still overflow once offsets and the unit are applied
+  // (1e308 cm): a Capture holds no infinity (validate_capture), so refuse them here.
+  for (Index m = 0; m < M; ++m)
+    for (Index t = 0; t < T; ++t)
+      for (int a = 0; a < 3; ++a)
+        if (std::isinf(cap.positions(t, 3 * m + a)))
+          fail(transforms[markers[std::size_t(m)]].line, "maya.bad_number",
+               "marker '" + cap.marker_names[std::size_t(m)] + "': its translation at frame " + std::to_string(t) +
+                   " overflows a double when converted to mm");
   double rate = take.units_per_second / step;
   const double snapped = std::round(rate * 1000) / 1000;
   if (std::abs(rate - snapped) <= 1e-9 * rate) rate = snapped;
+  if (!std::isfinite(rate))
+    throw parse_error("maya.bad_times", name, "",
+                      "time unit '" + take.time_unit + "' and key spacing " + std::to_string(step) +
+                          " give no finite frame rate");
   cap.frame_rate = rate;
   take.key_times.resize(static_cast<std::size_t>(T));
   for (Index t = 0; t < T; ++t) take.key_times[std::size_t(t)] = t0 + static_cast<double>(t) * step;

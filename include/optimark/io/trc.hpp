@@ -12,7 +12,7 @@
 //   2. header keys:   DataRate CameraRate NumFrames NumMarkers Units OrigDataRate ...
 //   3. their values, matched to the keys by position
 //   4. "Frame#  Time  <name 1>  [empty] [empty]  <name 2> ..."  the non-empty cells after the
-//      first two are the marker names, in order
+//      first two are the marker names, in order (unique: a repeated name is a parse_error)
 //   5. optional "X1 Y1 Z1 X2 ..." axis line (recognised by its first cell matching X<digits>)
 //   6. data rows: frame number, time, then x y z per marker. An empty cell, a cell "NaN" and
 //      missing trailing cells mean a missing sample (all three coordinates become NaN).
@@ -30,6 +30,7 @@
 #include <cstdlib>
 #include <limits>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "../errors.hpp"
@@ -145,8 +146,14 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
     };
     if (key == "datarate") rate = num("DataRate");
     else if (key == "camerarate") camera_rate = num("CameraRate");
-    else if (key == "numframes") num_frames = static_cast<long long>(num("NumFrames"));
-    else if (key == "nummarkers") num_markers = static_cast<long long>(num("NumMarkers"));
+    else if (key == "numframes" || key == "nummarkers") {
+      const char* what = key == "numframes" ? "NumFrames" : "NumMarkers";
+      const double d = num(what);
+      if (d < 0 || d != std::floor(d))
+        fail(values_line.first, "trc.header", std::string("expected a count (a whole number >= 0) for ") + what +
+                                                  ", got '" + v + "'");
+      (key == "numframes" ? num_frames : num_markers) = static_cast<long long>(d);
+    }
     else if (key == "units") {
       const std::string u = detail::trc_lower(v);
       have_units = true;
@@ -170,6 +177,15 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
       fail(names_line.first, "trc.header", "expected the marker line to start with 'Frame#' and 'Time'");
     for (std::size_t i = 2; i < cells.size(); ++i)
       if (!cells[i].empty()) names.push_back(cells[i]);
+    // A Capture's names are unique (validate_capture): a repeated one is refused here, with its line.
+    std::unordered_map<std::string, std::size_t> first_use;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const auto ins = first_use.emplace(names[i], i);
+      if (!ins.second)
+        fail(names_line.first, "trc.duplicate_name", "marker name '" + names[i] + "' is used by markers " +
+                                                         std::to_string(ins.first->second + 1) + " and " +
+                                                         std::to_string(i + 1));
+    }
   }
   if (num_markers >= 0 && static_cast<long long>(names.size()) != num_markers)
     fail(names_line.first, "trc.header", "expected " + std::to_string(num_markers) +
@@ -203,6 +219,9 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
       if (*e != '\0' || std::isinf(d))
         fail(lines[k].first, "trc.row", "expected a number in column " + std::to_string(c + 1) +
                                             " (marker '" + names[(c - 2) / 3] + "'), got '" + s + "'");
+      if (std::isinf(d * mm_per_unit))
+        fail(lines[k].first, "trc.row", "column " + std::to_string(c + 1) + " (marker '" + names[(c - 2) / 3] +
+                                            "'): " + s + " overflows a double when converted to mm");
       row[c - 2] = d * mm_per_unit;
     }
     rows.push_back(std::move(row));
