@@ -50,12 +50,17 @@ int run(const DriveArgs& a) {
       static_cast<long long>(mesh.vertex_count()), w.markers.size(), frames.size(), static_cast<long long>(a.stride));
   if (ext == ".obj") {
     const std::string stem = a.out.substr(0, a.out.size() - 4);
+    std::vector<std::string> paths;
     for (std::size_t i = 0; i < seq.frames.size(); ++i) {
       char num[32];
       std::snprintf(num, sizeof num, "_%06lld.obj", static_cast<long long>(seq.frames[i]));
-      optimark::io::write_obj(stem + num, mesh, &seq.positions[i],
-                              {"optimark drive: frame " + std::to_string(seq.frames[i]) + " of " + in.capture.source});
+      paths.push_back(stem + num);
     }
+    // Every frame file is an output: none may name an input (checked before writing any).
+    for (const auto& path : paths) refuse_overwrite(path, {a.pre.input, a.pre.regions, a.layout, a.mesh, a.weights});
+    for (std::size_t i = 0; i < seq.frames.size(); ++i)
+      optimark::io::write_obj(paths[i], mesh, &seq.positions[i],
+                              {"optimark drive: frame " + std::to_string(seq.frames[i]) + " of " + in.capture.source});
     std::printf("drive: wrote %zu OBJ frames %s_NNNNNN.obj\n", seq.frames.size(), stem.c_str());
   } else {
     optimark::io::write_gltf_animation(a.out, mesh, seq);

@@ -76,8 +76,13 @@ struct RegionMap {
   }
 };
 
+/// Coordinates beyond +-1e12 mm (a million kilometres) are refused by validate_capture: no
+/// capture volume is that large, and products of such values overflow a double's covariance
+/// sums (1e200^2 = inf) into NaN correlations.
+inline constexpr double max_coordinate_mm = 1e12;
+
 /// Checks that a capture is well formed: names unique and non-empty, matrix sizes agree,
-/// no infinities. A sample with any NaN coordinate counts as missing (Capture::present).
+/// no infinities, coordinates within +-max_coordinate_mm. A sample with any NaN coordinate counts as missing (Capture::present).
 /// Throws invalid_input naming the problem.
 inline void validate_capture(const Capture& capture) {
   const Index m = capture.markers();
@@ -113,12 +118,21 @@ inline void validate_capture(const Capture& capture) {
   }
   // Column by column: the matrix is column-major, and a dense capture has 10^5 columns.
   for (Index c = 0; c < capture.positions.cols(); ++c)
-    for (Index t = 0; t < capture.frames(); ++t)
-      if (std::isinf(capture.positions(t, c)))
+    for (Index t = 0; t < capture.frames(); ++t) {
+      const double v = capture.positions(t, c);
+      if (std::isinf(v))
         throw invalid_input("capture.infinite",
                             "capture '" + capture.source + "': marker '" +
                                 capture.marker_names[std::size_t(c / 3)] + "' frame " +
                                 std::to_string(t) + " has an infinite coordinate");
+      if (std::abs(v) > max_coordinate_mm)
+        throw invalid_input("capture.out_of_range",
+                            "capture '" + capture.source + "': marker '" +
+                                capture.marker_names[std::size_t(c / 3)] + "' frame " +
+                                std::to_string(t) + " has a coordinate of " + std::to_string(v) +
+                                " mm, beyond +-1e12 mm (squares of such values overflow the "
+                                "covariance; is the unit wrong?)");
+    }
 }
 
 }  // namespace optimark
