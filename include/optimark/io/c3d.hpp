@@ -183,6 +183,16 @@ struct C3DFile {
     return nullptr;
   }
 
+  /// True when marker m's stored coordinates at frame t lie within +-max_coordinate_mm
+  /// (types.hpp). Real files store garbage such as 1e24 mm with a valid residual word: the
+  /// Capture treats such a sample as missing (parse_c3d warns how many there are);
+  /// `positions` here keeps what the file stores.
+  bool within_range(Index t, Index m) const {
+    for (int a = 0; a < 3; ++a)
+      if (std::abs(positions(t, 3 * m + a)) > max_coordinate_mm) return false;
+    return true;
+  }
+
   /// The capture: positions and residuals as above, frame_rate, source. Residuals are -1
   /// wherever the position is NaN (NaN coordinates with a valid word count as missing, and
   /// all three coordinates of such a sample become NaN).
@@ -198,7 +208,8 @@ struct C3DFile {
     for (Index t = 0; t < positions.rows(); ++t)
       for (Index m = 0; m < point_count; ++m)
         if (!(std::isfinite(positions(t, 3 * m)) && std::isfinite(positions(t, 3 * m + 1)) &&
-              std::isfinite(positions(t, 3 * m + 2)))) {
+              std::isfinite(positions(t, 3 * m + 2))) ||
+            !within_range(t, m)) {
           c.residuals(t, m) = -1;
           // Missing means all three coordinates NaN (types.hpp), also when only one was.
           c.positions.block<1, 3>(t, 3 * m).setConstant(std::numeric_limits<double>::quiet_NaN());
@@ -653,6 +664,7 @@ inline C3DFile parse_c3d(const std::string& bytes, const std::string& name,
   const Index M = f.point_count;
   f.last_frame = f.first_frame + T - 1;
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  long long out_of_range = 0;  // valid samples beyond max_coordinate_mm (see within_range)
   f.positions.setConstant(T, 3 * M, nan);
   f.residuals.setConstant(T, M, -1);
   f.camera_masks.setConstant(T, M, -1);
@@ -685,8 +697,12 @@ inline C3DFile parse_c3d(const std::string& bytes, const std::string& name,
       f.residuals(t, m) = static_cast<double>(w16 & 0xFF) * abs_scale * f.mm_per_unit;
       f.camera_masks(t, m) = static_cast<int>((w16 >> 8) & 0xFF);
       for (int a = 0; a < 3; ++a) f.positions(t, 3 * m + a) = xyz[a] * f.mm_per_unit;
+      if (!f.within_range(t, m)) ++out_of_range;
     }
   }
+  if (out_of_range > 0)
+    f.warnings.push_back(std::to_string(out_of_range) + " sample(s) with a valid residual lie beyond +-1e12 mm: "
+                         "missing in the capture");
   return f;
 }
 

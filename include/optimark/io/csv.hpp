@@ -271,6 +271,7 @@ inline CsvReadResult parse_csv(const std::string& text, const std::string& name 
            "the time column's median step " + csv_detail::format_number(steps[steps.size() / 2]) +
                " s gives no finite frame rate");
   }
+  detail::require_coordinate_range(cap, name);
   return result;
 }
 

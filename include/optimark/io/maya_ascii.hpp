@@ -528,6 +528,7 @@ inline MayaAsciiTake parse_maya_ascii(const std::string& text, const std::string
   cap.frame_rate = rate;
   take.key_times.resize(static_cast<std::size_t>(T));
   for (Index t = 0; t < T; ++t) take.key_times[std::size_t(t)] = t0 + static_cast<double>(t) * step;
+  detail::require_coordinate_range(take.capture, name);
   return take;
 }
 

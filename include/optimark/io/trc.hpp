@@ -245,6 +245,7 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
         c.positions(t, static_cast<Index>(3 * m) + a) =
             present ? r[3 * m + std::size_t(a)] : std::numeric_limits<double>::quiet_NaN();
     }
+  detail::require_coordinate_range(c, name);
   return c;
 }
 
