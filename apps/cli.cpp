@@ -85,6 +85,11 @@ Input Preprocess::load(const Log& log) {
                              {"gaps_filled", filled.report.gaps_filled},
                              {"samples_filled", filled.report.samples_filled},
                              {"gaps_left", filled.report.gaps_left}};
+    json per_marker = json::object();
+    for (std::size_t m = 0; m < filled.report.filled_per_marker.size(); ++m)
+      if (filled.report.filled_per_marker[m] > 0)
+        per_marker[in.capture.marker_names[m]] = filled.report.filled_per_marker[m];
+    report["gap_filling"]["samples_filled_per_marker"] = per_marker;
     in.capture = std::move(filled.capture);
   }
   if (stabilize != "none") {

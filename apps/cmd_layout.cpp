@@ -97,6 +97,16 @@ int run(const LayoutArgs& a) {
     json j = optimark::io::layout_to_json(result, in.capture);
     j["parameters"]["gaps"] = a.pairwise ? "pairwise-complete" : "listwise";
     for (const auto& item : pre.report.items()) j[item.key()] = item.value();
+    if (pre.report.contains("gap_filling")) {
+      // Per region: how many of its samples the gap filling supplied.
+      const json& per_marker = pre.report["gap_filling"]["samples_filled_per_marker"];
+      for (auto& region : j["regions"]) {
+        long long filled = 0;
+        for (const auto& name : region["markers"])
+          if (per_marker.contains(name.get<std::string>())) filled += per_marker[name.get<std::string>()].get<long long>();
+        region["samples_filled"] = filled;
+      }
+    }
     if (a.mirror) {
       j["mirror"] = mirror_report;
       for (const auto& t : twins)

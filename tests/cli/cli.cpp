@@ -213,10 +213,14 @@ TEST_SUITE("cli") {
                "a_x,a_y,a_z,b_x,b_y,b_z\n0,0,0,0,0,0\n1,2,0,2,1,0\n2,1,1,,,\n3,3,0,6,2,1\n4,2,2,8,5,0\n");
     REQUIRE(run_cli("layout -q --input " + q(csv) + " --stride 1 --json " + q(json)).exit_code == 0);
     CHECK(nlohmann::json::parse(read_text(json))["regions"][0]["frames_used"] == 4);
+    CHECK(nlohmann::json::parse(read_text(json))["regions"][0]["frames_dropped"] == 1);
     REQUIRE(run_cli("layout -q --input " + q(csv) + " --stride 1 --fill-gaps 1 --json " + q(json)).exit_code == 0);
     auto j = nlohmann::json::parse(read_text(json));
     CHECK(j["regions"][0]["frames_used"] == 5);
+    CHECK(j["regions"][0]["frames_dropped"] == 0);
+    CHECK(j["regions"][0]["samples_filled"] == 1);
     CHECK(j["gap_filling"]["samples_filled"] == 1);
+    CHECK(j["gap_filling"]["samples_filled_per_marker"]["b"] == 1);
     REQUIRE(run_cli("layout -q --input " + q(csv) + " --stride 1 --pairwise --json " + q(json)).exit_code == 0);
     j = nlohmann::json::parse(read_text(json));
     CHECK(j["parameters"]["gaps"] == "pairwise-complete");

@@ -127,6 +127,7 @@ inline ordered_json layout_to_json(const LayoutResult& result, const Capture& ca
                        {"markers", r.markers},
                        {"frames_sampled", r.frames_sampled},
                        {"frames_used", r.frames_used},
+                       {"frames_dropped", r.frames_sampled - r.frames_used},
                        {"rest_frame", r.rest_frame},
                        {"mean_correlation", r.mean_correlation},
                        {"threshold", r.threshold},
