@@ -40,7 +40,6 @@ void Preprocess::add_options(CLI::App* app) {
       ->check(CLI::IsMember({"linear", "cubic"}));
 }
 
-namespace {
 std::vector<std::string> split_names(const std::string& list) {
   std::vector<std::string> out;
   std::stringstream s(list);
@@ -49,7 +48,6 @@ std::vector<std::string> split_names(const std::string& list) {
     if (!item.empty()) out.push_back(item);
   return out;
 }
-}  // namespace
 
 Input Preprocess::load(const Log& log) {
   if (!regions.empty() && regions_by_prefix)

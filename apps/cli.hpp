@@ -44,6 +44,9 @@ Command add_influence_command(CLI::App& app);
 Command add_drive_command(CLI::App& app);
 Command add_evaluate_command(CLI::App& app);
 
+/// "a,b,,c" -> {"a", "b", "c"}: the comma-separated lists of the options.
+std::vector<std::string> split_names(const std::string& list);
+
 /// Throws invalid_input "cli.output_is_input" when `output` names one of `inputs`.
 void refuse_overwrite(const std::string& output, const std::vector<std::string>& inputs);
 

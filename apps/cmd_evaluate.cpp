@@ -35,15 +35,6 @@ struct EvalArgs {
   bool no_symmetry = false, no_region_minimum = false, quiet = false;
 };
 
-std::vector<std::string> split(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream s(list);
-  std::string item;
-  while (std::getline(s, item, ','))
-    if (!item.empty()) out.push_back(item);
-  return out;
-}
-
 /// --inputs: several takes of the same markers back to back, then the pre-processing of
 /// Preprocess (gap filling, stabilisation onto the first take's rest frame, regions).
 Input load_takes(Preprocess& pre, const std::vector<std::string>& files, const Log& log) {
@@ -82,7 +73,7 @@ Input load_takes(Preprocess& pre, const std::vector<std::string>& files, const L
   }
   if (pre.stabilize != "none") {
     optimark::StabilizeOptions o;
-    if (pre.stabilize != "auto") o.markers = split(pre.stabilize);
+    if (pre.stabilize != "auto") o.markers = split_names(pre.stabilize);
     optimark::StabilizeResult st = optimark::stabilize(in.capture, o);
     std::string stable;
     for (const auto& n : st.report.markers) stable += (stable.empty() ? "" : ",") + n;
@@ -132,7 +123,7 @@ int run(const EvalArgs& a) {
   refuse_overwrite(a.svg_out, {a.pre.input, a.pre.regions});
   if (!a.inputs.empty() && !a.pre.input.empty())
     throw optimark::invalid_input("cli.inputs", "--input and --inputs exclude each other");
-  const std::vector<std::string> methods = split(a.methods);
+  const std::vector<std::string> methods = split_names(a.methods);
   const std::vector<std::string> known = {"seed", "random", "farthest", "kmedoids", "qr", "greedy"};
   if (methods.empty()) throw optimark::invalid_input("cli.methods", "--methods names no method");
   for (const auto& m : methods)
@@ -140,7 +131,7 @@ int run(const EvalArgs& a) {
       throw optimark::invalid_input("cli.methods", "unknown method '" + m +
                                                        "' (known: seed, random, farthest, kmedoids, qr, greedy)");
   std::vector<Index> counts;
-  for (const auto& c : split(a.counts)) {
+  for (const auto& c : split_names(a.counts)) {
     char* end = nullptr;
     const long long v = std::strtoll(c.c_str(), &end, 10);
     if (end != c.c_str() + c.size() || v < 1)
@@ -153,7 +144,7 @@ int run(const EvalArgs& a) {
     throw optimark::invalid_input("cli.max_rmse", "--max-rmse-mm must be a positive number of mm");
 
   Preprocess pre = a.pre;
-  Input in = a.inputs.empty() ? pre.load(log) : load_takes(pre, split(a.inputs), log);
+  Input in = a.inputs.empty() ? pre.load(log) : load_takes(pre, split_names(a.inputs), log);
   if (!a.credit.empty()) in.credit += "; " + a.credit;
   optimark::EvaluationProtocol protocol;
   protocol.stride = a.stride;

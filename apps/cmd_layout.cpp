@@ -29,13 +29,7 @@ optimark::SymmetryPlane estimate_plane(const LayoutArgs& a, const Input& in, con
                                        optimark::Index frame) {
   const auto pairs = optimark::find_side_pairs(in.capture, tokens);
   std::vector<std::string> midline = in.midline;
-  if (!a.midline.empty()) {
-    midline.clear();
-    std::stringstream s(a.midline);
-    std::string item;
-    while (std::getline(s, item, ','))
-      if (!item.empty()) midline.push_back(item);
-  }
+  if (!a.midline.empty()) midline = split_names(a.midline);
   if (!midline.empty()) return optimark::plane_from_midline(in.capture, midline, frame);
   if (pairs.size() >= 3) return optimark::plane_from_pairs(in.capture, pairs, frame);
   throw optimark::invalid_input("mirror.no_plane",
