@@ -71,7 +71,11 @@ Input Preprocess::load(const Log& log) {
   }
   log("%lld frames, %lld markers, %.6g Hz", static_cast<long long>(in.capture.frames()),
       static_cast<long long>(in.capture.markers()), in.capture.frame_rate);
+  apply(in, log);
+  return in;
+}
 
+void Preprocess::apply(Input& in, const Log& log) {
   if (fill_gaps > 0) {
     const auto method = fill_method == "cubic" ? optimark::GapFill::cubic : optimark::GapFill::linear;
     optimark::GapFillResult filled = optimark::fill_gaps(in.capture, fill_gaps, method);
@@ -108,7 +112,6 @@ Input Preprocess::load(const Log& log) {
   }
   if (!regions.empty()) in.regions = optimark::io::read_regions_json(regions);
   if (regions_by_prefix) in.regions = optimark::regions_by_prefix(in.capture);
-  return in;
 }
 
 }  // namespace optimark_cli

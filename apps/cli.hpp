@@ -71,6 +71,8 @@ struct Preprocess {
   void add_options(CLI::App* app);
   /// Reads the input (or builds the built-in capture) and applies the steps above.
   Input load(const Log& log);
+  /// The steps above on a capture already read (e.g. several takes back to back).
+  void apply(Input& in, const Log& log);
 };
 
 }  // namespace optimark_cli

@@ -64,31 +64,7 @@ Input load_takes(Preprocess& pre, const std::vector<std::string>& files, const L
   in.regions = optimark::RegionMap::single(in.capture);
   log("%zu takes back to back: %lld frames, %lld markers", files.size(), static_cast<long long>(in.capture.frames()),
       static_cast<long long>(in.capture.markers()));
-  if (pre.fill_gaps > 0) {
-    const auto method = pre.fill_method == "cubic" ? optimark::GapFill::cubic : optimark::GapFill::linear;
-    optimark::GapFillResult filled = optimark::fill_gaps(in.capture, pre.fill_gaps, method);
-    pre.report["gap_filling"] = {{"max_frames", pre.fill_gaps}, {"method", pre.fill_method},
-                                 {"gaps_filled", filled.report.gaps_filled}, {"gaps_left", filled.report.gaps_left}};
-    in.capture = std::move(filled.capture);
-  }
-  if (pre.stabilize != "none") {
-    optimark::StabilizeOptions o;
-    if (pre.stabilize != "auto") o.markers = split_names(pre.stabilize);
-    optimark::StabilizeResult st = optimark::stabilize(in.capture, o);
-    std::string stable;
-    for (const auto& n : st.report.markers) stable += (stable.empty() ? "" : ",") + n;
-    log("stabilised on %s (%s): RMS residual %.3f mm, max %.3f mm", stable.c_str(),
-        st.report.automatic ? "automatic" : "given", st.report.rms_residual_mm, st.report.max_residual_mm);
-    pre.report["stabilization"] = {{"markers", st.report.markers},
-                                   {"automatic", st.report.automatic},
-                                   {"rest_frame", st.report.rest_frame},
-                                   {"rms_residual_mm", st.report.rms_residual_mm},
-                                   {"max_residual_mm", st.report.max_residual_mm},
-                                   {"frames_unaligned", st.report.frames_unaligned}};
-    in.capture = std::move(st.capture);
-  }
-  if (!pre.regions.empty()) in.regions = optimark::io::read_regions_json(pre.regions);
-  if (pre.regions_by_prefix) in.regions = optimark::regions_by_prefix(in.capture);
+  pre.apply(in, log);
   return in;
 }
 
