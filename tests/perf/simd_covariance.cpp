@@ -95,6 +95,38 @@ TEST_SUITE("simd_covariance") {
         }
   }
 
+  TEST_CASE_TEMPLATE("signed zeros are constant and one moved frame is not", Scalar, double, float) {
+    // The packers decide "some shifted value is non-zero" from the OR of the values' bits
+    // with the sign masked off: -0.0 must count as zero, a single non-zero frame anywhere
+    // (in the vector part or the scalar tail of a block) as motion.
+    for (Index n : {37, 300}) {
+      auto s = random_sample<Scalar>(n, 20, 0.0, std::uint64_t(n));
+      for (auto& x : s.axis) {
+        for (Index t = 0; t < n; ++t) x(t, 3) = (t % 2) ? Scalar(-0.0) : Scalar(0.0);
+        x.col(4).setZero();
+        x(n - 1, 4) = Scalar(0.5);  // the last frame: the scalar tail when n % 8 != 0
+        x.col(6).setConstant(Scalar(-0.0));
+        x(17, 6) = Scalar(-0.25);   // inside the vector part
+      }
+      const auto ref = optimark::pearson_per_axis(s, optimark::NaiveCovariance());
+      for (Isa isa : isas()) {
+        CAPTURE(optimark::simd::isa_name(isa));
+        CAPTURE(n);
+        optimark::SimdCovariance kernel(1, optimark::Accumulation::native, isa);
+        const auto got = optimark::pearson_per_axis(s, kernel);
+        const double tol = std::is_same<Scalar, double>::value ? 1e-10 : 2e-4;
+        CHECK(max_error(got, ref) <= tol);
+        for (std::size_t a = 0; a < 3; ++a)
+          for (Index i = 0; i < 20; ++i) CHECK(got[a](i, 3) == Scalar(i == 3 ? 1 : 0));
+        // Columns 4 and 6 move: their correlations with the others are not forced to 0
+        // (max_error above compares them with the reference; here that they are not zero).
+        CHECK(std::abs(double(ref[0](4, 0))) > 1e-3);
+        CHECK(std::abs(double(got[0](4, 0))) > 1e-3);
+        CHECK(std::abs(double(got[0](6, 0))) > 1e-3);
+      }
+    }
+  }
+
   TEST_CASE_TEMPLATE("compute() gives the population covariance of one axis", Scalar, double, float) {
     for (Isa isa : isas())
       for (Index m : {1, 7, 141})

@@ -172,9 +172,13 @@ class Engine {
               const Index r1 = std::min(rows, r0 + chunk);
               const T* cp = packed + std::size_t(c * NC / W) * ps;
               double* tile = tiles + offsets_[std::size_t(c)];
+              // Rows at or past j0 + NC - W see only the tile's last W columns on or above the
+              // diagonal (a tenth of the work at m = 141 lies in such half tiles).
+              const Index tail_from = ks_.kernel_tail ? c * NC + NC - W : rows;
               for (Index i0 = r0; i0 < r1; i0 += MR)
-                ks_.kernel(packed + std::size_t(i0 / W) * ps + std::size_t(i0 % W), cp, ps, kc,
-                           tile + std::size_t(i0) * std::size_t(NC));
+                (i0 >= tail_from ? ks_.kernel_tail : ks_.kernel)(
+                    packed + std::size_t(i0 / W) * ps + std::size_t(i0 % W), cp, ps, kc,
+                    tile + std::size_t(i0) * std::size_t(NC));
             }
           barrier.wait();
         }
@@ -187,8 +191,8 @@ class Engine {
   void covariance(int a, Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& C) const {
     C.resize(m_, m_);
     const double n = double(n_);
-    for (Index j = 0; j < m_; ++j)
-      for (Index i = 0; i <= j; ++i) C(i, j) = C(j, i) = Scalar(cov(a, i, j, n));
+    for_upper(a, [&](Index i, Index j, double cov) { C(i, j) = Scalar(cov); }, n);
+    mirror_upper(C);
   }
 
   /// Pearson correlation of axis a with the zero-variance rule (a column whose samples are all
@@ -202,17 +206,45 @@ class Engine {
       const double v = cov(a, j, j, n);
       inv_[std::size_t(j)] = (!nonzero_[a][std::size_t(j)] || !(v > 0)) ? 0.0 : 1.0 / std::sqrt(v);
     }
-    for (Index j = 0; j < m_; ++j) {
-      const double ij = inv_[std::size_t(j)];
-      for (Index i = 0; i < j; ++i)
-        R(i, j) = R(j, i) = Scalar(std::clamp(cov(a, i, j, n) * inv_[std::size_t(i)] * ij, -1.0, 1.0));
-      R(j, j) = Scalar(1);
-    }
+    const double* inv = inv_.data();
+    for_upper(a, [&](Index i, Index j, double cov) {
+      R(i, j) = i == j ? Scalar(1) : Scalar(std::clamp(cov * inv[i] * inv[j], -1.0, 1.0));
+    }, n);
+    mirror_upper(R);
   }
 
   const unsigned char* nonzero(int a) const { return nonzero_[a].data(); }
 
  private:
+  /// Calls f(i, j, cov_ij) for every i <= j < m in the tile store's order: column tile by
+  /// column tile, row by row, so the tile store is read contiguously and each of the NC
+  /// output columns is written sequentially (a naive j-then-i walk with an integer division
+  /// per entry took a tenth of the whole call at m = 2048).
+  template <typename F>
+  void for_upper(int a, F&& f, double n) const {
+    const Index NC = ks_.NC;
+    const double* u = sums_[a].data();
+    for (Index c = 0; c * NC < m_; ++c) {
+      const double* tile = tiles_[a].data() + offsets_[std::size_t(c)];
+      const Index j0 = c * NC, j1 = std::min(m_, j0 + NC);
+      for (Index i = 0; i < j1; ++i) {
+        const double* row = tile + std::size_t(i) * std::size_t(NC);
+        for (Index j = std::max(i, j0); j < j1; ++j) f(i, j, (row[j - j0] - u[i] * u[j] / n) / n);
+      }
+    }
+  }
+
+  /// Copies the upper triangle into the lower in 32 x 32 blocks (a column-by-column mirror
+  /// writes across m cache lines per column).
+  template <typename Mat>
+  static void mirror_upper(Mat& R) {
+    const Index m = R.rows(), B = 32;
+    for (Index jb = 0; jb < m; jb += B)
+      for (Index ib = 0; ib <= jb; ib += B)
+        for (Index j = jb; j < std::min(m, jb + B); ++j)
+          for (Index i = ib; i < std::min(j, ib + B); ++i) R(j, i) = R(i, j);
+  }
+
   double cov(int a, Index i, Index j, double n) const {  // i <= j
     const Index c = j / ks_.NC;
     const double s = tiles_[a][offsets_[std::size_t(c)] + std::size_t(i) * std::size_t(ks_.NC) + std::size_t(j % ks_.NC)];

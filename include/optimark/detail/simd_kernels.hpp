@@ -132,6 +132,7 @@ OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d(const double* rp, const
   __m512d a0 = _mm512_setzero_pd(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0, a7 = a0;
   __m512d b0 = a0, b1 = a0, b2 = a0, b3 = a0, b4 = a0, b5 = a0, b6 = a0, b7 = a0;
   const double* c1 = cp + ps;
+#pragma GCC unroll 4  // a quarter of the loop overhead: 6.5 -> 6.1 ms at 141 x 6000 x 3 axes
   for (Index t = 0; t < kc; ++t) {
     const __m512d x0 = _mm512_load_pd(cp + t * 8), x1 = _mm512_load_pd(c1 + t * 8);
     const double* r = rp + t * 8;
@@ -153,6 +154,23 @@ OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d(const double* rp, const
   }
 }
 
+/// The right half of that tile only (8 rows x columns 8..15), for the tile of a diagonal
+/// block whose left half lies below the diagonal: 8 FMAs per frame instead of 16.
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d_tail(const double* rp, const double* cp,
+                                                              std::size_t ps, Index kc, double* tile) {
+  __m512d acc[8];
+  for (int r = 0; r < 8; ++r) acc[r] = _mm512_setzero_pd();
+  const double* c1 = cp + ps;
+  for (Index t = 0; t < kc; ++t) {
+    const __m512d x1 = _mm512_load_pd(c1 + t * 8);
+    for (int r = 0; r < 8; ++r) acc[r] = _mm512_fmadd_pd(_mm512_set1_pd(rp[t * 8 + r]), x1, acc[r]);
+  }
+  for (int r = 0; r < 8; ++r) {
+    double* o = tile + r * 16 + 8;
+    _mm512_storeu_pd(o, _mm512_add_pd(_mm512_loadu_pd(o), acc[r]));
+  }
+}
+
 OPTIMARK_TARGET_AVX512 inline void add_ps_to_pd_avx512(double* o, __m512 v) {
   const __m512d lo = _mm512_cvtps_pd(_mm512_castps512_ps256(v));
   const __m512d hi = _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1)));
@@ -167,6 +185,7 @@ OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_f(const float* rp, const 
   __m512 a0 = _mm512_setzero_ps(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0, a7 = a0;
   __m512 b0 = a0, b1 = a0, b2 = a0, b3 = a0, b4 = a0, b5 = a0, b6 = a0, b7 = a0;
   const float* c1 = cp + ps;
+#pragma GCC unroll 4
   for (Index t = 0; t < kc; ++t) {
     const __m512 x0 = _mm512_load_ps(cp + t * 16), x1 = _mm512_load_ps(c1 + t * 16);
     const float* r = rp + t * 16;
@@ -185,6 +204,19 @@ OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_f(const float* rp, const 
     add_ps_to_pd_avx512(tile + r * 32, A[r]);
     add_ps_to_pd_avx512(tile + r * 32 + 16, B[r]);
   }
+}
+
+/// The right half of the float tile (8 rows x columns 16..31), as micro_kernel_avx512_d_tail.
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_f_tail(const float* rp, const float* cp,
+                                                              std::size_t ps, Index kc, double* tile) {
+  __m512 acc[8];
+  for (int r = 0; r < 8; ++r) acc[r] = _mm512_setzero_ps();
+  const float* c1 = cp + ps;
+  for (Index t = 0; t < kc; ++t) {
+    const __m512 x1 = _mm512_load_ps(c1 + t * 16);
+    for (int r = 0; r < 8; ++r) acc[r] = _mm512_fmadd_ps(_mm512_set1_ps(rp[t * 16 + r]), x1, acc[r]);
+  }
+  for (int r = 0; r < 8; ++r) add_ps_to_pd_avx512(tile + r * 32 + 16, acc[r]);
 }
 
 /// Packs a full panel of 8 double columns: 8x8 blocks transposed in registers (24 shuffles
@@ -220,12 +252,22 @@ OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_d(const double* const* col,
     f[5] = _mm512_shuffle_f64x2(ao15, bo15, 0xDD);
     f[3] = _mm512_shuffle_f64x2(ao37, bo37, 0x88);
     f[7] = _mm512_shuffle_f64x2(ao37, bo37, 0xDD);
+    __m512d d[8];
     for (int q = 0; q < 8; ++q) {
-      const __m512d d = _mm512_sub_pd(f[q], sh);
-      _mm512_store_pd(dst + (t + q) * 8, d);
-      sum = _mm512_add_pd(sum, d);
-      nz = static_cast<__mmask8>(nz | _mm512_cmp_pd_mask(d, _mm512_setzero_pd(), _CMP_NEQ_UQ));
+      d[q] = _mm512_sub_pd(f[q], sh);
+      _mm512_store_pd(dst + (t + q) * 8, d[q]);
     }
+    // Pairwise trees: one add and one compare on the loop-carried chains per 8 frames (a
+    // running add per frame made the packing latency-bound).
+    const __m512d s01 = _mm512_add_pd(d[0], d[1]), s23 = _mm512_add_pd(d[2], d[3]);
+    const __m512d s45 = _mm512_add_pd(d[4], d[5]), s67 = _mm512_add_pd(d[6], d[7]);
+    sum = _mm512_add_pd(sum, _mm512_add_pd(_mm512_add_pd(s01, s23), _mm512_add_pd(s45, s67)));
+    const __m512d n01 = _mm512_or_pd(d[0], d[1]), n23 = _mm512_or_pd(d[2], d[3]);
+    const __m512d n45 = _mm512_or_pd(d[4], d[5]), n67 = _mm512_or_pd(d[6], d[7]);
+    const __m512d any = _mm512_or_pd(_mm512_or_pd(n01, n23), _mm512_or_pd(n45, n67));
+    // Some bit besides the sign set in some frame <=> some shifted value != 0 (or NaN).
+    const __m512i mag = _mm512_andnot_si512(_mm512_set1_epi64(INT64_MIN), _mm512_castpd_si512(any));
+    nz = static_cast<__mmask8>(nz | _mm512_test_epi64_mask(mag, mag));
   }
   alignas(64) double s[8];
   _mm512_store_pd(s, sum);
@@ -367,6 +409,9 @@ struct KernelSet {
   int MR = 4;  // rows per tile (broadcast)
   int NC = 8;  // columns per tile (NV vectors of W)
   void (*kernel)(const T*, const T*, std::size_t, Index, double*) = nullptr;
+  /// The same tile's last W columns only (null = none): used where the first NC - W columns
+  /// lie wholly below the diagonal, i.e. i0 >= j0 + NC - W.
+  void (*kernel_tail)(const T*, const T*, std::size_t, Index, double*) = nullptr;
   /// Full-panel packer from a T source; null = the portable loop.
   void (*pack_same)(const T* const*, const T*, Index, T*, double*, unsigned char*) = nullptr;
 };
@@ -378,8 +423,10 @@ inline KernelSet<T> kernel_set(Isa isa) {
   if (isa == Isa::avx512) {
     if constexpr (std::is_same<T, double>::value) {
       k.W = 8, k.MR = 8, k.NC = 16, k.kernel = &micro_kernel_avx512_d, k.pack_same = &pack_panel_avx512_d;
+      k.kernel_tail = &micro_kernel_avx512_d_tail;
     } else {
       k.W = 16, k.MR = 8, k.NC = 32, k.kernel = &micro_kernel_avx512_f, k.pack_same = &pack_panel_avx512_f;
+      k.kernel_tail = &micro_kernel_avx512_f_tail;
     }
     return k;
   }
