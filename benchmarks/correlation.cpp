@@ -4,10 +4,12 @@
 // correlation matrices (means, centring, products, normalise) from [N, M] position matrices.
 //
 //   ./bench_correlation --benchmark_filter='markers:141/frames:6000'
-//   ./bench_correlation --benchmark_filter='-BM_CorrelationNaive.*/markers:2048'   # skip ~55 s/it
+//   ./bench_correlation --benchmark_filter='-BM_CorrelationNaive.*/markers:2048'   # skip ~25-55 s/it
 //   ./bench_correlation --benchmark_filter=BM_LayoutMatrixFree
 //
-// Families: BM_CorrelationNaive, BM_CorrelationEigenGemm (Xc^T Xc), BM_CorrelationEigenSyrk
+// Families: BM_CorrelationNaive (NaiveFullCovariance: the textbook loop, every entry its own
+// dot product, as measured in docs/perf-notes.md), BM_CorrelationNaiveTriangle
+// (NaiveCovariance, the test reference: one triangle, half the work), BM_CorrelationEigenGemm (Xc^T Xc), BM_CorrelationEigenSyrk
 // (RankUpdateCovariance), BM_CorrelationOpenBLAS (cblas_?syrk, one thread, when OpenBLAS was
 // found), BM_CorrelationOptimized (SimdCovariance, fused three-axis path), each <double> and
 // <float>; BM_LayoutMatrixFree (synthesize_dense + matrix-free layout, double, stride 1).
@@ -135,8 +137,14 @@ void run(benchmark::State& state) {
   state.SetItemsProcessed(int64_t(state.iterations()));
 }
 
+/// The textbook loop (docs/perf-notes.md's "naive scalar loop": both triangles, no symmetry).
 template <typename Scalar>
 void BM_CorrelationNaive(benchmark::State& state) {
+  run<Scalar, optimark::NaiveFullCovariance>(state);
+}
+/// The test reference: the same scalar loop over one triangle, mirrored (half the work).
+template <typename Scalar>
+void BM_CorrelationNaiveTriangle(benchmark::State& state) {
   run<Scalar, optimark::NaiveCovariance>(state);
 }
 template <typename Scalar>
@@ -188,6 +196,8 @@ void shapes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK_TEMPLATE(BM_CorrelationNaive, double)->Apply(shapes);
 BENCHMARK_TEMPLATE(BM_CorrelationNaive, float)->Apply(shapes);
+BENCHMARK_TEMPLATE(BM_CorrelationNaiveTriangle, double)->Apply(shapes);
+BENCHMARK_TEMPLATE(BM_CorrelationNaiveTriangle, float)->Apply(shapes);
 BENCHMARK_TEMPLATE(BM_CorrelationEigenGemm, double)->Apply(shapes);
 BENCHMARK_TEMPLATE(BM_CorrelationEigenGemm, float)->Apply(shapes);
 BENCHMARK_TEMPLATE(BM_CorrelationEigenSyrk, double)->Apply(shapes);

@@ -8,7 +8,8 @@
 //                                   //    both triangles filled
 //
 // NaiveCovariance is the definition, kept as the reference every optimised kernel is tested
-// against. RankUpdateCovariance centres once and forms the symmetric rank-N product with
+// against; NaiveFullCovariance is the textbook loop without symmetry, the benchmarks' naive
+// speed baseline. RankUpdateCovariance centres once and forms the symmetric rank-N product with
 // Eigen's selfadjointView().rankUpdate (one triangle, then mirrored); it keeps its centred
 // copy as a workspace between calls, because allocation dominated at face-region sizes
 // (docs/perf-notes.md "Allocate once").
@@ -52,6 +53,33 @@ struct NaiveCovariance {
         double s = 0;
         for (Index t = 0; t < n; ++t) s += (double(X(t, i)) - mean(i)) * (double(X(t, j)) - mean(j));
         C(i, j) = C(j, i) = Scalar(s / double(n));
+      }
+  }
+};
+
+/// The textbook loop -- the "naive scalar loop" that docs/perf-notes.md measured (267 ms at
+/// 141 x 6000 x 3 axes): centre a copy, then every entry of C its own dot product, both
+/// triangles, no symmetry used. It is the speed baseline of bench_correlation's
+/// BM_CorrelationNaive, kept beside NaiveCovariance (which already halves the work by
+/// symmetry, so would understate what a plain implementation costs). Tested against the
+/// definition like every kernel.
+struct NaiveFullCovariance {
+  static constexpr const char* name = "naive-full";
+
+  template <typename Derived>
+  void compute(const Eigen::MatrixBase<Derived>& X, Matrix<typename Derived::Scalar>& C) const {
+    using Scalar = typename Derived::Scalar;
+    const Index n = X.rows(), m = X.cols();
+    const Eigen::VectorXd mean = detail::column_means(X);
+    Eigen::MatrixXd xc(n, m);
+    for (Index j = 0; j < m; ++j)
+      for (Index t = 0; t < n; ++t) xc(t, j) = double(X(t, j)) - mean(j);
+    C.resize(m, m);
+    for (Index i = 0; i < m; ++i)
+      for (Index j = 0; j < m; ++j) {
+        double s = 0;
+        for (Index t = 0; t < n; ++t) s += xc(t, i) * xc(t, j);
+        C(i, j) = Scalar(s / double(n));
       }
   }
 };

@@ -43,7 +43,7 @@ long double definition(const optimark::Matrix<Scalar>& X, Index i, Index j) {
 }  // namespace
 
 TEST_SUITE("covariance") {
-  TEST_CASE_TEMPLATE("naive and rank-update kernels agree with the definition", Scalar, float, double) {
+  TEST_CASE_TEMPLATE("naive and rank-update and naive-full kernels agree with the definition", Scalar, float, double) {
     // Tolerances: relative to the product of the columns' standard deviations (the scale of
     // a covariance entry); double loses nothing measurable, float keeps ~6 digits after the
     // centring.
@@ -53,24 +53,29 @@ TEST_SUITE("covariance") {
         CAPTURE(m);
         CAPTURE(n);
         const auto X = random_axis<Scalar>(n, m, std::uint64_t(1000 * m + n));
-        optimark::Matrix<Scalar> Cn, Cf;
+        optimark::Matrix<Scalar> Cn, Cf, Cb;
         optimark::NaiveCovariance{}.compute(X, Cn);
+        optimark::NaiveFullCovariance{}.compute(X, Cb);  // the benchmarks' baseline
         optimark::RankUpdateCovariance fast;
         fast.compute(X, Cf);
         fast.compute(X, Cf);  // a second call reuses the workspace and must give the same
         REQUIRE(Cn.rows() == m);
         REQUIRE(Cf.rows() == m);
-        double worst_naive = 0, worst_fast = 0;
+        REQUIRE(Cb.rows() == m);
+        REQUIRE(Cb.cols() == m);
+        double worst_naive = 0, worst_fast = 0, worst_full = 0;
         for (Index i = 0; i < m; ++i)
           for (Index j = 0; j < m; ++j) {
             const long double d = definition(X, i, j);
             const double scale = std::sqrt(double(definition(X, i, i) * definition(X, j, j))) + 1e-30;
             worst_naive = std::max(worst_naive, std::abs(double(Cn(i, j) - d)) / scale);
             worst_fast = std::max(worst_fast, std::abs(double(Cf(i, j) - d)) / scale);
+            worst_full = std::max(worst_full, std::abs(double(Cb(i, j) - d)) / scale);
             CHECK(Cf(i, j) == Cf(j, i));
           }
         CHECK(worst_naive < tol);
         CHECK(worst_fast < tol);
+        CHECK(worst_full < tol);
       }
   }
 
