@@ -101,6 +101,7 @@ class Engine {
     const Index kc_max = std::max<Index>(8, block_frames);
     const std::size_t ps = std::size_t(kc_max) * std::size_t(W);
     T* packed = packed_.get(std::size_t(panels) * ps);
+    const T* zeros = zeros_.get(std::size_t(kc_max));  // AlignedBuffer zero-fills
 
     offsets_.assign(std::size_t(nct) + 1, 0);
     rows_.assign(std::size_t(nct), 0);
@@ -156,7 +157,12 @@ class Engine {
             double* su = sums_[a].data() + p * W;
             unsigned char* nz = nonzero_[a].data() + p * W;
             if constexpr (std::is_same<Src, T>::value) {
-              if (full && ks_.pack_same) {
+              if (ks_.pack_same) {
+                // Padding columns of the last panel read a block of zeros (shift 0: they pack
+                // to zeros, sum 0, never non-zero), so it too takes the vector packer.
+                if (!full)
+                  for (int c = 0; c < W; ++c)
+                    if (col[c] == nullptr) col[c] = zeros;
                 ks_.pack_same(col, sh, kc, dst, su, nz);
                 continue;
               }
@@ -255,6 +261,7 @@ class Engine {
   Index n_ = 0, m_ = 0;
   int axes_ = 0;
   AlignedBuffer<T> packed_;               // panels x KC x W, one axis at a time
+  AlignedBuffer<T> zeros_;                // KC zeros, the source of padding columns
   std::vector<double> tiles_[3];          // per axis, upper-triangle tiles of S
   std::vector<double> sums_[3];           // u, size = [mp]
   std::vector<unsigned char> nonzero_[3]; // size = [mp]
