@@ -20,7 +20,8 @@
 // packed, shifted, into panels of W columns stored frame-major (a transpose, done in
 // registers for double AVX-512); the upper triangle of S is covered by MR x NC register tiles
 // (AVX-512: 8 x 16 doubles / 8 x 32 floats; AVX2: 4 x 12 / 4 x 24), each a rank-kc update of
-// accumulators held in registers, added once per block to a double tile store. Packed rows
+// accumulators held in registers, added once per block to a double tile store; on AVX-512 a
+// tile whose left half lies below the diagonal computes its right half only. Packed rows
 // are processed in L2-sized chunks. The three axes of a sample are handled block by block in
 // one sweep, so the data is read from memory once; normalisation to correlation is one
 // O(m^2) pass at the end, fused with the centring correction.
