@@ -16,8 +16,8 @@ void round_trip(const Capture& c, const io::C3DWriteOptions& options, const char
     bytes = io::write_c3d_buffer(c, options);
   } catch (const invalid_input& e) {
     // Documented writer limits: labels over 255 bytes, coordinates outside float / int16
-    // storage, more frames than a C3D may declare, a first frame outside 1..65535 (the
-    // reader accepts a header first frame 0 and TRIAL start fields above 65535).
+    // storage, more frames than a C3D may declare, a first frame outside 0..65535 (the
+    // reader accepts TRIAL start fields above 65535) or frame 0 with no frames.
     if (optimark_fuzz::id_in(e.id(), {"c3d.write.label", "c3d.write.range", "c3d.write.too_many",
                                       "c3d.write.first_frame"}))
       return;

@@ -10,6 +10,7 @@
 #include <optimark/io/maya_ascii.hpp>
 #include <optimark/io/trc.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -68,15 +69,34 @@ TEST_SUITE("hardening") {
     }
   }
 
-  TEST_CASE("regression: a C3D whose header first frame is 0 reads - writing it like the file is a typed refusal") {
-    // fuzz_c3d: C3DWriteOptions::like(file) copies first_frame 0, which write_c3d_buffer
-    // refuses (1..65535). Documented writer limit, not a crash; the default writer works.
+  TEST_CASE("regression: a C3D whose header first frame is 0 reads and writes back as read") {
+    // fuzz_c3d: C3DWriteOptions::like(file) copies first_frame 0, which the writer used to
+    // refuse (1..65535). Real files start at 0 too; the writer now takes 0..65535.
     const io::C3DFile f = io::load_c3d(input("c3d_first_frame_0.c3d"));
     CHECK(f.first_frame == 0);
     CHECK(f.frames() == 3);
-    CHECK(thrown_id([&] { (void)io::write_c3d_buffer(f.to_capture(), io::C3DWriteOptions::like(f)); }) ==
-          "c3d.write.first_frame");
-    CHECK(io::parse_c3d_buffer(io::write_c3d_buffer(f.to_capture()), "b.c3d").frames() == 3);
+    const io::C3DFile g = io::parse_c3d(io::write_c3d_buffer(f.to_capture(), io::C3DWriteOptions::like(f)), "b.c3d");
+    CHECK(g.first_frame == 0);
+    CHECK(g.last_frame == 2);
+    REQUIRE(g.frames() == 3);
+    const Capture a = f.to_capture(), b = g.to_capture();
+    CHECK(a.marker_names == b.marker_names);
+    REQUIRE(a.positions.rows() == b.positions.rows());
+    REQUIRE(a.positions.cols() == b.positions.cols());
+    for (Index i = 0; i < a.positions.size(); ++i) {  // same storage: exact, gaps included
+      const double x = a.positions.data()[i], y = b.positions.data()[i];
+      CHECK((x == y || (std::isnan(x) && std::isnan(y))));
+    }
+    CHECK(io::parse_c3d(io::write_c3d_buffer(f.to_capture()), "b.c3d").first_frame == 1);
+    // No frames from frame 0 has no header encoding (last = -1): a typed refusal.
+    Capture empty = f.to_capture();
+    empty.positions.resize(0, empty.positions.cols());
+    empty.residuals.resize(0, 0);
+    io::C3DWriteOptions zero;
+    zero.first_frame = 0;
+    CHECK(thrown_id([&] { (void)io::write_c3d_buffer(empty, zero); }) == "c3d.write.first_frame");
+    zero.first_frame = -1;
+    CHECK(thrown_id([&] { (void)io::write_c3d_buffer(f.to_capture(), zero); }) == "c3d.write.first_frame");
   }
 
   TEST_CASE("regression: TRC marker names must be unique") {

@@ -731,7 +731,7 @@ struct C3DWriteOptions {
   double scale = -1.0;
   /// POINT:UNITS: "mm" (default), "cm" or "m". Coordinates are converted from mm.
   std::string units = "mm";
-  /// First frame number (header word 4), 1..65535. default = 1
+  /// First frame number (header word 4), 0..65535 (0 only with at least one frame). default = 1
   Index first_frame = 1;
   /// [T, M] camera masks (0..127) for present samples, or empty (masks 0).
   Eigen::MatrixXi camera_masks;
@@ -830,9 +830,16 @@ inline std::string write_c3d_buffer(const Capture& capture, const C3DWriteOption
   if (!std::isfinite(scale) || scale == 0)
     throw invalid_input("c3d.write.scale", where + ": scale must be finite and non-zero, got " +
                                                 std::to_string(options.scale));
-  if (options.first_frame < 1 || options.first_frame > 65535)
+  // The header's frame numbers are 16-bit; 1 is the norm, 0 occurs in real files (and is
+  // written back as read). An empty capture is written as last = first - 1, which first
+  // frame 0 cannot express.
+  if (options.first_frame < 0 || options.first_frame > 65535)
     throw invalid_input("c3d.write.first_frame",
-                        where + ": first_frame must be in 1..65535, got " + std::to_string(options.first_frame));
+                        where + ": first_frame must be in 0..65535, got " + std::to_string(options.first_frame));
+  if (options.first_frame == 0 && T == 0)
+    throw invalid_input("c3d.write.first_frame",
+                        where + ": a capture with no frames cannot start at frame 0 (the header would say "
+                                "last frame = -1); use first_frame >= 1");
   if (M > 65535)
     throw invalid_input("c3d.write.too_many_points", where + ": a C3D holds at most 65535 points, got " + std::to_string(M));
   if (static_cast<std::uint64_t>(T) > detail::c3d_max_frames)
