@@ -69,6 +69,7 @@
 #include "../errors.hpp"
 #include "../types.hpp"
 #include "detail/file_io.hpp"
+#include "detail/text.hpp"
 
 namespace optimark {
 namespace io {
@@ -305,13 +306,8 @@ class C3DBytes {
   C3DProcessor proc_ = C3DProcessor::intel;
 };
 
-inline std::string c3d_trim(const std::string& s) {
-  std::size_t a = 0, b = s.size();
-  auto blank = [](char c) { return c == ' ' || c == '\0' || c == '\t' || c == '\r' || c == '\n'; };
-  while (a < b && blank(s[a])) ++a;
-  while (b > a && blank(s[b - 1])) --b;
-  return s.substr(a, b - a);
-}
+/// C3D names and strings are padded with spaces or NULs.
+inline constexpr std::string_view c3d_blanks{" \0\t\r\n", 5};
 
 /// Most frames a C3D may declare before it is refused as absurd (2^28: 74 h at 1 kHz).
 constexpr std::uint64_t c3d_max_frames = std::uint64_t(1) << 28;
@@ -346,13 +342,13 @@ inline std::size_t c3d_read_parameters(const C3DBytes& in, std::size_t start, st
     if (gid < 0) {
       C3DGroup g;
       g.id = -gid;
-      g.name = c3d_trim(name);
+      g.name = trim(name, c3d_blanks);
       g.locked = len < 0;
       read_desc(g.description);
       declared.push_back(std::move(g));
     } else {
       C3DParameter prm;
-      prm.name = c3d_trim(name);
+      prm.name = trim(name, c3d_blanks);
       prm.locked = len < 0;
       prm.offset = record;
       in.need(p, 2, limit, "the type and dimension count of parameter '" + prm.name + "'");
@@ -382,7 +378,7 @@ inline std::size_t c3d_read_parameters(const C3DBytes& in, std::size_t start, st
       if (prm.type == -1) {
         const std::size_t width = nd == 0 ? 1 : static_cast<std::size_t>(prm.dims[0]);
         const std::size_t nstr = width == 0 ? 0 : static_cast<std::size_t>(count) / width;
-        for (std::size_t s = 0; s < nstr; ++s) prm.strings.push_back(c3d_trim(in.str(p + s * width, width)));
+        for (std::size_t s = 0; s < nstr; ++s) prm.strings.push_back(trim(in.str(p + s * width, width), c3d_blanks));
       } else {
         for (std::uint64_t k = 0; k < count; ++k) {
           const std::size_t q = p + static_cast<std::size_t>(k * esize);
@@ -403,7 +399,7 @@ inline std::size_t c3d_read_parameters(const C3DBytes& in, std::size_t start, st
                   std::to_string(next));
     const std::size_t np = off_pos + static_cast<std::size_t>(next);
     if (np >= limit) {
-      warnings.push_back("offset after " + c3d_trim(name) +
+      warnings.push_back("offset after " + trim(name, c3d_blanks) +
                          " points past the parameter section; stopped there");
       break;
     }

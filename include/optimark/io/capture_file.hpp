@@ -10,6 +10,7 @@
 #include "../errors.hpp"
 #include "../types.hpp"
 #include "c3d.hpp"
+#include "detail/text.hpp"
 #include "csv.hpp"
 #include "maya_ascii.hpp"
 #include "trc.hpp"
@@ -21,8 +22,7 @@ namespace io {
 inline std::string extension_of(const std::string& path) {
   std::string e = std::filesystem::path(path).extension().string();
   if (!e.empty() && e[0] == '.') e.erase(0, 1);
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  return e;
+  return detail::to_lower(e);
 }
 
 /// A capture read from `path`, with any warnings the reader had.

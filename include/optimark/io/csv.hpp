@@ -38,6 +38,7 @@
 #include "../errors.hpp"
 #include "../types.hpp"
 #include "detail/file_io.hpp"
+#include "detail/text.hpp"
 
 namespace optimark {
 namespace io {
@@ -48,18 +49,6 @@ struct CsvReadResult {
 };
 
 namespace csv_detail {
-
-inline std::string lower(std::string s) {
-  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-inline std::string trim(const std::string& s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-  return s.substr(a, b - a);
-}
 
 /// Splits one CSV line on `sep`, honouring double quotes ("" inside quotes is a quote).
 inline std::vector<std::string> split_csv_line(const std::string& line, char sep) {
@@ -111,19 +100,19 @@ inline int split_axis_suffix(const std::string& column, std::string& name) {
   if ((axis != 'x' && axis != 'y' && axis != 'z') ||
       (sep != '_' && sep != '.' && sep != ':' && sep != ' '))
     return -1;
-  name = trim(column.substr(0, column.size() - 2));
+  name = detail::trim(column.substr(0, column.size() - 2));
   if (name.empty()) return -1;
   return axis - 'x';
 }
 
 /// Parses a cell as a double (locale-independent). Empty, NaN, NA -> NaN. false = not a number.
 inline bool parse_cell(const std::string& raw, double& value) {
-  const std::string cell = trim(raw);
+  const std::string cell = detail::trim(raw);
   if (cell.empty()) {
     value = std::numeric_limits<double>::quiet_NaN();
     return true;
   }
-  const std::string l = lower(cell);
+  const std::string l = detail::to_lower(cell);
   if (l == "nan" || l == "na" || l == "-nan" || l == "+nan") {
     value = std::numeric_limits<double>::quiet_NaN();
     return true;
@@ -155,9 +144,9 @@ inline CsvReadResult parse_csv(const std::string& text, const std::string& name 
   // Header: the first non-empty line.
   while (std::getline(in, line)) {
     ++line_no;
-    if (!csv_detail::trim(line).empty()) break;
+    if (!detail::trim(line).empty()) break;
   }
-  if (csv_detail::trim(line).empty()) fail("empty", line_no, "expected a header row, found no text");
+  if (detail::trim(line).empty()) fail("empty", line_no, "expected a header row, found no text");
   if (line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);  // UTF-8 BOM
   const char sep = csv_detail::detect_separator(line);
   const std::vector<std::string> header = csv_detail::split_csv_line(line, sep);
@@ -169,8 +158,8 @@ inline CsvReadResult parse_csv(const std::string& text, const std::string& name 
   std::map<std::string, std::array<int, 3>> cols;  // name -> column of x, y, z
   std::vector<std::string> ignored;
   for (std::size_t c = 0; c < header.size(); ++c) {
-    const std::string h = csv_detail::trim(header[c]);
-    const std::string l = csv_detail::lower(h);
+    const std::string h = detail::trim(header[c]);
+    const std::string l = detail::to_lower(h);
     if (names.empty() && (l == "frame" || l == "frames" || l == "frame#") && frame_col < 0) {
       frame_col = int(c);
       continue;
@@ -202,7 +191,7 @@ inline CsvReadResult parse_csv(const std::string& text, const std::string& name 
       markers.push_back(n);
     } else {
       for (int k = 0; k < 3; ++k)
-        if (a[std::size_t(k)] >= 0) ignored.push_back(csv_detail::trim(header[std::size_t(a[std::size_t(k)])]));
+        if (a[std::size_t(k)] >= 0) ignored.push_back(detail::trim(header[std::size_t(a[std::size_t(k)])]));
     }
   }
   if (markers.empty())
@@ -219,7 +208,7 @@ inline CsvReadResult parse_csv(const std::string& text, const std::string& name 
   std::vector<double> times;
   while (std::getline(in, line)) {
     ++line_no;
-    if (csv_detail::trim(line).empty()) continue;
+    if (detail::trim(line).empty()) continue;
     const std::vector<std::string> cells = csv_detail::split_csv_line(line, sep);
     if (cells.size() > header.size())
       fail("too_many_cells", line_no,
@@ -232,8 +221,8 @@ inline CsvReadResult parse_csv(const std::string& text, const std::string& name 
         double v = std::numeric_limits<double>::quiet_NaN();
         if (c < cells.size() && !csv_detail::parse_cell(cells[c], v))
           fail("not_a_number", line_no,
-               "column " + std::to_string(c + 1) + " ('" + csv_detail::trim(header[c]) +
-                   "'): expected a number, empty, NaN or NA, found '" + csv_detail::trim(cells[c]) + "'");
+               "column " + std::to_string(c + 1) + " ('" + detail::trim(header[c]) +
+                   "'): expected a number, empty, NaN or NA, found '" + detail::trim(cells[c]) + "'");
         if (std::isinf(v))
           fail("infinite", line_no, "column " + std::to_string(c + 1) + ": infinite coordinate");
         row[3 * m + std::size_t(a)] = v;

@@ -5,6 +5,7 @@
 
 #include "../errors.hpp"
 #include "../mesh.hpp"
+#include "detail/text.hpp"
 #include "gltf.hpp"
 #include "obj.hpp"
 
@@ -16,9 +17,7 @@ inline std::string lower_extension(const std::string& path) {
   const std::size_t dot = path.find_last_of('.');
   const std::size_t slash = path.find_last_of('/');
   if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string e = path.substr(dot);
-  for (char& c : e) c = char((c >= 'A' && c <= 'Z') ? c - 'A' + 'a' : c);
-  return e;
+  return to_lower(path.substr(dot));
 }
 }  // namespace detail
 

@@ -36,23 +36,12 @@
 #include "../errors.hpp"
 #include "../types.hpp"
 #include "detail/file_io.hpp"
+#include "detail/text.hpp"
 
 namespace optimark {
 namespace io {
 
 namespace detail {
-
-inline std::string trc_trim(const std::string& s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && (s[a] == ' ' || s[a] == '\t' || s[a] == '\r')) ++a;
-  while (b > a && (s[b - 1] == ' ' || s[b - 1] == '\t' || s[b - 1] == '\r')) --b;
-  return s.substr(a, b - a);
-}
-
-inline std::string trc_lower(std::string s) {
-  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 /// Cells of a line: split at tabs when it has one (empty cells kept), else at space runs.
 inline std::vector<std::string> trc_cells(const std::string& line) {
@@ -61,7 +50,7 @@ inline std::vector<std::string> trc_cells(const std::string& line) {
     std::size_t start = 0;
     while (true) {
       const std::size_t tab = line.find('\t', start);
-      out.push_back(trc_trim(line.substr(start, tab == std::string::npos ? std::string::npos : tab - start)));
+      out.push_back(trim(line.substr(start, tab == std::string::npos ? std::string::npos : tab - start)));
       if (tab == std::string::npos) break;
       start = tab + 1;
     }
@@ -103,7 +92,7 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
       if (nl == std::string::npos) nl = text.size();
       std::string l = text.substr(start, nl - start);
       if (!l.empty() && l.back() == '\r') l.pop_back();
-      if (!detail::trc_trim(l).empty()) lines.emplace_back(no, l);
+      if (!detail::trim(l).empty()) lines.emplace_back(no, l);
       start = nl + 1;
       ++no;
     }
@@ -120,7 +109,7 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
   {
     const auto& l = need_line("the 'PathFileType' line");
     const auto cells = detail::trc_cells(l.second);
-    if (cells.empty() || detail::trc_lower(cells[0]) != "pathfiletype")
+    if (cells.empty() || detail::to_lower(cells[0]) != "pathfiletype")
       fail(l.first, "trc.header", "expected the first line to start with 'PathFileType', got '" +
                                       l.second.substr(0, 40) + "'");
   }
@@ -133,7 +122,7 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
   double mm_per_unit = 0;
   bool have_units = false;
   for (std::size_t i = 0; i < keys.size(); ++i) {
-    const std::string key = detail::trc_lower(keys[i]);
+    const std::string key = detail::to_lower(keys[i]);
     if (key.empty()) continue;
     const std::string v = i < values.size() ? values[i] : "";
     auto num = [&](const std::string& what) {
@@ -155,7 +144,7 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
       (key == "numframes" ? num_frames : num_markers) = static_cast<long long>(d);
     }
     else if (key == "units") {
-      const std::string u = detail::trc_lower(v);
+      const std::string u = detail::to_lower(v);
       have_units = true;
       if (u == "mm" || u == "millimeters" || u == "millimetres") mm_per_unit = 1;
       else if (u == "cm" || u == "centimeters" || u == "centimetres") mm_per_unit = 10;
@@ -173,7 +162,7 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
   std::vector<std::string> names;
   {
     const auto cells = detail::trc_cells(names_line.second);
-    if (cells.size() < 2 || detail::trc_lower(cells[0]).rfind("frame", 0) != 0)
+    if (cells.size() < 2 || detail::to_lower(cells[0]).rfind("frame", 0) != 0)
       fail(names_line.first, "trc.header", "expected the marker line to start with 'Frame#' and 'Time'");
     for (std::size_t i = 2; i < cells.size(); ++i)
       if (!cells[i].empty()) names.push_back(cells[i]);
@@ -213,7 +202,7 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
     std::vector<double> row(3 * M, std::numeric_limits<double>::quiet_NaN());
     for (std::size_t c = 2; c < cells.size(); ++c) {
       const std::string& s = cells[c];
-      if (s.empty() || detail::trc_lower(s) == "nan") continue;
+      if (s.empty() || detail::to_lower(s) == "nan") continue;
       char* e = nullptr;
       const double d = std::strtod(s.c_str(), &e);
       if (*e != '\0' || std::isinf(d))
@@ -276,7 +265,7 @@ inline std::string write_trc_buffer(const Capture& capture, const std::string& f
     throw invalid_input("trc.write.units", "write_trc('" + capture.source + "'): units must be mm, cm or m, got '" +
                                                options.units + "'");
   for (const auto& n : capture.marker_names)
-    if (n.find_first_of("\t\r\n") != std::string::npos || detail::trc_trim(n) != n)
+    if (n.find_first_of("\t\r\n") != std::string::npos || detail::trim(n) != n)
       throw invalid_input("trc.write.name", "write_trc('" + capture.source + "'): marker name '" + n +
                                                 "' has a tab, a line break or surrounding blanks");
   const Index T = capture.frames(), M = capture.markers();
