@@ -49,6 +49,20 @@ std::vector<std::string> split_names(const std::string& list) {
   return out;
 }
 
+void add_mesh_units_option(CLI::App* cmd, std::string& units) {
+  cmd->add_option("--mesh-units", units,
+                  "unit of the --mesh file: auto (glTF: metres, its specification's unit; OBJ: mm), mm, cm "
+                  "or m (default auto)")
+      ->check(CLI::IsMember({"auto", "mm", "cm", "m"}));
+}
+
+double mesh_mm_per_unit(const std::string& units) {
+  if (units == "mm") return 1.0;
+  if (units == "cm") return 10.0;
+  if (units == "m") return 1000.0;
+  return 0.0;
+}
+
 Input Preprocess::load(const Log& log) {
   if (!regions.empty() && regions_by_prefix)
     throw optimark::invalid_input("cli.regions", "--regions and --regions-by-prefix exclude each other");

@@ -47,6 +47,12 @@ Command add_evaluate_command(CLI::App& app);
 /// "a,b,,c" -> {"a", "b", "c"}: the comma-separated lists of the options.
 std::vector<std::string> split_names(const std::string& list);
 
+/// Adds --mesh-units auto|mm|cm|m (the unit of the --mesh file) to `cmd`, stored in `units`.
+void add_mesh_units_option(CLI::App* cmd, std::string& units);
+/// Millimetres per mesh unit for a --mesh-units value: auto = 0 (the format's own: glTF
+/// metres, OBJ mm), mm 1, cm 10, m 1000.
+double mesh_mm_per_unit(const std::string& units);
+
 /// Throws invalid_input "cli.output_is_input" when `output` names one of `inputs`.
 void refuse_overwrite(const std::string& output, const std::vector<std::string>& inputs);
 

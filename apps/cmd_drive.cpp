@@ -21,7 +21,7 @@ namespace {
 
 struct DriveArgs {
   Preprocess pre;
-  std::string layout, weights, mesh, out;
+  std::string layout, weights, mesh, out, mesh_units = "auto";
   optimark::Index stride = 1, max_frames = 0;
   bool quiet = false;
 };
@@ -36,7 +36,7 @@ int run(const DriveArgs& a) {
   Preprocess pre = a.pre;
   Input in = pre.load(log);
   const LayoutInput layout = read_layout_for(a.layout, in.capture);
-  const optimark::Mesh mesh = optimark::io::read_mesh(a.mesh);
+  const optimark::Mesh mesh = optimark::io::read_mesh(a.mesh, mesh_mm_per_unit(a.mesh_units));
   const optimark::InfluenceWeights w = optimark::io::read_weights(a.weights);
   if (w.vertices() != mesh.vertex_count())
     throw optimark::invalid_input("drive.size", "weights '" + a.weights + "' are for " + std::to_string(w.vertices()) +
@@ -58,12 +58,17 @@ int run(const DriveArgs& a) {
     }
     // Every frame file is an output: none may name an input (checked before writing any).
     for (const auto& path : paths) refuse_overwrite(path, {a.pre.input, a.pre.regions, a.layout, a.mesh, a.weights});
-    for (std::size_t i = 0; i < seq.frames.size(); ++i)
-      optimark::io::write_obj(paths[i], mesh, &seq.positions[i],
-                              {"optimark drive: frame " + std::to_string(seq.frames[i]) + " of " + in.capture.source});
+    // OBJ frames in the unit the mesh was read in when --mesh-units names one, else mm.
+    const double unit = a.mesh_units == "auto" ? 1.0 : mesh_mm_per_unit(a.mesh_units);
+    for (std::size_t i = 0; i < seq.frames.size(); ++i) {
+      const Eigen::MatrixXd frame = seq.positions[i] / unit;
+      optimark::io::write_obj(paths[i], mesh, &frame,
+                              {"optimark drive: frame " + std::to_string(seq.frames[i]) + " of " + in.capture.source +
+                               " (" + (a.mesh_units == "auto" ? std::string("mm") : a.mesh_units) + ")"});
+    }
     std::printf("drive: wrote %zu OBJ frames %s_NNNNNN.obj\n", seq.frames.size(), stem.c_str());
   } else {
-    optimark::io::write_gltf_animation(a.out, mesh, seq);
+    optimark::io::write_gltf_animation(a.out, mesh, seq);  // metres, as glTF specifies
     std::printf("drive: wrote %s (%zu morph targets, %.3f s)\n", a.out.c_str(), seq.frames.size(),
                 double(seq.frames.back() - seq.frames.front()) / seq.frame_rate);
   }
@@ -79,8 +84,11 @@ Command add_drive_command(CLI::App& app) {
   cmd->add_option("--layout", args->layout, "layout report from `optimark layout --json`")->required();
   cmd->add_option("--weights", args->weights, "weights from `optimark influence` (.csv or .json)")->required();
   cmd->add_option("--mesh", args->mesh, "the mesh the weights are for (.obj, .gltf, .glb)")->required();
-  cmd->add_option("--out", args->out, ".gltf / .glb (morph targets + animation) or .obj (one file per frame)")
+  cmd->add_option("--out", args->out,
+                  ".gltf / .glb (morph targets + animation, metres) or .obj (one file per frame, in --mesh-units, "
+                  "mm for auto)")
       ->required();
+  add_mesh_units_option(cmd, args->mesh_units);
   cmd->add_option("--stride", args->stride, "export every N-th frame (default 1)");
   cmd->add_option("--max-frames", args->max_frames, "export at most this many frames (default 0: all)");
   cmd->add_flag("--quiet,-q", args->quiet, "no progress messages on stderr");

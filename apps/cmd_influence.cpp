@@ -15,7 +15,7 @@ namespace {
 
 struct InfluenceArgs {
   Preprocess pre;
-  std::string layout, mesh, out, json_out, svg_out, kernel = "wendland-c2";
+  std::string layout, mesh, out, json_out, svg_out, kernel = "wendland-c2", mesh_units = "auto";
   double radius = 0;
   optimark::Index max_influences = 0;
   bool quiet = false;
@@ -29,7 +29,7 @@ int run(const InfluenceArgs& a) {
   const LayoutInput layout = read_layout_for(a.layout, in.capture);
   optimark::Mesh mesh;
   if (!a.mesh.empty()) {
-    mesh = optimark::io::read_mesh(a.mesh);
+    mesh = optimark::io::read_mesh(a.mesh, mesh_mm_per_unit(a.mesh_units));
     log("mesh %s: %lld vertices, %zu faces", a.mesh.c_str(), static_cast<long long>(mesh.vertex_count()),
         mesh.faces.size());
   } else {
@@ -78,7 +78,9 @@ Command add_influence_command(CLI::App& app) {
   args->pre.add_options(cmd);
   cmd->add_option("--layout", args->layout, "layout report from `optimark layout --json` (of the same capture)")
       ->required();
-  cmd->add_option("--mesh", args->mesh, "mesh (.obj, .gltf, .glb) in the capture's frame, mm; default: the dense markers");
+  cmd->add_option("--mesh", args->mesh,
+                  "mesh (.obj, .gltf, .glb) in the capture's frame (see --mesh-units); default: the dense markers");
+  add_mesh_units_option(cmd, args->mesh_units);
   cmd->add_option("--out", args->out, "weights: .csv (vertex,marker,weight) or .json")->required();
   cmd->add_option("--json", args->json_out, "also write the weights as JSON here");
   cmd->add_option("--svg", args->svg_out, "write the influence picture (SVG) here");

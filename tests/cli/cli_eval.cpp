@@ -1,5 +1,8 @@
 // influence -> drive -> evaluate end to end on the built-in capture, and every error path's
 // one line and exit code 2.
+#include <array>
+#include <cmath>
+#include <sstream>
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
@@ -68,6 +71,43 @@ TEST_SUITE("cli") {
     const auto frame0 = objseq.parent_path() / "anim_000000.obj";
     CHECK(read_text(frame0).find("\nf 1 2 3\n") != std::string::npos);
     CHECK(std::filesystem::exists(objseq.parent_path() / "anim_015000.obj"));
+
+    // Units. The glTF drive wrote is in metres (its rest mesh: the OBJ's mm / 1000) ...
+    const auto& acc = g["accessors"][g["meshes"][0]["primitives"][0]["attributes"]["POSITION"].get<int>()];
+    CHECK(acc["max"][0].get<double>() == doctest::Approx(0.5));  // the far vertex, 500 mm
+    // ... and read back as a mesh (auto: metres) it is the OBJ's mesh again.
+    const auto gw = temp_path("gltf_w.csv"), gw_m = temp_path("gltf_w_m.csv");
+    const auto rg = run_cli("influence --quiet --layout " + q(layout) + " --mesh " + q(gltf) + " --out " + q(gw));
+    INFO(rg.output);
+    REQUIRE(rg.exit_code == 0);
+    CHECK(rg.output.find("1 vertex(es) beyond the radius") != std::string::npos);
+    REQUIRE(run_cli("influence --quiet --layout " + q(layout) + " --mesh " + q(gltf) + " --mesh-units m --out " +
+                    q(gw_m)).exit_code == 0);
+    CHECK(read_text(gw_m) == read_text(gw));
+    CHECK(run_cli("influence --quiet --layout " + q(layout) + " --mesh " + q(gltf) + " --mesh-units furlong --out " +
+                  q(temp_path("x.csv"))).exit_code != 0);
+    // An OBJ read as centimetres is driven in mm and written back in centimetres: the frame's
+    // displacement from the input mesh is the mm run's divided by 10.
+    const auto objcm = temp_path("cm.obj");
+    REQUIRE(run_cli("drive --quiet --layout " + q(layout) + " --weights " + q(mw) + " --mesh " + q(mesh) +
+                    " --mesh-units cm --out " + q(objcm) + " --stride 5000").exit_code == 0);
+    const auto first_vertex = [](const std::string& text) {
+      const std::size_t at = text.find("\nv ");
+      std::istringstream in(text.substr(at + 3));
+      double x = 0, y = 0, z = 0;
+      in >> x >> y >> z;
+      return std::array<double, 3>{x, y, z};
+    };
+    const auto v_in = first_vertex("\n" + read_text(mesh)),
+               v_mm = first_vertex(read_text(objseq.parent_path() / "anim_015000.obj")),
+               v_cm = first_vertex(read_text(objcm.parent_path() / "cm_015000.obj"));
+    double moved = 0;
+    for (int k = 0; k < 3; ++k) {
+      moved += std::abs(v_mm[k] - v_in[k]);
+      CHECK(v_cm[k] - v_in[k] == doctest::Approx((v_mm[k] - v_in[k]) / 10).epsilon(1e-5));
+    }
+    CHECK(moved > 0.05);  // frame 15000 moves the vertex (else the check above is empty)
+    CHECK(read_text(objcm.parent_path() / "cm_015000.obj").find("(cm)") != std::string::npos);
 
     const auto re = run_cli("evaluate --quiet --counts 6,8 --draws 3 --stride 25 --max-rmse-mm 2.5 --json " + q(eval) +
                             " --svg " + q(curve));

@@ -4,6 +4,9 @@
 #include <optimark/io/gltf.hpp>
 
 #include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
 
 #include <optimark/io/mesh_file.hpp>
 #include <optimark/io/obj.hpp>
@@ -99,7 +102,7 @@ TEST_SUITE("eval") {
       const auto p = optimark_test::temp_path(name);
       io::write_gltf_animation(p.string(), m, seq);
       const io::GltfMesh g = io::read_gltf_mesh(p.string());
-      CHECK((g.mesh.vertices - m.vertices).norm() < 1e-6);
+      CHECK((g.mesh.vertices - m.vertices).norm() < 1e-5);  // float metres: ~1e-6 mm at 10 mm
       REQUIRE(g.mesh.faces.size() == 2);  // the quad, fan-triangulated
       CHECK(g.mesh.faces[1].vertex == std::vector<Index>{0, 2, 3});
       REQUIRE(g.morph_targets.size() == 3);
@@ -122,6 +125,50 @@ TEST_SUITE("eval") {
     const io::GltfMesh gp = io::read_gltf_mesh(pp.string());
     CHECK(gp.mesh.faces.empty());
     CHECK(gp.mesh.vertices.rows() == 4);
+  }
+
+  TEST_CASE("glTF is in metres: written in m - read back in mm - other units on request") {
+    Mesh m;
+    m.vertices.resize(3, 3);
+    m.vertices << -40, 0, 1000, 60, 0, 1000, 0, 80, 1020;  // mm
+    m.faces.push_back({{0, 1, 2}, {}, {}});
+    DrivenSequence seq;
+    seq.frames = {0};
+    seq.positions.push_back(m.vertices);
+    seq.positions[0](2, 1) += 5;  // vertex 2 up 5 mm
+    const auto j = nlohmann::json::parse(io::gltf_animation_to_string(m, seq));
+    const auto& pos = j["accessors"][j["meshes"][0]["primitives"][0]["attributes"]["POSITION"].get<int>()];
+    // Hand-derived: the bounding box in metres.
+    CHECK(pos["min"][0].get<double>() == doctest::Approx(-0.040));
+    CHECK(pos["max"][0].get<double>() == doctest::Approx(0.060));
+    CHECK(pos["max"][1].get<double>() == doctest::Approx(0.080));
+    CHECK(pos["min"][2].get<double>() == doctest::Approx(1.000));
+    CHECK(pos["max"][2].get<double>() == doctest::Approx(1.020));
+    const auto& target = j["accessors"][j["meshes"][0]["primitives"][0]["targets"][0]["POSITION"].get<int>()];
+    CHECK(target["max"][1].get<double>() == doctest::Approx(0.005));
+
+    const auto p = optimark_test::temp_path("units.gltf");
+    io::write_gltf_animation(p.string(), m, seq);
+    const io::GltfMesh mm = io::read_gltf_mesh(p.string());  // default: metres -> mm
+    CHECK(mm.mesh.vertices(1, 0) == doctest::Approx(60).epsilon(1e-6));
+    CHECK(mm.mesh.vertices(2, 2) == doctest::Approx(1020).epsilon(1e-6));
+    CHECK(mm.morph_targets[0](2, 1) == doctest::Approx(5).epsilon(1e-5));
+    // A non-conforming centimetre file: its values are 0.06 "cm" -> 0.6 mm.
+    CHECK(io::read_gltf(p.string(), 10.0).vertices(1, 0) == doctest::Approx(0.6).epsilon(1e-6));
+    CHECK(io::read_mesh(p.string(), 10.0).vertices(1, 0) == doctest::Approx(0.6).epsilon(1e-6));
+    CHECK(io::read_mesh(p.string()).vertices(1, 0) == doctest::Approx(60).epsilon(1e-6));
+    CHECK(io::default_mm_per_unit("a.GLB") == 1000.0);
+    CHECK(io::default_mm_per_unit("a.obj") == 1.0);
+    CHECK_THROWS_WITH_AS(io::read_gltf(p.string(), 0.0), doctest::Contains("[optimark.gltf.units]"), invalid_input);
+    CHECK_THROWS_WITH_AS(io::gltf_animation_to_string(m, seq, false, "x", -1.0),
+                         doctest::Contains("[optimark.gltf.units]"), invalid_input);
+    // OBJ has no unit: mm unless told (a centimetre OBJ from Maya: 10 mm per unit).
+    const auto o = optimark_test::temp_path("units.obj");
+    io::write_obj(o.string(), m);
+    CHECK(io::read_mesh(o.string()).vertices(1, 0) == 60.0);
+    CHECK(io::read_mesh(o.string(), 10.0).vertices(1, 0) == 600.0);
+    CHECK_THROWS_WITH_AS(io::read_mesh(o.string(), std::nan("")), doctest::Contains("[optimark.mesh.units]"),
+                         invalid_input);
   }
 
   TEST_CASE("glTF errors: not glTF - no frames - wrong sizes") {

@@ -12,8 +12,10 @@
 // Read: the first mesh of the file, all its primitives merged (mode TRIANGLES, or POINTS /
 // no indices for a point set), POSITION as float VEC3 (byteStride honoured; sparse accessors
 // refused), indices of any unsigned type; NORMAL and TEXCOORD_0 kept when every primitive has
-// them. Node transforms are ignored. No unit conversion: coordinates are taken as mm (the
-// glTF convention is metres; scale a metre mesh by 1000 first).
+// them. Node transforms are ignored. Units: glTF's unit is the metre (glTF 2.0, "Coordinate
+// System and Units"); positions and morph deltas are converted to optimark's mm on reading and
+// back to metres on writing (mm_per_unit = 1000, gltf_mm_per_unit). A file that is not in
+// metres (some exporters write centimetres) is read with its own mm_per_unit.
 //
 // Write (gltf_animation_to_string): buffers embedded (base64 data URI for .gltf, the BIN chunk
 // for .glb). Mesh 0 = the rest mesh (POSITION, triangles by fan triangulation of the faces, or
@@ -24,6 +26,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
@@ -63,6 +66,9 @@
 namespace optimark {
 namespace io {
 
+/// Millimetres per glTF unit: the specification's metre.
+inline constexpr double gltf_mm_per_unit = 1000.0;
+
 /// A glTF file read back: its mesh, and its morph targets (deltas, [V, 3] each, mm) and the
 /// key times of its first animation, if any.
 struct GltfMesh {
@@ -70,6 +76,14 @@ struct GltfMesh {
   std::vector<Eigen::MatrixXd> morph_targets;
   std::vector<double> key_times;  // s
 };
+
+namespace detail {
+inline void check_mm_per_unit(double mm_per_unit, const std::string& what) {
+  if (!std::isfinite(mm_per_unit) || !(mm_per_unit > 0))
+    throw invalid_input("gltf.units", what + ": mm_per_unit must be finite and positive, got " +
+                                          std::to_string(mm_per_unit));
+}
+}  // namespace detail
 
 #ifdef OPTIMARK_HAS_TINYGLTF
 namespace detail {
@@ -144,8 +158,10 @@ inline bool gltf_skip_image(tinygltf::Image*, const int, std::string*, std::stri
 
 }  // namespace detail
 
-/// Reads a .gltf or .glb file (see the top of this header).
-inline GltfMesh read_gltf_mesh(const std::string& path) {
+/// Reads a .gltf or .glb file (see the top of this header). mm_per_unit: millimetres per file
+/// unit. default = gltf_mm_per_unit (metres).
+inline GltfMesh read_gltf_mesh(const std::string& path, double mm_per_unit = gltf_mm_per_unit) {
+  detail::check_mm_per_unit(mm_per_unit, "reading '" + path + "'");
   const std::string bytes = detail::read_file_bytes(path);
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&detail::gltf_skip_image, nullptr);
@@ -215,7 +231,7 @@ inline GltfMesh read_gltf_mesh(const std::string& path) {
     }
     return m;
   };
-  out.mesh.vertices = stack(pos, 3);
+  out.mesh.vertices = stack(pos, 3) * mm_per_unit;
   if (normals && !nrm.empty()) out.mesh.normals = stack(nrm, 3);
   if (texcoords && !uv.empty()) out.mesh.texcoords = stack(uv, 2);
   for (MeshFace& f : out.mesh.faces) {
@@ -225,7 +241,7 @@ inline GltfMesh read_gltf_mesh(const std::string& path) {
   for (const auto& t : targets) {
     if (t.size() != gm.primitives.size())
       throw parse_error("gltf.targets", path, "", "primitives have different numbers of morph targets");
-    out.morph_targets.push_back(stack(t, 3));
+    out.morph_targets.push_back(stack(t, 3) * mm_per_unit);
   }
   if (!model.animations.empty() && !model.animations[0].samplers.empty()) {
     const Eigen::MatrixXd t = detail::gltf_floats(model, model.animations[0].samplers[0].input, 1, path);
@@ -235,9 +251,12 @@ inline GltfMesh read_gltf_mesh(const std::string& path) {
   return out;
 }
 
-/// The glTF text (or .glb bytes when `binary`) of `sequence` driven on `mesh` (see the top).
+/// The glTF text (or .glb bytes when `binary`) of `sequence` driven on `mesh` (see the top);
+/// mesh and sequence in mm, written in units of mm_per_unit mm. default = metres.
 inline std::string gltf_animation_to_string(const Mesh& mesh, const DrivenSequence& sequence, bool binary = false,
-                                            const std::string& node_name = "optimark_face") {
+                                            const std::string& node_name = "optimark_face",
+                                            double mm_per_unit = gltf_mm_per_unit) {
+  detail::check_mm_per_unit(mm_per_unit, "writing glTF");
   validate_mesh(mesh);
   const Index v = mesh.vertex_count(), frames = Index(sequence.positions.size());
   if (frames == 0) throw invalid_input("gltf.empty", "no frame to write");
@@ -287,7 +306,8 @@ inline std::string gltf_animation_to_string(const Mesh& mesh, const DrivenSequen
     return int(m.accessors.size() - 1);
   };
   tinygltf::Primitive prim;
-  prim.attributes["POSITION"] = vec3_accessor(mesh.vertices);
+  const double unit = 1.0 / mm_per_unit;
+  prim.attributes["POSITION"] = vec3_accessor(mesh.vertices * unit);
   if (mesh.faces.empty()) {
     prim.mode = TINYGLTF_MODE_POINTS;
   } else {
@@ -307,7 +327,7 @@ inline std::string gltf_animation_to_string(const Mesh& mesh, const DrivenSequen
   }
   std::vector<tinygltf::Value> names;
   for (Index f = 0; f < frames; ++f) {
-    prim.targets.push_back({{"POSITION", vec3_accessor(sequence.positions[std::size_t(f)] - mesh.vertices)}});
+    prim.targets.push_back({{"POSITION", vec3_accessor((sequence.positions[std::size_t(f)] - mesh.vertices) * unit)}});
     names.emplace_back("frame_" + std::to_string(sequence.frames.size() == std::size_t(frames)
                                                       ? sequence.frames[std::size_t(f)]
                                                       : f));
@@ -378,24 +398,27 @@ inline std::string gltf_animation_to_string(const Mesh& mesh, const DrivenSequen
 
 #else  // no tinygltf
 
-inline GltfMesh read_gltf_mesh(const std::string& path) {
+inline GltfMesh read_gltf_mesh(const std::string& path, double = gltf_mm_per_unit) {
   throw invalid_input("gltf.unavailable", "cannot read '" + path + "': optimark was built without tinygltf (libtinygltf-dev)");
 }
 inline std::string gltf_animation_to_string(const Mesh&, const DrivenSequence&, bool = false,
-                                            const std::string& = "") {
+                                            const std::string& = "", double = gltf_mm_per_unit) {
   throw invalid_input("gltf.unavailable", "cannot write glTF: optimark was built without tinygltf (libtinygltf-dev)");
 }
 
 #endif
 
-/// The mesh of a .gltf or .glb file (read_gltf_mesh without the animation).
-inline Mesh read_gltf(const std::string& path) { return read_gltf_mesh(path).mesh; }
+/// The mesh of a .gltf or .glb file (read_gltf_mesh without the animation), in mm.
+inline Mesh read_gltf(const std::string& path, double mm_per_unit = gltf_mm_per_unit) {
+  return read_gltf_mesh(path, mm_per_unit).mesh;
+}
 
 /// Writes the driven sequence as .gltf (text, buffers as base64) or, for a path ending in
-/// .glb, binary glTF.
-inline void write_gltf_animation(const std::string& path, const Mesh& mesh, const DrivenSequence& sequence) {
+/// .glb, binary glTF; in metres unless mm_per_unit says otherwise.
+inline void write_gltf_animation(const std::string& path, const Mesh& mesh, const DrivenSequence& sequence,
+                                 double mm_per_unit = gltf_mm_per_unit) {
   const bool glb = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
-  detail::write_file_atomically(path, gltf_animation_to_string(mesh, sequence, glb));
+  detail::write_file_atomically(path, gltf_animation_to_string(mesh, sequence, glb, "optimark_face", mm_per_unit));
 }
 
 }  // namespace io
