@@ -171,6 +171,61 @@ TEST_SUITE("eval") {
                          invalid_input);
   }
 
+  TEST_CASE("glTF node transforms place the mesh: parent translation then rotation and scale") {
+    Mesh m;
+    m.vertices.resize(3, 3);
+    m.vertices << 10, 0, 0, 0, 10, 5, 0, 0, 0;  // mm
+    m.faces.push_back({{0, 1, 2}, {}, {}});
+    DrivenSequence seq;
+    seq.frames = {0};
+    seq.positions.push_back(m.vertices);
+    seq.positions[0](0, 0) += 1;  // vertex 0: +1 mm in x
+    auto j = nlohmann::json::parse(io::gltf_animation_to_string(m, seq));
+    // Node 0 (the mesh): scale 2, then 90 degrees about z; node 1, its parent: +0.1 m in x.
+    const double h = std::sqrt(0.5);
+    j["nodes"][0]["scale"] = {2, 2, 2};
+    j["nodes"][0]["rotation"] = {0, 0, h, h};
+    j["nodes"].push_back({{"name", "root"}, {"translation", {0.1, 0, 0}}, {"children", {0}}});
+    j["scenes"][0]["nodes"] = {1};
+    // The morph delta's accessor doubles as a NORMAL attribute: (0.001, 0, 0) at vertex 0.
+    auto& prim = j["meshes"][0]["primitives"][0];
+    prim["attributes"]["NORMAL"] = prim["targets"][0]["POSITION"];
+    const auto p = optimark_test::temp_path("placed.gltf");
+    optimark_test::write_text(p, j.dump());
+    const io::GltfMesh g = io::read_gltf_mesh(p.string());
+    // Hand-derived, in m then mm: v0 (0.01, 0, 0) -> S (0.02, 0, 0) -> R (0, 0.02, 0)
+    // -> T (0.1, 0.02, 0); v1 (0, 0.01, 0.005) -> (0, 0.02, 0.01) -> (-0.02, 0, 0.01) -> (0.08, 0, 0.01).
+    const Eigen::Vector3d v0 = g.mesh.vertices.row(0), v1 = g.mesh.vertices.row(1), v2 = g.mesh.vertices.row(2);
+    CHECK((v0 - Eigen::Vector3d(100, 20, 0)).norm() < 1e-4);
+    CHECK((v1 - Eigen::Vector3d(80, 0, 10)).norm() < 1e-4);
+    CHECK((v2 - Eigen::Vector3d(100, 0, 0)).norm() < 1e-4);
+    // The delta by the linear part only: (0.001, 0, 0) m -> (0, 0.002, 0) m = 2 mm along y.
+    REQUIRE(g.morph_targets.size() == 1);
+    CHECK((Eigen::Vector3d(g.morph_targets[0].row(0)) - Eigen::Vector3d(0, 2, 0)).norm() < 1e-4);
+    // Normals by the inverse transpose, unit length: x turns into y.
+    REQUIRE(g.mesh.normals.rows() == 3);
+    CHECK((Eigen::Vector3d(g.mesh.normals.row(0)) - Eigen::Vector3d(0, 1, 0)).norm() < 1e-6);
+    CHECK(g.node_transform(0, 3) == doctest::Approx(0.1));
+    // A matrix node gives the same placement.
+    Eigen::Matrix4d w = g.node_transform;
+    j["nodes"][0].erase("scale");
+    j["nodes"][0].erase("rotation");
+    j["nodes"][1].erase("translation");
+    std::vector<double> cm;
+    for (int k = 0; k < 16; ++k) cm.push_back(w(k % 4, k / 4));
+    j["nodes"][0]["matrix"] = cm;
+    optimark_test::write_text(p, j.dump());
+    CHECK((io::read_gltf_mesh(p.string()).mesh.vertices - g.mesh.vertices).norm() < 1e-9);
+    // A singular transform is refused with its reason.
+    j["nodes"][0]["matrix"] = std::vector<double>(16, 0.0);
+    optimark_test::write_text(p, j.dump());
+    CHECK_THROWS_WITH_AS(io::read_gltf_mesh(p.string()), doctest::Contains("[optimark.gltf.transform]"), parse_error);
+    // Our own files carry no transform: identity.
+    const auto own = optimark_test::temp_path("own.gltf");
+    io::write_gltf_animation(own.string(), m, seq);
+    CHECK(io::read_gltf_mesh(own.string()).node_transform.isIdentity(0));
+  }
+
   TEST_CASE("glTF errors: not glTF - no frames - wrong sizes") {
     const auto p = optimark_test::temp_path("bad.gltf");
     optimark_test::write_text(p, "{\"asset\": 3}");

@@ -12,7 +12,11 @@
 // Read: the first mesh of the file, all its primitives merged (mode TRIANGLES, or POINTS /
 // no indices for a point set), POSITION as float VEC3 (byteStride honoured; sparse accessors
 // refused), indices of any unsigned type; NORMAL and TEXCOORD_0 kept when every primitive has
-// them. Node transforms are ignored. Units: glTF's unit is the metre (glTF 2.0, "Coordinate
+// them. The mesh is placed by the world transform of the first node (depth first from the
+// default scene's roots) that instances it: matrix or translation * rotation * scale, composed
+// down the node hierarchy, applied to positions (normals by its inverse transpose, morph deltas
+// by its linear part); GltfMesh::node_transform says which (identity when no node instances
+// the mesh). A singular or non-finite transform is refused (gltf.transform). Units: glTF's unit is the metre (glTF 2.0, "Coordinate
 // System and Units"); positions and morph deltas are converted to optimark's mm on reading and
 // back to metres on writing (mm_per_unit = 1000, gltf_mm_per_unit). A file that is not in
 // metres (some exporters write centimetres) is read with its own mm_per_unit.
@@ -26,11 +30,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../drive.hpp"
@@ -73,6 +79,8 @@ inline constexpr double gltf_mm_per_unit = 1000.0;
 /// key times of its first animation, if any.
 struct GltfMesh {
   Mesh mesh;
+  /// The world transform applied to the file's positions (file units). identity = none.
+  Eigen::Matrix4d node_transform = Eigen::Matrix4d::Identity();
   std::vector<Eigen::MatrixXd> morph_targets;
   std::vector<double> key_times;  // s
 };
@@ -156,6 +164,50 @@ inline bool gltf_skip_image(tinygltf::Image*, const int, std::string*, std::stri
   return true;
 }
 
+/// A node's local transform: its matrix (column-major, 16 numbers) or T * R * S.
+inline Eigen::Matrix4d gltf_local_transform(const tinygltf::Node& n) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  if (n.matrix.size() == 16) {
+    for (int k = 0; k < 16; ++k) m(k % 4, k / 4) = n.matrix[std::size_t(k)];
+    return m;
+  }
+  if (n.scale.size() == 3) m.topLeftCorner<3, 3>() = Eigen::Vector3d(n.scale[0], n.scale[1], n.scale[2]).asDiagonal();
+  if (n.rotation.size() == 4) {  // glTF quaternions are (x, y, z, w)
+    const Eigen::Quaterniond q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);
+    m.topLeftCorner<3, 3>() = q.normalized().toRotationMatrix() * m.topLeftCorner<3, 3>();
+  }
+  if (n.translation.size() == 3) m.topRightCorner<3, 1>() = Eigen::Vector3d(n.translation[0], n.translation[1], n.translation[2]);
+  return m;
+}
+
+/// World transform of the first node instancing `mesh` (depth first from the default scene's
+/// roots, or every scene's), or false. Each node is visited once (a malformed file's cycles
+/// end there).
+inline bool gltf_mesh_transform(const tinygltf::Model& model, int mesh, Eigen::Matrix4d& world) {
+  std::vector<char> seen(model.nodes.size(), 0);
+  std::vector<std::pair<int, Eigen::Matrix4d>> stack;
+  std::vector<int> roots;
+  const int scene = model.defaultScene >= 0 && model.defaultScene < int(model.scenes.size()) ? model.defaultScene : -1;
+  if (scene >= 0) roots = model.scenes[std::size_t(scene)].nodes;
+  else
+    for (const auto& sc : model.scenes) roots.insert(roots.end(), sc.nodes.begin(), sc.nodes.end());
+  for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.emplace_back(*it, Eigen::Matrix4d::Identity());
+  while (!stack.empty()) {
+    const auto [i, parent] = stack.back();
+    stack.pop_back();
+    if (i < 0 || i >= int(model.nodes.size()) || seen[std::size_t(i)]) continue;
+    seen[std::size_t(i)] = 1;
+    const tinygltf::Node& n = model.nodes[std::size_t(i)];
+    const Eigen::Matrix4d w = parent * gltf_local_transform(n);
+    if (n.mesh == mesh) {
+      world = w;
+      return true;
+    }
+    for (auto c = n.children.rbegin(); c != n.children.rend(); ++c) stack.emplace_back(*c, w);
+  }
+  return false;
+}
+
 }  // namespace detail
 
 /// Reads a .gltf or .glb file (see the top of this header). mm_per_unit: millimetres per file
@@ -231,8 +283,26 @@ inline GltfMesh read_gltf_mesh(const std::string& path, double mm_per_unit = glt
     }
     return m;
   };
-  out.mesh.vertices = stack(pos, 3) * mm_per_unit;
+  out.mesh.vertices = stack(pos, 3);
   if (normals && !nrm.empty()) out.mesh.normals = stack(nrm, 3);
+  Eigen::Matrix3d linear = Eigen::Matrix3d::Identity();
+  if (detail::gltf_mesh_transform(model, 0, out.node_transform) && !out.node_transform.isIdentity(0)) {
+    const Eigen::Matrix4d& w = out.node_transform;
+    linear = w.topLeftCorner<3, 3>();
+    const double det = linear.determinant();
+    if (!w.allFinite() || !std::isfinite(det) || std::abs(det) < 1e-300)
+      throw parse_error("gltf.transform", path, "", "the mesh's node transform is singular or not finite");
+    out.mesh.vertices = ((out.mesh.vertices * linear.transpose()).rowwise() + w.topRightCorner<3, 1>().transpose()).eval();
+    if (out.mesh.normals.rows()) {
+      const Eigen::Matrix3d nt = linear.inverse().transpose();
+      out.mesh.normals = (out.mesh.normals * nt.transpose()).eval();
+      for (Index i = 0; i < out.mesh.normals.rows(); ++i) {
+        const double len = out.mesh.normals.row(i).norm();
+        if (len > 0) out.mesh.normals.row(i) /= len;
+      }
+    }
+  }
+  out.mesh.vertices *= mm_per_unit;
   if (texcoords && !uv.empty()) out.mesh.texcoords = stack(uv, 2);
   for (MeshFace& f : out.mesh.faces) {
     if (out.mesh.normals.rows()) f.normal = f.vertex;
@@ -241,7 +311,7 @@ inline GltfMesh read_gltf_mesh(const std::string& path, double mm_per_unit = glt
   for (const auto& t : targets) {
     if (t.size() != gm.primitives.size())
       throw parse_error("gltf.targets", path, "", "primitives have different numbers of morph targets");
-    out.morph_targets.push_back(stack(t, 3) * mm_per_unit);
+    out.morph_targets.push_back(stack(t, 3) * linear.transpose() * mm_per_unit);
   }
   if (!model.animations.empty() && !model.animations[0].samplers.empty()) {
     const Eigen::MatrixXd t = detail::gltf_floats(model, model.animations[0].samplers[0].input, 1, path);
