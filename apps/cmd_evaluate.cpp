@@ -32,7 +32,7 @@ struct EvalArgs {
   Index stride = 5, folds = 5, draws = 20, max_count = 60;
   double ridge = 1e-6, max_rmse = 0;
   std::uint64_t seed = 1;
-  bool no_symmetry = false, no_region_minimum = false, quiet = false;
+  bool no_symmetry = false, no_region_minimum = false, nested = false, quiet = false;
 };
 
 /// --inputs: several takes of the same markers back to back, then the pre-processing of
@@ -78,6 +78,7 @@ struct Row {
   std::vector<Index> markers;
   optimark::ReconstructionReport linear, influence;
   double rmse_sd = 0, rmse_influence_sd = 0;
+  double nested_rmse = -1;  // greedy with --nested: selection inside each fold (mm)
   json extra = json::object();
 };
 
@@ -225,6 +226,20 @@ int run(const EvalArgs& a) {
         Row row = evaluate_row(d, "greedy", k, g.markers);
         row.extra = {{"cv_rmse_path_mm", g.cv_rmse}, {"symmetric", gopt.symmetric},
                      {"region_minimum_met", g.region_minimum_met}};
+        if (a.nested) {
+          log("greedy K=%lld nested: selecting again inside each of the %lld folds", static_cast<long long>(k),
+              static_cast<long long>(a.folds));
+          const optimark::NestedGreedyResult ng = optimark::nested_greedy(d, k, gopt);
+          row.nested_rmse = ng.rmse;
+          json layouts = json::array();
+          for (const auto& l : ng.layouts) {
+            json names = json::array();
+            for (Index j : l) names.push_back(d.markers[std::size_t(j)]);
+            layouts.push_back(names);
+          }
+          row.extra["rmse_mm_nested"] = ng.rmse;
+          row.extra["nested_layouts"] = layouts;
+        }
         rows.push_back(std::move(row));
       }
     }
@@ -257,6 +272,16 @@ int run(const EvalArgs& a) {
                 r.influence.overall.rmse_mm);
   }
 
+  bool any_nested = false;
+  for (const Row& r : rows) any_nested = any_nested || r.nested_rmse >= 0;
+  if (any_nested) {
+    std::printf("\n| greedy K | RMSE, layout chosen on all frames (mm) | RMSE, chosen inside each fold (mm) |\n");
+    std::printf("|---:|---:|---:|\n");
+    for (const Row& r : rows)
+      if (r.nested_rmse >= 0)
+        std::printf("| %zu | %.3f | %.3f |\n", r.markers.size(), r.linear.overall.rmse_mm, r.nested_rmse);
+  }
+
   if (!a.json_out.empty()) {
     json j;
     j["optimark_version"] = optimark::version_string;
@@ -284,7 +309,8 @@ int run(const EvalArgs& a) {
                   "every test frame and every evaluated marker (layout markers included)"},
         {"p95", "linear interpolation between order statistics"},
         {"selection", "layouts are chosen on all kept frames; only the reconstruction map is held out (greedy "
-                      "minimises this same cross-validated error)"}};
+                      "minimises this same cross-validated error; --nested adds rmse_mm_nested, the layout chosen "
+                      "again inside each fold on its training blocks)"}};
     json results = json::array();
     for (const Row& r : rows) {
       json names = json::array();
@@ -354,6 +380,9 @@ Command add_evaluate_command(CLI::App& app) {
   cmd->add_option("--max-count", args->max_count, "at most this many markers for --max-rmse-mm (default 60)");
   cmd->add_flag("--no-symmetry", args->no_symmetry, "greedy: do not choose left/right pairs together");
   cmd->add_flag("--no-region-minimum", args->no_region_minimum, "greedy: do not require a marker per region");
+  cmd->add_flag("--nested", args->nested,
+                "greedy: also the nested error, the layout chosen again inside each fold on its training blocks "
+                "(honest for a method that minimises the held-out error; costs folds x the greedy time)");
   cmd->add_option("--credit", args->credit, "data credit line for the JSON and the picture (e.g. the data's licence)");
   cmd->add_option("--json", args->json_out, "write the evaluation (JSON) here");
   cmd->add_option("--svg", args->svg_out, "write the RMSE-versus-K plot (SVG) here");

@@ -18,6 +18,10 @@
 // whose cross-validated RMSE is at most max_rmse, then, if a region has no marker, the best
 // unit of an uncovered region is added until every region has one. Stops at max_count markers
 // (target_met = false when the target was not reached).
+//
+// nested_greedy(K): the honest error of the procedure -- selection repeated inside every fold
+// on the training blocks only (GreedySelector on without_block grams), tested on the held-out
+// block.
 #pragma once
 
 #include <algorithm>
@@ -52,7 +56,12 @@ struct GreedyResult {
 class GreedySelector {
  public:
   explicit GreedySelector(const EvaluationData& data, GreedyOptions options = {})
-      : data_(data), options_(std::move(options)), grams_(fold_grams(data)) {
+      : GreedySelector(data, fold_grams(data), std::move(options)) {}
+
+  /// Selection on the blocks of `grams` only (e.g. without_block(fold_grams(data), b): the
+  /// training blocks of fold b, for a nested evaluation).
+  GreedySelector(const EvaluationData& data, FoldGrams grams, GreedyOptions options)
+      : data_(data), options_(std::move(options)), grams_(std::move(grams)) {
     const Index m = data.marker_count();
     std::vector<bool> paired(std::size_t(m), false);
     if (options_.symmetric)
@@ -77,9 +86,9 @@ class GreedySelector {
   const GreedyOptions& options() const { return options_; }
   const EvaluationData& data() const { return data_; }
 
-  /// Cross-validated RMSE (mm) of the linear map on `selected`.
+  /// Cross-validated RMSE (mm) of the linear map on `selected`, over the selector's blocks.
   double cv_rmse(const std::vector<Index>& selected) const {
-    return std::sqrt(linear_cv_sse(grams_, selected) / double(data_.frame_count() * data_.marker_count()));
+    return std::sqrt(linear_cv_sse(grams_, selected) / double(grams_.total_count * data_.marker_count()));
   }
 
   /// K markers (see the top of this header).
@@ -194,7 +203,7 @@ class GreedySelector {
         best = u;
       }
     }
-    return {best, std::sqrt(best_sse / double(data_.frame_count() * data_.marker_count()))};
+    return {best, std::sqrt(best_sse / double(grams_.total_count * data_.marker_count()))};
   }
   /// Computes the unconstrained path up to step `step` (inclusive) when possible.
   void extend_path(std::size_t step) {
@@ -218,5 +227,28 @@ class GreedySelector {
   std::vector<Index> cheapest_;                      // per region: its cheapest unit's size
   std::vector<std::pair<std::size_t, double>> path_;  // the unconstrained path: unit, CV RMSE
 };
+
+/// Greedy selection evaluated with the selection inside the cross-validation: for each block b,
+/// the layout is chosen on the other blocks alone (their own inner cross-validation), the
+/// linear map fitted on them, and the error measured on b. So the test frames never choose the
+/// markers, unlike GreedySelector::cv_rmse of a layout chosen on every block (which is the
+/// error greedy minimised, hence optimistic).
+struct NestedGreedyResult {
+  double rmse = 0;                          // mm, over every block's test frames and every marker
+  std::vector<std::vector<Index>> layouts;  // per block: the layout chosen without it
+};
+
+inline NestedGreedyResult nested_greedy(const EvaluationData& data, Index k, const GreedyOptions& options = {}) {
+  const FoldGrams all = fold_grams(data);
+  NestedGreedyResult r;
+  double sse = 0;
+  for (std::size_t b = 0; b < all.gram.size(); ++b) {
+    GreedySelector inner(data, without_block(all, b), options);
+    r.layouts.push_back(inner.select(k).markers);
+    sse += linear_fold_sse(all, r.layouts.back(), b);
+  }
+  r.rmse = std::sqrt(sse / double(all.total_count * data.marker_count()));
+  return r;
+}
 
 }  // namespace optimark

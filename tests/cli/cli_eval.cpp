@@ -131,6 +131,21 @@ TEST_SUITE("cli") {
     const auto eval2 = temp_path("eval2.json");
     REQUIRE(run_cli("evaluate --quiet --counts 6,8 --draws 3 --stride 25 --max-rmse-mm 2.5 --json " + q(eval2)).exit_code == 0);
     CHECK(read_text(eval2) == read_text(eval));
+
+    // --nested: greedy chosen again inside each fold, reported beside the plain number.
+    const auto evaln = temp_path("eval_nested.json");
+    const auto rn = run_cli("evaluate --quiet --counts 6 --methods greedy,qr --stride 25 --nested --json " + q(evaln));
+    INFO(rn.output);
+    REQUIRE(rn.exit_code == 0);
+    CHECK(rn.output.find("chosen inside each fold") != std::string::npos);
+    const auto nj = nlohmann::json::parse(read_text(evaln));
+    REQUIRE(nj["results"].size() == 2);
+    const auto& gr = nj["results"][0]["method"] == "greedy" ? nj["results"][0] : nj["results"][1];
+    const auto& qr = nj["results"][0]["method"] == "greedy" ? nj["results"][1] : nj["results"][0];
+    CHECK(gr["rmse_mm_nested"].get<double>() > 0);
+    REQUIRE(gr["nested_layouts"].size() == 5);
+    for (const auto& l : gr["nested_layouts"]) CHECK(l.size() <= 6);
+    CHECK_FALSE(qr.contains("rmse_mm_nested"));  // only greedy selects on the held-out error
   }
 
   TEST_CASE("influence drive and evaluate errors: one line - exit code 2") {

@@ -224,6 +224,64 @@ TEST_SUITE("eval") {
     CHECK_THROWS_WITH_AS(plain.select(99), doctest::Contains("[optimark.select.count]"), invalid_input);
   }
 
+  TEST_CASE("nested greedy: selection on the training blocks only - checked frame by frame") {
+    const Capture c = combination_capture(300, 6, 5, 0.3);
+    EvaluationProtocol p;
+    p.stride = 2;
+    p.ridge = 1e-3;
+    const EvaluationData d = prepare_evaluation(c, RegionMap::single(c), p);
+    const GreedyOptions o{{}, false, false};
+    const NestedGreedyResult r = nested_greedy(d, 2, o);
+    REQUIRE(r.layouts.size() == 5);
+    const Index folds = p.folds;
+    // Squared errors on the rows of block `test` of the linear map on `sel` fitted on every
+    // row outside the blocks in `out` -- the definition, one frame at a time.
+    const auto block_sse = [&](const std::vector<Index>& sel, Index test, const std::vector<Index>& out) {
+      std::vector<Index> train;
+      for (Index t = 0; t < d.frame_count(); ++t) {
+        bool keep = true;
+        for (Index b : out)
+          keep = keep && !(t >= d.fold_begin[std::size_t(b)] && t < d.fold_begin[std::size_t(b + 1)]);
+        if (keep) train.push_back(t);
+      }
+      Eigen::MatrixXd x(Index(train.size()), 3 * Index(sel.size())), y(Index(train.size()), d.displacement.cols());
+      for (std::size_t i = 0; i < train.size(); ++i) {
+        y.row(Index(i)) = d.displacement.row(train[i]);
+        for (std::size_t k = 0; k < sel.size(); ++k)
+          x.block<1, 3>(Index(i), 3 * Index(k)) = d.displacement.block<1, 3>(train[i], 3 * sel[k]);
+      }
+      const LinearMap f = fit_linear_map(x, y, p.ridge);
+      double sse = 0;
+      for (Index t = d.fold_begin[std::size_t(test)]; t < d.fold_begin[std::size_t(test + 1)]; ++t) {
+        Eigen::RowVectorXd xt(3 * Index(sel.size()));
+        for (std::size_t k = 0; k < sel.size(); ++k) xt.segment<3>(3 * Index(k)) = d.displacement.block<1, 3>(t, 3 * sel[k]);
+        sse += (d.displacement.row(t) - (xt * f.coefficients + f.intercept)).squaredNorm();
+      }
+      return sse;
+    };
+    double outer = 0;
+    for (Index b = 0; b < folds; ++b) {
+      CAPTURE(b);
+      REQUIRE(r.layouts[std::size_t(b)].size() == 2);
+      // The first marker minimises the inner cross-validated error, which never sees block b.
+      Index best = -1;
+      double best_sse = 0;
+      for (Index j = 0; j < d.marker_count(); ++j) {
+        double sse = 0;
+        for (Index c2 = 0; c2 < folds; ++c2)
+          if (c2 != b) sse += block_sse({j}, c2, {b, c2});
+        if (best < 0 || sse < best_sse) best = j, best_sse = sse;
+      }
+      CHECK(r.layouts[std::size_t(b)][0] == best);
+      outer += block_sse(r.layouts[std::size_t(b)], b, {b});
+    }
+    CHECK(r.rmse == doctest::Approx(std::sqrt(outer / double(d.frame_count() * d.marker_count()))).epsilon(1e-8));
+    // With every marker taken there is nothing to choose: nested = the plain cross-validated error.
+    const NestedGreedyResult all = nested_greedy(d, d.marker_count(), o);
+    CHECK(all.rmse == doctest::Approx(GreedySelector(d, o).cv_rmse(all.layouts[0])).epsilon(1e-9));
+    CHECK_THROWS_WITH_AS(without_block(fold_grams(d), 5), doctest::Contains("[optimark.evaluate.nested]"), invalid_input);
+  }
+
   TEST_CASE("influence reconstruction: clusters by correlation - weights over the layout") {
     const Capture c = combination_capture(200, 3, 6);
     const EvaluationData d = prepare_evaluation(c, RegionMap::single(c), EvaluationProtocol{2, 5, 1e-6});
