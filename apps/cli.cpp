@@ -6,6 +6,7 @@
 
 #include <optimark/gaps.hpp>
 #include <optimark/io/capture_file.hpp>
+#include <optimark/io/detail/file_io.hpp>
 #include <optimark/io/json.hpp>
 #include <optimark/stabilize.hpp>
 #include <optimark/synth.hpp>
@@ -47,6 +48,11 @@ std::vector<std::string> split_names(const std::string& list) {
   while (std::getline(s, item, ','))
     if (!item.empty()) out.push_back(item);
   return out;
+}
+
+void write_output(const Log& log, const std::string& path, const std::string& text) {
+  optimark::io::detail::write_file_atomically(path, text);
+  log("wrote %s", path.c_str());
 }
 
 void add_mesh_units_option(CLI::App* cmd, std::string& units) {

@@ -31,6 +31,10 @@ struct Log {
   }
 };
 
+/// Writes `text` to `path` atomically (io/detail/file_io.hpp: never a half-written file) and
+/// logs "wrote PATH".
+void write_output(const Log& log, const std::string& path, const std::string& text);
+
 /// A registered command: its CLI11 subcommand and what runs it after parsing.
 struct Command {
   CLI::App* app = nullptr;

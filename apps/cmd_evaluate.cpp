@@ -337,8 +337,7 @@ int run(const EvalArgs& a) {
       results.push_back(std::move(row));
     }
     j["results"] = results;
-    optimark::io::detail::write_file_atomically(a.json_out, j.dump(2) + "\n");
-    log("wrote %s", a.json_out.c_str());
+    write_output(log, a.json_out, j.dump(2) + "\n");
   }
   if (!a.svg_out.empty()) {
     std::vector<optimark::EvalSeries> series;
@@ -353,8 +352,7 @@ int run(const EvalArgs& a) {
     optimark::EvalSvgOptions o;
     o.credit = in.credit + "; " + std::to_string(d.frame_count()) + " frames used, " + std::to_string(m) +
                " markers, " + std::to_string(a.folds) + "-block cross-validation (docs/evaluation.md)";
-    optimark::io::detail::write_file_atomically(a.svg_out, optimark::eval_svg(series, o));
-    log("wrote %s", a.svg_out.c_str());
+    write_output(log, a.svg_out, optimark::eval_svg(series, o));
   }
   return 0;
 }

@@ -56,15 +56,12 @@ int run(const InfluenceArgs& a) {
   log("wrote %s", a.out.c_str());
   if (!a.json_out.empty()) {
     auto j = optimark::io::weights_to_json(w);
-    optimark::io::detail::write_file_atomically(a.json_out, j.dump(1) + "\n");
-    log("wrote %s", a.json_out.c_str());
+    write_output(log, a.json_out, j.dump(1) + "\n");
   }
   if (!a.svg_out.empty()) {
     optimark::InfluenceSvgOptions o;
     o.credit = in.credit;
-    optimark::io::detail::write_file_atomically(a.svg_out,
-                                                optimark::influence_svg(mesh.vertices, mesh.faces, w, layout.positions, o));
-    log("wrote %s", a.svg_out.c_str());
+    write_output(log, a.svg_out, optimark::influence_svg(mesh.vertices, mesh.faces, w, layout.positions, o));
   }
   return 0;
 }

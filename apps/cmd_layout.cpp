@@ -109,8 +109,7 @@ int run(const LayoutArgs& a) {
                                {"position", {t.position.x(), t.position.y(), t.position.z()}},
                                {"mirror_of", t.mirror_of}});
     }
-    optimark::io::detail::write_file_atomically(a.json_out, j.dump(2) + "\n");
-    log("wrote %s", a.json_out.c_str());
+    write_output(log, a.json_out, j.dump(2) + "\n");
   }
   if (!a.svg_out.empty()) {
     optimark::SvgOptions o;
@@ -118,8 +117,7 @@ int run(const LayoutArgs& a) {
     o.twins = twins;
     if (pre.report.contains("stabilization"))
       o.stable_markers = pre.report["stabilization"]["markers"].get<std::vector<std::string>>();
-    optimark::io::detail::write_file_atomically(a.svg_out, optimark::layout_svg(in.capture, result, o));
-    log("wrote %s", a.svg_out.c_str());
+    write_output(log, a.svg_out, optimark::layout_svg(in.capture, result, o));
   }
   return 0;
 }
