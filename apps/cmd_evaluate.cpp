@@ -153,6 +153,8 @@ int run(const EvalArgs& a) {
   if (has("qr")) svd_v = Eigen::BDCSVD<Eigen::MatrixXd>(d.displacement, Eigen::ComputeThinV).matrixV();
   std::unique_ptr<optimark::GreedySelector> greedy;
   if (has("greedy") || a.max_rmse > 0) greedy = std::make_unique<optimark::GreedySelector>(d, gopt);
+  std::unique_ptr<optimark::NestedGreedy> nested;
+  if (has("greedy") && a.nested) nested = std::make_unique<optimark::NestedGreedy>(d, gopt);
 
   for (Index k : counts) {
     for (const auto& method : methods) {
@@ -226,10 +228,10 @@ int run(const EvalArgs& a) {
         Row row = evaluate_row(d, "greedy", k, g.markers);
         row.extra = {{"cv_rmse_path_mm", g.cv_rmse}, {"symmetric", gopt.symmetric},
                      {"region_minimum_met", g.region_minimum_met}};
-        if (a.nested) {
+        if (nested) {
           log("greedy K=%lld nested: selecting again inside each of the %lld folds", static_cast<long long>(k),
               static_cast<long long>(a.folds));
-          const optimark::NestedGreedyResult ng = optimark::nested_greedy(d, k, gopt);
+          const optimark::NestedGreedyResult ng = nested->select(k);
           row.nested_rmse = ng.rmse;
           json layouts = json::array();
           for (const auto& l : ng.layouts) {

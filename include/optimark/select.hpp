@@ -19,9 +19,9 @@
 // unit of an uncovered region is added until every region has one. Stops at max_count markers
 // (target_met = false when the target was not reached).
 //
-// nested_greedy(K): the honest error of the procedure -- selection repeated inside every fold
-// on the training blocks only (GreedySelector on without_block grams), tested on the held-out
-// block.
+// nested_greedy(K) / NestedGreedy::select(K): the honest error of the procedure -- selection
+// repeated inside every fold on the training blocks only (GreedySelector on without_block
+// grams), tested on the held-out block.
 #pragma once
 
 #include <algorithm>
@@ -238,17 +238,34 @@ struct NestedGreedyResult {
   std::vector<std::vector<Index>> layouts;  // per block: the layout chosen without it
 };
 
-inline NestedGreedyResult nested_greedy(const EvaluationData& data, Index k, const GreedyOptions& options = {}) {
-  const FoldGrams all = fold_grams(data);
-  NestedGreedyResult r;
-  double sse = 0;
-  for (std::size_t b = 0; b < all.gram.size(); ++b) {
-    GreedySelector inner(data, without_block(all, b), options);
-    r.layouts.push_back(inner.select(k).markers);
-    sse += linear_fold_sse(all, r.layouts.back(), b);
+/// One inner GreedySelector per block, kept so that several K share each fold's greedy path
+/// (as GreedySelector shares its own across K).
+class NestedGreedy {
+ public:
+  explicit NestedGreedy(const EvaluationData& data, const GreedyOptions& options = {})
+      : data_(data), all_(fold_grams(data)) {
+    for (std::size_t b = 0; b < all_.gram.size(); ++b) inner_.emplace_back(data, without_block(all_, b), options);
   }
-  r.rmse = std::sqrt(sse / double(all.total_count * data.marker_count()));
-  return r;
+
+  NestedGreedyResult select(Index k) {
+    NestedGreedyResult r;
+    double sse = 0;
+    for (std::size_t b = 0; b < inner_.size(); ++b) {
+      r.layouts.push_back(inner_[b].select(k).markers);
+      sse += linear_fold_sse(all_, r.layouts.back(), b);
+    }
+    r.rmse = std::sqrt(sse / double(all_.total_count * data_.marker_count()));
+    return r;
+  }
+
+ private:
+  const EvaluationData& data_;
+  FoldGrams all_;
+  std::vector<GreedySelector> inner_;
+};
+
+inline NestedGreedyResult nested_greedy(const EvaluationData& data, Index k, const GreedyOptions& options = {}) {
+  return NestedGreedy(data, options).select(k);
 }
 
 }  // namespace optimark

@@ -277,6 +277,12 @@ TEST_SUITE("eval") {
     }
     CHECK(r.rmse == doctest::Approx(std::sqrt(outer / double(d.frame_count() * d.marker_count()))).epsilon(1e-8));
     // With every marker taken there is nothing to choose: nested = the plain cross-validated error.
+    // One NestedGreedy serves several K (each fold's path shared): the same layouts.
+    NestedGreedy shared(d, o);
+    (void)shared.select(4);
+    const NestedGreedyResult again = shared.select(2);
+    CHECK(again.layouts == r.layouts);
+    CHECK(again.rmse == r.rmse);
     const NestedGreedyResult all = nested_greedy(d, d.marker_count(), o);
     CHECK(all.rmse == doctest::Approx(GreedySelector(d, o).cv_rmse(all.layouts[0])).epsilon(1e-9));
     CHECK_THROWS_WITH_AS(without_block(fold_grams(d), 5), doctest::Contains("[optimark.evaluate.nested]"), invalid_input);
