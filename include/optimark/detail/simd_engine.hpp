@@ -146,11 +146,9 @@ class Engine {
         for (int a = 0; a < axes; ++a) {
           for (Index p = p0; p < p1; ++p) {
             const Src* col[16];
-            bool full = true;
             for (int c = 0; c < W; ++c) {
               const Index j = p * W + c;
               col[c] = j < m ? data[a] + j * ld[a] + t0 : nullptr;
-              full = full && j < m;
             }
             T* dst = packed + std::size_t(p) * ps;
             const T* sh = shift_[a].data() + p * W;
@@ -160,9 +158,8 @@ class Engine {
               if (ks_.pack_same) {
                 // Padding columns of the last panel read a block of zeros (shift 0: they pack
                 // to zeros, sum 0, never non-zero), so it too takes the vector packer.
-                if (!full)
-                  for (int c = 0; c < W; ++c)
-                    if (col[c] == nullptr) col[c] = zeros;
+                for (int c = 0; c < W; ++c)
+                  if (col[c] == nullptr) col[c] = zeros;
                 ks_.pack_same(col, sh, kc, dst, su, nz);
                 continue;
               }
