@@ -427,26 +427,25 @@ inline std::string gltf_animation_to_string(const Mesh& mesh, const DrivenSequen
     times[std::size_t(f)] = float((frame - t0) / sequence.frame_rate);
     weights[std::size_t(f * frames + f)] = 1.0f;
   }
-  tinygltf::Accessor ta;
-  const std::size_t tat = append(times.data(), times.size() * 4);
-  ta.bufferView = view(tat, times.size() * 4, 0);
-  ta.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  ta.count = times.size();
-  ta.type = TINYGLTF_TYPE_SCALAR;
-  ta.minValues = {double(times.front())};
-  ta.maxValues = {double(times.back())};
-  m.accessors.push_back(ta);
-  const int time_acc = int(m.accessors.size() - 1);
-  tinygltf::Accessor wa;
-  const std::size_t wat = append(weights.data(), weights.size() * 4);
-  wa.bufferView = view(wat, weights.size() * 4, 0);
-  wa.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  wa.count = weights.size();
-  wa.type = TINYGLTF_TYPE_SCALAR;
-  m.accessors.push_back(wa);
+  // Float scalars in a buffer view of their own; the accessor's index.
+  const auto scalar_accessor = [&](const std::vector<float>& values, bool min_max) {
+    tinygltf::Accessor acc;
+    acc.bufferView = view(append(values.data(), values.size() * 4), values.size() * 4, 0);
+    acc.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    acc.count = values.size();
+    acc.type = TINYGLTF_TYPE_SCALAR;
+    if (min_max) {  // required of an animation sampler's input (the times, increasing)
+      acc.minValues = {double(values.front())};
+      acc.maxValues = {double(values.back())};
+    }
+    m.accessors.push_back(acc);
+    return int(m.accessors.size() - 1);
+  };
+  const int time_acc = scalar_accessor(times, true);
+  const int weight_acc = scalar_accessor(weights, false);
   tinygltf::AnimationSampler sampler;
   sampler.input = time_acc;
-  sampler.output = int(m.accessors.size() - 1);
+  sampler.output = weight_acc;
   sampler.interpolation = "LINEAR";
   tinygltf::AnimationChannel channel;
   channel.sampler = 0;
