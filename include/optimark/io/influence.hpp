@@ -26,6 +26,7 @@
 #include "../influence.hpp"
 #include "../version.hpp"
 #include "detail/file_io.hpp"
+#include "detail/text.hpp"
 #include "json.hpp"
 
 namespace optimark {
@@ -126,13 +127,9 @@ inline InfluenceWeights parse_weights_csv(const std::string& text, const std::st
   std::map<std::pair<Index, Index>, Index> pairs;
   Index line = 0, vertices = 0;
   std::size_t pos = 0;
-  while (pos < text.size()) {
-    std::size_t eol = text.find('\n', pos);
-    if (eol == std::string::npos) eol = text.size();
-    std::string s = text.substr(pos, eol - pos);
-    pos = eol + 1;
+  std::string s;
+  while (detail::next_line(text, pos, s)) {
     ++line;
-    if (!s.empty() && s.back() == '\r') s.pop_back();
     const std::string where = "line " + std::to_string(line);
     if (line == 1) {
       if (s != "vertex,marker,weight")

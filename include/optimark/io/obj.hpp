@@ -29,25 +29,14 @@
 #include "../errors.hpp"
 #include "../mesh.hpp"
 #include "detail/file_io.hpp"
+#include "detail/text.hpp"
 
 namespace optimark {
 namespace io {
 
 namespace detail {
 
-inline std::vector<std::string> obj_tokens(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) ++i;
-    if (i >= line.size()) break;
-    std::size_t j = i;
-    while (j < line.size() && line[j] != ' ' && line[j] != '\t') ++j;
-    out.push_back(line.substr(i, j - i));
-    i = j;
-  }
-  return out;
-}
+inline std::vector<std::string> obj_tokens(const std::string& line) { return split_words(line, " \t"); }
 
 inline double obj_number(const std::string& token, const std::string& file, Index line) {
   errno = 0;
@@ -87,13 +76,9 @@ inline Mesh parse_obj(const std::string& text, const std::string& name = "<obj>"
     // One logical line (backslash continuation), numbered by its first physical line.
     std::string line;
     const Index first_line = line_no + 1;
-    while (pos < text.size()) {
-      std::size_t eol = text.find('\n', pos);
-      if (eol == std::string::npos) eol = text.size();
-      std::string part = text.substr(pos, eol - pos);
-      pos = eol + 1;
+    std::string part;
+    while (detail::next_line(text, pos, part)) {
       ++line_no;
-      if (!part.empty() && part.back() == '\r') part.pop_back();
       if (!part.empty() && part.back() == '\\') {
         part.pop_back();
         line += part + " ";

@@ -54,18 +54,9 @@ inline std::vector<std::string> trc_cells(const std::string& line) {
       if (tab == std::string::npos) break;
       start = tab + 1;
     }
-  } else {
-    std::size_t i = 0;
-    while (i < line.size()) {
-      while (i < line.size() && (line[i] == ' ' || line[i] == '\r')) ++i;
-      if (i >= line.size()) break;
-      std::size_t j = i;
-      while (j < line.size() && line[j] != ' ' && line[j] != '\r') ++j;
-      out.push_back(line.substr(i, j - i));
-      i = j;
-    }
+    return out;
   }
-  return out;
+  return split_words(line, " \r");
 }
 
 /// Shortest text that reads back as exactly `v`.
@@ -86,15 +77,11 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
   // Lines, with their 1-based numbers, blank ones dropped.
   std::vector<std::pair<std::size_t, std::string>> lines;
   {
-    std::size_t start = 0, no = 1;
-    while (start <= text.size()) {
-      std::size_t nl = text.find('\n', start);
-      if (nl == std::string::npos) nl = text.size();
-      std::string l = text.substr(start, nl - start);
-      if (!l.empty() && l.back() == '\r') l.pop_back();
-      if (!detail::trim(l).empty()) lines.emplace_back(no, l);
-      start = nl + 1;
+    std::size_t start = 0, no = 0;
+    std::string l;
+    while (detail::next_line(text, start, l)) {
       ++no;
+      if (!detail::trim(l).empty()) lines.emplace_back(no, l);
     }
   }
   std::size_t k = 0;

@@ -4,6 +4,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace optimark {
 namespace io {
@@ -18,6 +19,30 @@ inline std::string trim(const std::string& s, std::string_view blanks = line_bla
   if (a == std::string::npos) return "";
   const std::size_t b = s.find_last_not_of(blanks.data(), std::string::npos, blanks.size());
   return s.substr(a, b - a + 1);
+}
+
+/// The words of `s`: the runs of characters not in `blanks` (no empty words).
+inline std::vector<std::string> split_words(const std::string& s, std::string_view blanks) {
+  std::vector<std::string> out;
+  std::size_t i = s.find_first_not_of(blanks.data(), 0, blanks.size());
+  while (i != std::string::npos) {
+    const std::size_t j = s.find_first_of(blanks.data(), i, blanks.size());
+    out.push_back(s.substr(i, j == std::string::npos ? std::string::npos : j - i));
+    i = j == std::string::npos ? j : s.find_first_not_of(blanks.data(), j, blanks.size());
+  }
+  return out;
+}
+
+/// The next physical line of `text` at `pos`, without its '\n' and a CRLF file's '\r';
+/// advances `pos` past it. false (and `line` untouched) when `pos` is at the end.
+inline bool next_line(const std::string& text, std::size_t& pos, std::string& line) {
+  if (pos >= text.size()) return false;
+  std::size_t eol = text.find('\n', pos);
+  if (eol == std::string::npos) eol = text.size();
+  line.assign(text, pos, eol - pos);
+  pos = eol + 1;
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  return true;
 }
 
 /// ASCII lower case. Keywords, units and extensions of the formats are ASCII; bytes >= 0x80
