@@ -39,13 +39,7 @@ void round_trip(const Capture& c, const io::C3DWriteOptions& options, const char
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string bytes = optimark_fuzz::as_string(data, size);
   io::C3DFile file;
-  try {
-    file = io::parse_c3d(bytes, "fuzz.c3d");
-  } catch (const invalid_input&) {
-    return 0;
-  } catch (const io_error&) {
-    return 0;
-  }
+  if (optimark_fuzz::refused([&] { file = io::parse_c3d(bytes, "fuzz.c3d"); })) return 0;
   // The file's own invariants.
   const Index T = file.frames(), M = file.point_count;
   if (file.positions.cols() != 3 * M || file.residuals.rows() != T || file.residuals.cols() != M ||

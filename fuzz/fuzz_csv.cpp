@@ -9,13 +9,8 @@ using optimark_fuzz::fuzz_fail;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   io::CsvReadResult r;
-  try {
-    r = io::parse_csv(optimark_fuzz::as_string(data, size), "fuzz.csv");
-  } catch (const invalid_input&) {
-    return 0;
-  } catch (const io_error&) {
-    return 0;
-  }
+  const std::string input = optimark_fuzz::as_string(data, size);
+  if (optimark_fuzz::refused([&] { r = io::parse_csv(input, "fuzz.csv"); })) return 0;
   const Capture& c = r.capture;
   optimark_fuzz::expect_valid(c, "parse_csv");
   io::CsvReadResult back;

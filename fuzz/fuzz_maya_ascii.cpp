@@ -11,13 +11,8 @@ using optimark_fuzz::fuzz_fail;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Capture c;
-  try {
-    c = io::parse_maya_ascii_buffer(optimark_fuzz::as_string(data, size), "fuzz.ma");
-  } catch (const invalid_input&) {
-    return 0;
-  } catch (const io_error&) {
-    return 0;
-  }
+  const std::string input = optimark_fuzz::as_string(data, size);
+  if (optimark_fuzz::refused([&] { c = io::parse_maya_ascii_buffer(input, "fuzz.ma"); })) return 0;
   optimark_fuzz::expect_valid(c, "parse_maya_ascii_buffer");
   io::CsvReadResult back;
   try {

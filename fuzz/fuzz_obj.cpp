@@ -10,13 +10,8 @@ using optimark_fuzz::fuzz_fail;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Mesh mesh;
-  try {
-    mesh = io::parse_obj(optimark_fuzz::as_string(data, size), "fuzz.obj");
-  } catch (const invalid_input&) {
-    return 0;
-  } catch (const io_error&) {
-    return 0;
-  }
+  const std::string input = optimark_fuzz::as_string(data, size);
+  if (optimark_fuzz::refused([&] { mesh = io::parse_obj(input, "fuzz.obj"); })) return 0;
   try {
     validate_mesh(mesh);
   } catch (const invalid_input& e) {

@@ -13,13 +13,8 @@ using optimark_fuzz::fuzz_fail;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   RegionMap map;
-  try {
-    map = io::parse_regions_json(optimark_fuzz::as_string(data, size), "fuzz.json");
-  } catch (const invalid_input&) {
-    return 0;
-  } catch (const io_error&) {
-    return 0;
-  }
+  const std::string input = optimark_fuzz::as_string(data, size);
+  if (optimark_fuzz::refused([&] { map = io::parse_regions_json(input, "fuzz.json"); })) return 0;
   // Regions against a capture whose marker names the seeds use.
   static const Capture capture = [] {
     Capture c;

@@ -36,6 +36,21 @@ inline std::string as_string(const std::uint8_t* data, std::size_t size) {
   return std::string(reinterpret_cast<const char*>(data), size);
 }
 
+/// Runs `parse` (a reader call); true when the reader refused the input the documented way
+/// (invalid_input, parse_error among them, or io_error), which ends the run; anything else
+/// it throws escapes to libFuzzer as a crash.
+template <typename Parse>
+bool refused(Parse&& parse) {
+  try {
+    parse();
+  } catch (const optimark::invalid_input&) {
+    return true;
+  } catch (const optimark::io_error&) {
+    return true;
+  }
+  return false;
+}
+
 /// True when `id` starts with one of `prefixes` (ids of documented writer refusals).
 inline bool id_in(const std::string& id, std::initializer_list<const char*> prefixes) {
   for (const char* p : prefixes)

@@ -9,13 +9,8 @@ using optimark_fuzz::fuzz_fail;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Capture c;
-  try {
-    c = io::parse_trc_buffer(optimark_fuzz::as_string(data, size), "fuzz.trc");
-  } catch (const invalid_input&) {
-    return 0;
-  } catch (const io_error&) {
-    return 0;
-  }
+  const std::string input = optimark_fuzz::as_string(data, size);
+  if (optimark_fuzz::refused([&] { c = io::parse_trc_buffer(input, "fuzz.trc"); })) return 0;
   optimark_fuzz::expect_valid(c, "parse_trc_buffer");
   std::string text;
   try {
