@@ -136,4 +136,11 @@ TEST_SUITE("hardening") {
     CHECK(thrown_id([] { (void)io::read_maya_ascii(input("maya_infinite_frame_rate.ma")); }) == "maya.bad_times");
     CHECK(thrown_id([] { (void)io::read_maya_ascii(input("maya_overflow_in_metres.ma")); }) == "maya.bad_number");
   }
+
+  TEST_CASE("regression: Maya ASCII key times further apart than a double holds are refused") {
+    // fuzz_maya_ascii (CI, UBSan "-nan is outside the range of representable values of type
+    // 'long'"): keys at -1e308 and 1e308 span inf, the frame count was NaN, passed the grid-size
+    // check and was cast to an integer.
+    CHECK(thrown_id([] { (void)io::read_maya_ascii(input("maya_key_span_overflow.ma")); }) == "maya.bad_times");
+  }
 }

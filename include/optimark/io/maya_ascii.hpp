@@ -442,8 +442,15 @@ inline MayaAsciiTake parse_maya_ascii(const std::string& text, const std::string
       step = std::numeric_limits<double>::infinity();
       for (std::size_t k = 1; k < times.size(); ++k) step = std::min(step, times[k] - times[k - 1]);
       const double span = times.back() - t0;
+      // Finite key times can still be further apart than a double holds (-1e308 and 1e308):
+      // the span and the frame count would be inf / NaN, and a NaN frame count passes every
+      // comparison below, so refuse it first.
+      if (!std::isfinite(span))
+        throw parse_error("maya.bad_times", name, "",
+                          "expected key times on a regular grid; the keys from " + std::to_string(t0) +
+                              " to " + std::to_string(times.back()) + " span more than a double holds");
       const double n = std::round(span / step);
-      if (n + 1 > 64.0 * static_cast<double>(times.size()))
+      if (!(n + 1 <= 64.0 * static_cast<double>(times.size())))
         throw parse_error("maya.bad_times", name, "",
                           "expected key times on a regular grid; the smallest spacing " +
                               std::to_string(step) + " would give " + std::to_string(n + 1) +
