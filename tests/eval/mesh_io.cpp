@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <filesystem>
 
 #include <optimark/io/mesh_file.hpp>
 #include <optimark/io/obj.hpp>
@@ -224,6 +225,90 @@ TEST_SUITE("eval") {
     const auto own = optimark_test::temp_path("own.gltf");
     io::write_gltf_animation(own.string(), m, seq);
     CHECK(io::read_gltf_mesh(own.string()).node_transform.isIdentity(0));
+  }
+
+  TEST_CASE("glTF hostile accessors: past the view - short stride - per-vertex counts - NaN - external buffers") {
+    // A hand-made file: three positions (m) then three normals, in an external buffer.
+    const std::vector<float> data = {0, 0, 0, 0.01f, 0, 0, 0, 0.02f, 0.005f, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+    const auto dir = optimark_test::temp_path("gltf_hostile");
+    std::filesystem::create_directories(dir);
+    const auto bin = dir / "ext.bin";
+    const auto write_bin = [&](const std::vector<float>& v) {
+      optimark_test::write_text(bin, std::string(reinterpret_cast<const char*>(v.data()), v.size() * 4));
+    };
+    write_bin(data);
+    const nlohmann::json base = {
+        {"asset", {{"version", "2.0"}}},
+        {"buffers", {{{"byteLength", 72}, {"uri", "ext.bin"}}}},
+        {"bufferViews", {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 36}},
+                         {{"buffer", 0}, {"byteOffset", 36}, {"byteLength", 36}}}},
+        {"accessors", {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
+                       {{"bufferView", 1}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}}}},
+        {"meshes", {{{"primitives", {{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}}}, {"mode", 4}}}}}}}};
+    const auto p = dir / "hostile.gltf";
+    const auto read = [&](const nlohmann::json& j) {
+      optimark_test::write_text(p, j.dump());
+      return io::read_gltf_mesh(p.string());
+    };
+    const auto refused = [&](const nlohmann::json& j) -> std::string {
+      try {
+        (void)read(j);
+      } catch (const parse_error& e) {
+        CHECK(e.file() == p.string());
+        return e.id() + ": " + e.what();
+      }
+      return "accepted";
+    };
+    // The file as made: positions in mm (hand-derived: 0.01 m = 10 mm), one triangle.
+    const io::GltfMesh g = read(base);
+    REQUIRE(g.mesh.vertex_count() == 3);
+    CHECK(g.mesh.vertices(1, 0) == doctest::Approx(10.0));
+    CHECK(g.mesh.vertices(2, 2) == doctest::Approx(5.0));
+    CHECK(g.mesh.normals.rows() == 3);
+    CHECK(g.mesh.faces.size() == 1);
+    // From memory no file is read: the external buffer is refused, an embedded one is not.
+    CHECK_THROWS_WITH_AS(io::parse_gltf_mesh(base.dump(), "mem.gltf"), doctest::Contains("[optimark.gltf.read]"),
+                         parse_error);
+    Mesh tri;
+    tri.vertices = g.mesh.vertices;
+    tri.faces.push_back({{0, 1, 2}, {}, {}});
+    DrivenSequence seq;
+    seq.frames = {0};
+    seq.positions = {tri.vertices};
+    const io::GltfMesh mem = io::parse_gltf_mesh(io::gltf_animation_to_string(tri, seq, true), "mem.glb");
+    CHECK((mem.mesh.vertices - tri.vertices).norm() < 1e-4);
+
+    nlohmann::json j = base;
+    j["accessors"][0]["count"] = 4;  // 48 bytes from a 36-byte view (the old check used the buffer)
+    CHECK(refused(j).find("gltf.accessor: ") == 0);
+    CHECK(refused(j).find("reads past its buffer view") != std::string::npos);
+    j["accessors"][0]["count"] = 1537228672809129301ull;  // 12 * (count - 1) wraps around 2^64
+    CHECK(refused(j).find("gltf.accessor: ") == 0);
+    j = base;
+    j["bufferViews"][0]["byteStride"] = 8;  // shorter than a VEC3 of floats
+    CHECK(refused(j).find("is shorter than its element") != std::string::npos);
+    j = base;
+    j["accessors"][1]["count"] = 2;
+    CHECK(refused(j).find("NORMAL has 2 elements for the 3 positions") != std::string::npos);
+    j = base;
+    j["bufferViews"][1]["byteOffset"] = 48;  // 48 + 36 > the 72-byte buffer
+    CHECK(refused(j).find("gltf.accessor: ") == 0);
+    std::vector<float> nan = data;
+    nan[4] = std::nanf("");
+    write_bin(nan);
+    CHECK(refused(base).find("gltf.not_finite: ") == 0);
+    write_bin(data);
+    CHECK(refused(base) == "accepted");
+    // The writer refuses what a float cannot hold, and NaN.
+    tri.vertices(0, 0) = 1e42;  // mm = 1e39 m > FLT_MAX
+    seq.positions = {tri.vertices};
+    CHECK_THROWS_WITH_AS(io::gltf_animation_to_string(tri, seq), doctest::Contains("[optimark.gltf.range]"),
+                         invalid_input);
+    tri.vertices(0, 0) = 0;
+    seq.positions = {tri.vertices};
+    seq.positions[0](1, 1) = std::nan("");
+    CHECK_THROWS_WITH_AS(io::gltf_animation_to_string(tri, seq), doctest::Contains("[optimark.gltf.not_finite]"),
+                         invalid_input);
   }
 
   TEST_CASE("glTF errors: not glTF - no frames - wrong sizes") {

@@ -21,6 +21,11 @@
 // back to metres on writing (mm_per_unit = 1000, gltf_mm_per_unit). A file that is not in
 // metres (some exporters write centimetres) is read with its own mm_per_unit.
 //
+// Refused (parse_error, with the file's name): an accessor outside its buffer view or a view
+// outside its buffer (gltf.accessor), an attribute or morph target without one element per
+// vertex (gltf.accessor), a NaN or infinite float (gltf.not_finite). read_gltf_mesh reads
+// external buffers from the file's folder; parse_gltf_mesh (bytes in memory) reads no file.
+//
 // Write (gltf_animation_to_string): buffers embedded (base64 data URI for .gltf, the BIN chunk
 // for .glb). Mesh 0 = the rest mesh (POSITION, triangles by fan triangulation of the faces, or
 // POINTS when the mesh has none), morph target i = frame i's displacement from the rest mesh
@@ -34,6 +39,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -113,13 +119,31 @@ inline const unsigned char* gltf_data(const tinygltf::Model& m, int accessor, in
   if (a.bufferView < 0 || a.bufferView >= int(m.bufferViews.size()))
     throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + " has no buffer view");
   const tinygltf::BufferView& v = m.bufferViews[std::size_t(a.bufferView)];
+  if (v.buffer < 0 || v.buffer >= int(m.buffers.size()))
+    throw parse_error("gltf.accessor", name, "", "buffer view " + std::to_string(a.bufferView) + " names buffer " +
+                                                     std::to_string(v.buffer) + ", which does not exist");
   const tinygltf::Buffer& b = m.buffers[std::size_t(v.buffer)];
-  const std::size_t elem = std::size_t(tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType)) * components);
+  const int component_bytes = tinygltf::GetComponentSizeInBytes(std::uint32_t(a.componentType));
+  if (component_bytes <= 0)
+    throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + ": unknown component type " +
+                                                     std::to_string(a.componentType));
+  const std::size_t elem = std::size_t(component_bytes) * std::size_t(components);
   stride = v.byteStride ? v.byteStride : elem;
   count = a.count;
+  // Every size below comes from the file: compare by subtraction so that no sum can wrap.
+  const std::size_t size = b.data.size();
+  if (v.byteOffset > size || v.byteLength > size - v.byteOffset)
+    throw parse_error("gltf.accessor", name, "", "buffer view " + std::to_string(a.bufferView) + " lies outside its buffer");
+  if (stride < elem)
+    throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + ": byteStride " +
+                                                     std::to_string(stride) + " is shorter than its element (" +
+                                                     std::to_string(elem) + " bytes)");
+  const std::size_t room = v.byteLength;  // the accessor must lie inside its buffer view
+  if (count > 0 && (a.byteOffset > room || elem > room - a.byteOffset ||
+                    count - 1 > (room - a.byteOffset - elem) / stride))
+    throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + " (" + std::to_string(count) +
+                                                     " elements) reads past its buffer view");
   const std::size_t begin = v.byteOffset + a.byteOffset;
-  if (count > 0 && begin + stride * (count - 1) + elem > b.data.size())
-    throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + " reads past its buffer");
   return b.data.data() + begin;
 }
 
@@ -131,6 +155,9 @@ inline Eigen::MatrixXd gltf_floats(const tinygltf::Model& m, int accessor, int c
     for (int c = 0; c < components; ++c) {
       float f;
       std::memcpy(&f, p + i * stride + std::size_t(c) * 4, 4);
+      if (!std::isfinite(f))
+        throw parse_error("gltf.not_finite", name, "", "accessor " + std::to_string(accessor) + ", element " +
+                                                           std::to_string(i) + ": a non-finite float");
       out(Index(i), c) = f;
     }
   return out;
@@ -208,23 +235,36 @@ inline bool gltf_mesh_transform(const tinygltf::Model& model, int mesh, Eigen::M
   return false;
 }
 
-}  // namespace detail
+inline bool gltf_no_file_exists(const std::string&, void*) { return false; }
+inline bool gltf_no_file_read(std::vector<unsigned char>*, std::string* err, const std::string& path, void*) {
+  if (err) *err += "external file '" + path + "' not read: glTF parsed from memory must embed its buffers\n";
+  return false;
+}
 
-/// Reads a .gltf or .glb file (see the top of this header). mm_per_unit: millimetres per file
-/// unit. default = gltf_mm_per_unit (metres).
-inline GltfMesh read_gltf_mesh(const std::string& path, double mm_per_unit = gltf_mm_per_unit) {
-  detail::check_mm_per_unit(mm_per_unit, "reading '" + path + "'");
-  const std::string bytes = detail::read_file_bytes(path);
+/// The mesh of glTF bytes (.gltf text, or .glb when they start with "glTF"). `base_dir`: the
+/// folder external buffers are read from; nullptr = none is read (parse_gltf_mesh).
+inline GltfMesh gltf_mesh_from_bytes(const std::string& bytes, const std::string& path, const std::string* base_dir,
+                                     double mm_per_unit) {
+  check_mm_per_unit(mm_per_unit, "reading '" + path + "'");
+  if (bytes.size() > std::numeric_limits<unsigned>::max())
+    throw parse_error("gltf.too_large", path, "", "tinygltf reads at most 4 GiB");
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(&detail::gltf_skip_image, nullptr);
+  loader.SetImageLoader(&gltf_skip_image, nullptr);
+  if (!base_dir)
+    loader.SetFsCallbacks({&gltf_no_file_exists, &tinygltf::ExpandFilePath, &gltf_no_file_read,
+                           &tinygltf::WriteWholeFile, nullptr});
   tinygltf::Model model;
   std::string err, warn;
-  const std::string base = std::filesystem::path(path).parent_path().string();
+  const std::string base = base_dir ? *base_dir : std::string();
   const bool binary = bytes.size() >= 4 && bytes.compare(0, 4, "glTF") == 0;
-  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn,
-                                                       reinterpret_cast<const unsigned char*>(bytes.data()),
-                                                       unsigned(bytes.size()), base)
-                         : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base);
+  bool ok = false;
+  try {  // tinygltf reports through `err`; a throw from inside it is refused the same way
+    ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                              unsigned(bytes.size()), base)
+                : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), base);
+  } catch (const std::exception& e) {
+    err = e.what();
+  }
   if (!ok) throw parse_error("gltf.read", path, "", err.empty() ? "tinygltf could not read the file" : err);
   if (model.meshes.empty()) throw parse_error("gltf.no_mesh", path, "", "the file holds no mesh");
   const tinygltf::Mesh& gm = model.meshes.front();
@@ -239,16 +279,24 @@ inline GltfMesh read_gltf_mesh(const std::string& path, double mm_per_unit = glt
                                                    " (only TRIANGLES and POINTS are read)");
     const auto at = p.attributes.find("POSITION");
     if (at == p.attributes.end()) throw parse_error("gltf.position", path, "", "a primitive has no POSITION");
-    pos.push_back(detail::gltf_floats(model, at->second, 3, path));
+    pos.push_back(gltf_floats(model, at->second, 3, path));
     const Index n = pos.back().rows();
     const auto na = p.attributes.find("NORMAL"), ta = p.attributes.find("TEXCOORD_0");
     normals = normals && na != p.attributes.end();
     texcoords = texcoords && ta != p.attributes.end();
-    if (normals) nrm.push_back(detail::gltf_floats(model, na->second, 3, path));
-    if (texcoords) uv.push_back(detail::gltf_floats(model, ta->second, 2, path));
+    // Every attribute of a primitive has one element per vertex (glTF 2.0, "Meshes").
+    const auto per_vertex = [&](Eigen::MatrixXd m, const char* what) {
+      if (m.rows() != n)
+        throw parse_error("gltf.accessor", path, "", std::string(what) + " has " + std::to_string(m.rows()) +
+                                                         " elements for the " + std::to_string(n) +
+                                                         " positions of its primitive");
+      return m;
+    };
+    if (normals) nrm.push_back(per_vertex(gltf_floats(model, na->second, 3, path), "NORMAL"));
+    if (texcoords) uv.push_back(per_vertex(gltf_floats(model, ta->second, 2, path), "TEXCOORD_0"));
     if (p.mode != TINYGLTF_MODE_POINTS) {
       std::vector<Index> ix;
-      if (p.indices >= 0) ix = detail::gltf_indices(model, p.indices, path);
+      if (p.indices >= 0) ix = gltf_indices(model, p.indices, path);
       else
         for (Index i = 0; i < n; ++i) ix.push_back(i);
       if (ix.size() % 3 != 0)
@@ -267,8 +315,9 @@ inline GltfMesh read_gltf_mesh(const std::string& path, double mm_per_unit = glt
     for (std::size_t t = 0; t < p.targets.size(); ++t) {
       if (targets.size() <= t) targets.resize(t + 1);
       const auto tp = p.targets[t].find("POSITION");
-      targets[t].push_back(tp == p.targets[t].end() ? Eigen::MatrixXd::Zero(n, 3)
-                                                    : detail::gltf_floats(model, tp->second, 3, path));
+      targets[t].push_back(tp == p.targets[t].end()
+                               ? Eigen::MatrixXd::Zero(n, 3)
+                               : per_vertex(gltf_floats(model, tp->second, 3, path), "a morph target's POSITION"));
     }
     offset += n;
   }
@@ -286,7 +335,7 @@ inline GltfMesh read_gltf_mesh(const std::string& path, double mm_per_unit = glt
   out.mesh.vertices = stack(pos, 3);
   if (normals && !nrm.empty()) out.mesh.normals = stack(nrm, 3);
   Eigen::Matrix3d linear = Eigen::Matrix3d::Identity();
-  if (detail::gltf_mesh_transform(model, 0, out.node_transform) && !out.node_transform.isIdentity(0)) {
+  if (gltf_mesh_transform(model, 0, out.node_transform) && !out.node_transform.isIdentity(0)) {
     const Eigen::Matrix4d& w = out.node_transform;
     linear = w.topLeftCorner<3, 3>();
     const double det = linear.determinant();
@@ -314,11 +363,38 @@ inline GltfMesh read_gltf_mesh(const std::string& path, double mm_per_unit = glt
     out.morph_targets.push_back(stack(t, 3) * linear.transpose() * mm_per_unit);
   }
   if (!model.animations.empty() && !model.animations[0].samplers.empty()) {
-    const Eigen::MatrixXd t = detail::gltf_floats(model, model.animations[0].samplers[0].input, 1, path);
+    const Eigen::MatrixXd t = gltf_floats(model, model.animations[0].samplers[0].input, 1, path);
     for (Index i = 0; i < t.rows(); ++i) out.key_times.push_back(t(i, 0));
   }
   if (out.mesh.vertices.rows() == 0) throw parse_error("gltf.no_mesh", path, "", "the mesh has no vertex");
+  // Finite floats can still overflow through the node transform or the unit.
+  const auto finite = [&](const Eigen::MatrixXd& m, const std::string& what) {
+    if (!m.allFinite())
+      throw parse_error("gltf.not_finite", path, "", what + " overflows a double once placed and converted to mm");
+  };
+  finite(out.mesh.vertices, "a vertex position");
+  finite(out.mesh.normals, "a normal");
+  for (const auto& t : out.morph_targets) finite(t, "a morph target delta");
   return out;
+}
+
+}  // namespace detail
+
+/// Reads a .gltf or .glb file (see the top of this header); external buffers are read from
+/// the file's folder. mm_per_unit: millimetres per file unit. default = gltf_mm_per_unit
+/// (metres). Throws io_error, parse_error.
+inline GltfMesh read_gltf_mesh(const std::string& path, double mm_per_unit = gltf_mm_per_unit) {
+  detail::check_mm_per_unit(mm_per_unit, "reading '" + path + "'");
+  const std::string base = std::filesystem::path(path).parent_path().string();
+  return detail::gltf_mesh_from_bytes(detail::read_file_bytes(path), path, &base, mm_per_unit);
+}
+
+/// Parses glTF bytes held in memory (.gltf text, or .glb when they start with "glTF"); `name`
+/// names the source in messages. No file is read: a buffer that is not embedded (a data: URI,
+/// or the .glb BIN chunk) is refused (gltf.read). Throws parse_error.
+inline GltfMesh parse_gltf_mesh(const std::string& bytes, const std::string& name,
+                                double mm_per_unit = gltf_mm_per_unit) {
+  return detail::gltf_mesh_from_bytes(bytes, name, nullptr, mm_per_unit);
 }
 
 /// The glTF text (or .glb bytes when `binary`) of `sequence` driven on `mesh` (see the top);
@@ -361,6 +437,11 @@ inline std::string gltf_animation_to_string(const Mesh& mesh, const DrivenSequen
       for (int a = 0; a < 3; ++a) {
         f[std::size_t(3 * i + a)] = float(p(i, a));
         const double x = double(f[std::size_t(3 * i + a)]);
+        if (!std::isfinite(p(i, a)))
+          throw invalid_input("gltf.not_finite", "writing glTF: a position or delta is NaN or infinite");
+        if (!std::isfinite(x))  // glTF stores float: beyond 3.4e38 file units is not representable
+          throw invalid_input("gltf.range", "writing glTF: " + std::to_string(p(i, a)) +
+                                                " file units does not fit a float");
         if (i == 0 || x < lo[std::size_t(a)]) lo[std::size_t(a)] = x;
         if (i == 0 || x > hi[std::size_t(a)]) hi[std::size_t(a)] = x;
       }
@@ -469,6 +550,9 @@ inline std::string gltf_animation_to_string(const Mesh& mesh, const DrivenSequen
 
 inline GltfMesh read_gltf_mesh(const std::string& path, double = gltf_mm_per_unit) {
   throw invalid_input("gltf.unavailable", "cannot read '" + path + "': optimark was built without tinygltf (libtinygltf-dev)");
+}
+inline GltfMesh parse_gltf_mesh(const std::string&, const std::string& name, double = gltf_mm_per_unit) {
+  throw invalid_input("gltf.unavailable", "cannot read '" + name + "': optimark was built without tinygltf (libtinygltf-dev)");
 }
 inline std::string gltf_animation_to_string(const Mesh&, const DrivenSequence&, bool = false,
                                             const std::string& = "", double = gltf_mm_per_unit) {
