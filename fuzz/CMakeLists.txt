@@ -13,7 +13,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "directory with -DCMAKE_CXX_COMPILER=clang++ (found ${CMAKE_CXX_COMPILER_ID})")
 endif()
 
-find_package(nlohmann_json 3.10 REQUIRED)  # the regions JSON reader
+find_package(nlohmann_json 3.10 REQUIRED)  # the regions JSON reader; tinygltf parses with it
 
 set(OPTIMARK_FUZZ_SECONDS 25 CACHE STRING "Seconds each fuzz target runs in the ctest smoke run")
 set(OPTIMARK_FUZZ_MAX_LEN 65536 CACHE STRING "libFuzzer -max_len (the Maya seeds are 2-4 MB: they are cut)")
@@ -21,7 +21,7 @@ set(OPTIMARK_FUZZ_MAX_LEN 65536 CACHE STRING "libFuzzer -max_len (the Maya seeds
 get_filename_component(_optimark_shared "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 
 # target name -> real files of its format under ../shared/data ("" = none)
-set(_fuzz_targets c3d trc csv maya_ascii regions_json obj)
+set(_fuzz_targets c3d trc csv maya_ascii regions_json obj gltf)
 set(_fuzz_shared_c3d "c3d-samples")
 set(_fuzz_shared_maya_ascii "animface-mocap")
 
@@ -29,7 +29,7 @@ foreach(name ${_fuzz_targets})
   set(target optimark_fuzz_${name})
   add_executable(${target} fuzz_${name}.cpp)
   target_link_libraries(${target} PRIVATE optimark::optimark)
-  if(name STREQUAL "regions_json")
+  if(name STREQUAL "regions_json" OR name STREQUAL "gltf")
     target_link_libraries(${target} PRIVATE nlohmann_json::nlohmann_json)
   endif()
   # -UNDEBUG keeps assert() and eigen_assert() on whatever CMAKE_BUILD_TYPE says.

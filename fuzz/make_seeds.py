@@ -2,8 +2,11 @@
 """Writes the small hand-made seed inputs under fuzz/seeds/ (text formats with no real sample in
 ../shared/data, and a complete small Maya scene: the real .ma files are 2-4 MB and are cut at
 -max_len). Deterministic; rerun after editing. The C3D seeds come from make_c3d_seeds.cpp."""
+import base64
+import json
 import math
 import os
+import struct
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -113,4 +116,92 @@ put("obj", "forms.obj",
     "vn 0 0 1\ng a\ns off\nf 1/1 2/2 3/3\nf 2//1 4//1 3//1\nf -4/-3/-1 -3/-2/-1 -2/-1/-1\n"
     "usemtl m\nl 1 2\np 3\n")
 put("obj", "continuation.obj", "v 0 0 \\\n 0\nv 1 0 0\r\nv 0 1 0 # comment\nf 1 2 \\\n3\n")
+# ---- glTF ------------------------------------------------------------------------------
+def gltf(prims, nodes, scenes=None, animation_times=None):
+    """prims: list of dicts {attr: (kind, values, per_element, fmt)} + 'indices'/'mode'/'targets'.
+    Returns (json dict, binary blob); buffer 0 is the blob."""
+    blob = bytearray()
+    views, accessors = [], []
+
+    def add(values, fmt, ctype, typ, stride=0):
+        while len(blob) % 4:
+            blob.append(0)
+        at = len(blob)
+        for v in values:
+            blob.extend(struct.pack("<" + fmt, v))
+        view = {"buffer": 0, "byteOffset": at, "byteLength": len(blob) - at}
+        if stride:
+            view["byteStride"] = stride
+        views.append(view)
+        n = {"SCALAR": 1, "VEC2": 2, "VEC3": 3}[typ]
+        accessors.append({"bufferView": len(views) - 1, "componentType": ctype,
+                          "count": len(values) // n, "type": typ})
+        return len(accessors) - 1
+
+    meshes = [{"primitives": []}]
+    for pr in prims:
+        out = {"attributes": {}}
+        for name in ("POSITION", "NORMAL", "TEXCOORD_0"):
+            if name in pr:
+                typ = "VEC2" if name == "TEXCOORD_0" else "VEC3"
+                out["attributes"][name] = add(pr[name], "f", 5126, typ)
+        if "indices" in pr:
+            fmt, ctype = pr.get("index_type", ("H", 5123))
+            out["indices"] = add(pr["indices"], fmt, ctype, "SCALAR")
+        if "mode" in pr:
+            out["mode"] = pr["mode"]
+        if "targets" in pr:
+            out["targets"] = [{"POSITION": add(t, "f", 5126, "VEC3")} for t in pr["targets"]]
+        meshes[0]["primitives"].append(out)
+    doc = {"asset": {"version": "2.0", "generator": "optimark fuzz seeds"}, "meshes": meshes,
+           "nodes": nodes, "scenes": scenes or [{"nodes": [0]}], "scene": 0}
+    if animation_times:
+        t = add(animation_times, "f", 5126, "SCALAR")
+        w = add([1.0] * len(animation_times), "f", 5126, "SCALAR")
+        doc["animations"] = [{"samplers": [{"input": t, "output": w}],
+                              "channels": [{"sampler": 0, "target": {"node": 0, "path": "weights"}}]}]
+    doc["bufferViews"], doc["accessors"] = views, accessors
+    doc["buffers"] = [{"byteLength": len(blob)}]
+    return doc, bytes(blob)
+
+
+def gltf_text(doc, blob):
+    doc = json.loads(json.dumps(doc))
+    doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(blob).decode()
+    return json.dumps(doc, sort_keys=True, indent=1) + "\n"
+
+
+def glb(doc, blob):
+    j = json.dumps(doc, sort_keys=True).encode()
+    j += b" " * (-len(j) % 4)
+    b = blob + b"\0" * (-len(blob) % 4)
+    body = struct.pack("<II", len(j), 0x4E4F534A) + j + struct.pack("<II", len(b), 0x004E4942) + b
+    return struct.pack("<4sII", b"glTF", 2, 12 + len(body)) + body
+
+
+def put_bytes(target, name, data):
+    d = os.path.join(HERE, "seeds", target)
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, name), "wb") as f:
+        f.write(data)
+
+
+quad = [0, 0, 0, 0.1, 0, 0, 0.1, 0.1, 0, 0, 0.1, 0]
+doc, blob = gltf([{"POSITION": quad, "NORMAL": [0, 0, 1] * 4, "TEXCOORD_0": [0, 0, 1, 0, 1, 1, 0, 1],
+                   "indices": [0, 1, 2, 0, 2, 3], "targets": [[0, 0, 0.01] * 4]}],
+                 [{"mesh": 0, "translation": [0, 1.6, 0], "rotation": [0, 0.7071068, 0, 0.7071068],
+                   "scale": [1, 1, 1]}], animation_times=[0.0, 1 / 60])
+put("gltf", "quad_trs_target.gltf", gltf_text(doc, blob))
+put_bytes("gltf", "quad_trs_target.glb", glb(doc, blob))
+doc, blob = gltf([{"POSITION": quad[:9], "indices": [0, 1, 2], "index_type": ("B", 5121)},
+                  {"POSITION": quad, "mode": 0}],
+                 [{"children": [1], "matrix": [2, 0, 0, 0, 0, 2, 0, 0, 0, 0, 2, 0, 0.5, 0, 0, 1]},
+                  {"mesh": 0}])
+put("gltf", "two_primitives_matrix.gltf", gltf_text(doc, blob))
+put_bytes("gltf", "two_primitives_matrix.glb", glb(doc, blob))
+doc, blob = gltf([{"POSITION": quad, "indices": [0, 1, 2, 2, 3, 0], "index_type": ("I", 5125)}],
+                 [{"mesh": 0}])
+doc["bufferViews"][0]["byteStride"] = 12
+put("gltf", "uint_indices_stride.gltf", gltf_text(doc, blob))
+
 print("seeds written")
