@@ -78,7 +78,7 @@ struct Row {
   std::vector<Index> markers;
   optimark::ReconstructionReport linear, influence;
   double rmse_sd = 0, rmse_influence_sd = 0;
-  double nested_rmse = -1;  // greedy with --nested: selection inside each fold (mm)
+  double nested_rmse = -1;  // --nested: the layout chosen inside each fold (mm); -1 = not asked
   json extra = json::object();
 };
 
@@ -155,17 +155,57 @@ int run(const EvalArgs& a) {
   if (has("greedy") || a.max_rmse > 0) greedy = std::make_unique<optimark::GreedySelector>(d, gopt);
   std::unique_ptr<optimark::NestedGreedy> nested;
   if (has("greedy") && a.nested) nested = std::make_unique<optimark::NestedGreedy>(d, gopt);
+  // --nested, the other methods: each fold's layout chosen on its training frames alone.
+  optimark::FoldGrams grams;
+  std::vector<optimark::EvaluationData> train;
+  if (a.nested) {
+    grams = optimark::fold_grams(d);
+    for (Index b = 0; b < a.folds; ++b) train.push_back(optimark::training_data(d, b));
+  }
+  const auto record_nested = [&](Row& row, const optimark::NestedEvaluation& ne) {
+    row.nested_rmse = ne.rmse;
+    json layouts = json::array();
+    for (const auto& l : ne.layouts) {
+      json names = json::array();
+      for (Index j : l) names.push_back(d.markers[std::size_t(j)]);
+      layouts.push_back(names);
+    }
+    row.extra["rmse_mm_nested"] = ne.rmse;
+    row.extra["nested_layouts"] = layouts;
+  };
+  const auto nested_row = [&](Row& row, const auto& choose) {
+    if (a.nested) record_nested(row, optimark::nested_linear(d, choose, &grams));
+  };
+  // The seed method on fold b's training frames: a capture of those frames alone (already
+  // every stride-th, so the layout runs at stride 1).
+  const auto seed_layout = [&](const std::vector<Index>& frames, Index k, Index stride) {
+    optimark::Capture sub;
+    const optimark::Capture* c = &in.capture;
+    if (!frames.empty()) {
+      sub.marker_names = in.capture.marker_names;
+      sub.frame_rate = in.capture.frame_rate;
+      sub.source = in.capture.source;
+      sub.positions.resize(Index(frames.size()), in.capture.positions.cols());
+      for (std::size_t i = 0; i < frames.size(); ++i) sub.positions.row(Index(i)) = in.capture.positions.row(frames[i]);
+      c = &sub;
+    }
+    optimark::LayoutParameters p;
+    p.stride = stride;
+    p.target_count = k;
+    return optimark::compute_layout(*c, in.regions, p);
+  };
+  const auto layout_markers = [&](const optimark::LayoutResult& layout) {
+    std::vector<Index> sel;
+    for (const auto& lm : layout.layout) sel.push_back(d.find(lm.name));
+    return sel;
+  };
 
   for (Index k : counts) {
     for (const auto& method : methods) {
       log("%s at K = %lld", method.c_str(), static_cast<long long>(k));
       if (method == "seed") {
-        optimark::LayoutParameters p;
-        p.stride = a.stride;
-        p.target_count = k;
-        const optimark::LayoutResult layout = optimark::compute_layout(in.capture, in.regions, p);
-        std::vector<Index> sel;
-        for (const auto& lm : layout.layout) sel.push_back(d.find(lm.name));
+        const optimark::LayoutResult layout = seed_layout({}, k, a.stride);
+        const std::vector<Index> sel = layout_markers(layout);
         std::vector<Index> owner(std::size_t(m), -1);
         for (const auto& r : layout.regions)
           for (const auto& c : r.clustering.clusters) {
@@ -175,11 +215,15 @@ int run(const EvalArgs& a) {
           }
         Row row = evaluate_row(d, "seed", k, sel, &owner);
         row.extra = {{"refinement", layout.refinement}, {"exact_count", layout.target.exact}};
+        nested_row(row, [&](Index b) { return layout_markers(seed_layout(train[std::size_t(b)].frames, k, 1)); });
         rows.push_back(std::move(row));
       } else if (method == "random") {
         std::vector<Row> draws;
-        for (Index i = 0; i < a.draws; ++i)
+        for (Index i = 0; i < a.draws; ++i) {
           draws.push_back(evaluate_row(d, "random", k, optimark::random_markers(m, k, a.seed + std::uint64_t(i))));
+          // A random layout never looks at the motion: every fold draws the same one.
+          nested_row(draws.back(), [&](Index) { return draws.back().markers; });
+        }
         Row row = draws.front();
         const auto mean_sd = [&](auto get, double& sd) {
           double s = 0, s2 = 0;
@@ -206,6 +250,7 @@ int run(const EvalArgs& a) {
           row.influence.per_region[g].rmse_mm =
               mean_sd([g](const Row& r) { return r.influence.per_region[g].rmse_mm; }, unused);
         }
+        if (a.nested) row.nested_rmse = mean_sd([](const Row& r) { return r.nested_rmse; }, unused);
         json per_draw = json::array();
         for (const auto& r : draws) per_draw.push_back(r.linear.overall.rmse_mm);
         row.extra = {{"draws", a.draws},
@@ -214,15 +259,24 @@ int run(const EvalArgs& a) {
                      {"rmse_mm_sd", row.rmse_sd},
                      {"rmse_mm_influence_sd", row.rmse_influence_sd},
                      {"rmse_mm_draws", per_draw}};
+        if (a.nested) row.extra["rmse_mm_nested"] = row.nested_rmse;
         rows.push_back(std::move(row));
       } else if (method == "farthest") {
-        rows.push_back(evaluate_row(d, "farthest", k, optimark::farthest_point_order(d.rest, k)));
+        Row row = evaluate_row(d, "farthest", k, optimark::farthest_point_order(d.rest, k));
+        // The rest pose (frame t_0, every fold's reference) is all it looks at.
+        nested_row(row, [&](Index) { return row.markers; });
+        rows.push_back(std::move(row));
       } else if (method == "kmedoids") {
-        const Eigen::MatrixXd dist = (1.0 - d.similarity.array() / 3.0).matrix();
-        const auto km = optimark::k_medoids(dist, k);
-        rows.push_back(evaluate_row(d, "kmedoids", k, km.medoids));
+        const auto medoids = [k](const optimark::EvaluationData& e) {
+          return optimark::k_medoids(Eigen::MatrixXd((1.0 - e.similarity.array() / 3.0).matrix()), k).medoids;
+        };
+        Row row = evaluate_row(d, "kmedoids", k, medoids(d));
+        nested_row(row, [&](Index b) { return medoids(train[std::size_t(b)]); });
+        rows.push_back(std::move(row));
       } else if (method == "qr") {
-        rows.push_back(evaluate_row(d, "qr", k, optimark::qr_markers(d.displacement, k, &svd_v)));
+        Row row = evaluate_row(d, "qr", k, optimark::qr_markers(d.displacement, k, &svd_v));
+        nested_row(row, [&](Index b) { return optimark::qr_markers(train[std::size_t(b)].displacement, k); });
+        rows.push_back(std::move(row));
       } else if (method == "greedy") {
         const auto g = greedy->select(k);
         Row row = evaluate_row(d, "greedy", k, g.markers);
@@ -231,16 +285,7 @@ int run(const EvalArgs& a) {
         if (nested) {
           log("greedy K=%lld nested: selecting again inside each of the %lld folds", static_cast<long long>(k),
               static_cast<long long>(a.folds));
-          const optimark::NestedGreedyResult ng = nested->select(k);
-          row.nested_rmse = ng.rmse;
-          json layouts = json::array();
-          for (const auto& l : ng.layouts) {
-            json names = json::array();
-            for (Index j : l) names.push_back(d.markers[std::size_t(j)]);
-            layouts.push_back(names);
-          }
-          row.extra["rmse_mm_nested"] = ng.rmse;
-          row.extra["nested_layouts"] = layouts;
+          record_nested(row, nested->select(k));
         }
         rows.push_back(std::move(row));
       }
@@ -277,11 +322,12 @@ int run(const EvalArgs& a) {
   bool any_nested = false;
   for (const Row& r : rows) any_nested = any_nested || r.nested_rmse >= 0;
   if (any_nested) {
-    std::printf("\n| greedy K | RMSE, layout chosen on all frames (mm) | RMSE, chosen inside each fold (mm) |\n");
-    std::printf("|---:|---:|---:|\n");
+    std::printf("\n| method | K | RMSE linear, layout chosen on all frames (mm) | RMSE linear, chosen inside each fold (mm) |\n");
+    std::printf("|---|---:|---:|---:|\n");
     for (const Row& r : rows)
       if (r.nested_rmse >= 0)
-        std::printf("| %zu | %.3f | %.3f |\n", r.markers.size(), r.linear.overall.rmse_mm, r.nested_rmse);
+        std::printf("| %s | %zu | %.3f | %.3f |\n", r.method.c_str(), r.markers.size(), r.linear.overall.rmse_mm,
+                    r.nested_rmse);
   }
 
   if (!a.json_out.empty()) {
@@ -311,8 +357,11 @@ int run(const EvalArgs& a) {
                   "every test frame and every evaluated marker (layout markers included)"},
         {"p95", "linear interpolation between order statistics"},
         {"selection", "layouts are chosen on all kept frames; only the reconstruction map is held out (greedy "
-                      "minimises this same cross-validated error; --nested adds rmse_mm_nested, the layout chosen "
-                      "again inside each fold on its training blocks)"}};
+                      "minimises this same cross-validated error; --nested adds rmse_mm_nested to every method, the "
+                      "layout chosen again inside each fold on its training blocks alone: the seed method on a capture "
+                      "of those frames at stride 1, k-medoids on their correlation, QR on their displacements, greedy "
+                      "by its inner cross-validation; random and farthest do not look at the motion, so every fold "
+                      "keeps their layout)"}};
     json results = json::array();
     for (const Row& r : rows) {
       json names = json::array();
@@ -381,8 +430,9 @@ Command add_evaluate_command(CLI::App& app) {
   cmd->add_flag("--no-symmetry", args->no_symmetry, "greedy: do not choose left/right pairs together");
   cmd->add_flag("--no-region-minimum", args->no_region_minimum, "greedy: do not require a marker per region");
   cmd->add_flag("--nested", args->nested,
-                "greedy: also the nested error, the layout chosen again inside each fold on its training blocks "
-                "(honest for a method that minimises the held-out error; costs folds x the greedy time)");
+                "also the nested error of every method: the layout chosen again inside each fold on its training "
+                "blocks alone (honest for a method that looks at the motion, greedy above all; costs folds x the "
+                "selection time)");
   cmd->add_option("--credit", args->credit, "data credit line for the JSON and the picture (e.g. the data's licence)");
   cmd->add_option("--json", args->json_out, "write the evaluation (JSON) here");
   cmd->add_option("--svg", args->svg_out, "write the RMSE-versus-K plot (SVG) here");

@@ -233,10 +233,7 @@ class GreedySelector {
 /// linear map fitted on them, and the error measured on b. So the test frames never choose the
 /// markers, unlike GreedySelector::cv_rmse of a layout chosen on every block (which is the
 /// error greedy minimised, hence optimistic).
-struct NestedGreedyResult {
-  double rmse = 0;                          // mm, over every block's test frames and every marker
-  std::vector<std::vector<Index>> layouts;  // per block: the layout chosen without it
-};
+using NestedGreedyResult = NestedEvaluation;
 
 /// One inner GreedySelector per block, kept so that several K share each fold's greedy path
 /// (as GreedySelector shares its own across K).
@@ -248,14 +245,7 @@ class NestedGreedy {
   }
 
   NestedGreedyResult select(Index k) {
-    NestedGreedyResult r;
-    double sse = 0;
-    for (std::size_t b = 0; b < inner_.size(); ++b) {
-      r.layouts.push_back(inner_[b].select(k).markers);
-      sse += linear_fold_sse(all_, r.layouts.back(), b);
-    }
-    r.rmse = std::sqrt(sse / double(all_.total_count * data_.marker_count()));
-    return r;
+    return nested_linear(data_, [&](Index b) { return inner_[std::size_t(b)].select(k).markers; }, &all_);
   }
 
  private:

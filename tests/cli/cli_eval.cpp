@@ -132,20 +132,43 @@ TEST_SUITE("cli") {
     REQUIRE(run_cli("evaluate --quiet --counts 6,8 --draws 3 --stride 25 --max-rmse-mm 2.5 --json " + q(eval2)).exit_code == 0);
     CHECK(read_text(eval2) == read_text(eval));
 
-    // --nested: greedy chosen again inside each fold, reported beside the plain number.
+    // --nested: every method's layout chosen again inside each fold, beside the plain number.
     const auto evaln = temp_path("eval_nested.json");
-    const auto rn = run_cli("evaluate --quiet --counts 6 --methods greedy,qr --stride 25 --nested --json " + q(evaln));
+    const auto rn = run_cli("evaluate --quiet --counts 6 --methods greedy,qr,seed,kmedoids,farthest,random --draws 3 "
+                            "--stride 25 --nested --json " + q(evaln));
     INFO(rn.output);
     REQUIRE(rn.exit_code == 0);
     CHECK(rn.output.find("chosen inside each fold") != std::string::npos);
+    CHECK(rn.output.find("| qr | 6 |") != std::string::npos);
     const auto nj = nlohmann::json::parse(read_text(evaln));
-    REQUIRE(nj["results"].size() == 2);
-    const auto& gr = nj["results"][0]["method"] == "greedy" ? nj["results"][0] : nj["results"][1];
-    const auto& qr = nj["results"][0]["method"] == "greedy" ? nj["results"][1] : nj["results"][0];
-    CHECK(gr["rmse_mm_nested"].get<double>() > 0);
-    REQUIRE(gr["nested_layouts"].size() == 5);
-    for (const auto& l : gr["nested_layouts"]) CHECK(l.size() <= 6);
-    CHECK_FALSE(qr.contains("rmse_mm_nested"));  // only greedy selects on the held-out error
+    REQUIRE(nj["results"].size() == 6);
+    for (const auto& row : nj["results"]) {
+      INFO(row["method"]);
+      REQUIRE(row.contains("rmse_mm_nested"));
+      CHECK(row["rmse_mm_nested"].get<double>() > 0);
+      if (row["method"] == "random") continue;
+      REQUIRE(row["nested_layouts"].size() == 5);
+      // The seed method reaches K only where its refinement search can (exact_count); the
+      // baselines take exactly K, greedy at most K (left/right pairs together).
+      for (const auto& l : row["nested_layouts"]) {
+        if (row["method"] == "seed") CHECK(l.size() >= 1);
+        else if (row["method"] == "greedy") CHECK(l.size() <= 6);
+        else CHECK(l.size() == 6);
+      }
+      // Random and farthest never look at the motion: each fold keeps the layout, and the
+      // nested error is the plain one.
+      if (row["method"] == "farthest") {
+        for (const auto& l : row["nested_layouts"]) CHECK(l == row["markers"]);
+        CHECK(row["rmse_mm_nested"].get<double>() == doctest::Approx(row["rmse_mm"].get<double>()).epsilon(1e-9));
+      }
+    }
+    const auto& rnd = nj["results"][5];
+    REQUIRE(rnd["method"] == "random");
+    CHECK(rnd["rmse_mm_nested"].get<double>() == doctest::Approx(rnd["rmse_mm"].get<double>()).epsilon(1e-9));
+    // Without --nested, no method reports it.
+    const auto plainj = temp_path("eval_plain.json");
+    REQUIRE(run_cli("evaluate --quiet --counts 6 --methods qr --stride 25 --json " + q(plainj)).exit_code == 0);
+    CHECK_FALSE(nlohmann::json::parse(read_text(plainj))["results"][0].contains("rmse_mm_nested"));
   }
 
   TEST_CASE("influence drive and evaluate errors: one line - exit code 2") {

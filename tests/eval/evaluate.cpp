@@ -36,6 +36,31 @@ Capture combination_capture(Index frames, Index extra, unsigned seed, double noi
   }
   return c;
 }
+/// Squared errors on the rows of block `test` of the linear map on `sel` fitted on every row
+/// outside the blocks in `out` -- the definition, one frame at a time.
+double definition_block_sse(const EvaluationData& d, const std::vector<Index>& sel, Index test,
+                            const std::vector<Index>& out) {
+  std::vector<Index> train;
+  for (Index t = 0; t < d.frame_count(); ++t) {
+    bool keep = true;
+    for (Index b : out) keep = keep && !(t >= d.fold_begin[std::size_t(b)] && t < d.fold_begin[std::size_t(b + 1)]);
+    if (keep) train.push_back(t);
+  }
+  Eigen::MatrixXd x(Index(train.size()), 3 * Index(sel.size())), y(Index(train.size()), d.displacement.cols());
+  for (std::size_t i = 0; i < train.size(); ++i) {
+    y.row(Index(i)) = d.displacement.row(train[i]);
+    for (std::size_t k = 0; k < sel.size(); ++k)
+      x.block<1, 3>(Index(i), 3 * Index(k)) = d.displacement.block<1, 3>(train[i], 3 * sel[k]);
+  }
+  const LinearMap f = fit_linear_map(x, y, d.protocol.ridge);
+  double sse = 0;
+  for (Index t = d.fold_begin[std::size_t(test)]; t < d.fold_begin[std::size_t(test + 1)]; ++t) {
+    Eigen::RowVectorXd xt(3 * Index(sel.size()));
+    for (std::size_t k = 0; k < sel.size(); ++k) xt.segment<3>(3 * Index(k)) = d.displacement.block<1, 3>(t, 3 * sel[k]);
+    sse += (d.displacement.row(t) - (xt * f.coefficients + f.intercept)).squaredNorm();
+  }
+  return sse;
+}
 }  // namespace
 
 TEST_SUITE("eval") {
@@ -234,30 +259,8 @@ TEST_SUITE("eval") {
     const NestedGreedyResult r = nested_greedy(d, 2, o);
     REQUIRE(r.layouts.size() == 5);
     const Index folds = p.folds;
-    // Squared errors on the rows of block `test` of the linear map on `sel` fitted on every
-    // row outside the blocks in `out` -- the definition, one frame at a time.
     const auto block_sse = [&](const std::vector<Index>& sel, Index test, const std::vector<Index>& out) {
-      std::vector<Index> train;
-      for (Index t = 0; t < d.frame_count(); ++t) {
-        bool keep = true;
-        for (Index b : out)
-          keep = keep && !(t >= d.fold_begin[std::size_t(b)] && t < d.fold_begin[std::size_t(b + 1)]);
-        if (keep) train.push_back(t);
-      }
-      Eigen::MatrixXd x(Index(train.size()), 3 * Index(sel.size())), y(Index(train.size()), d.displacement.cols());
-      for (std::size_t i = 0; i < train.size(); ++i) {
-        y.row(Index(i)) = d.displacement.row(train[i]);
-        for (std::size_t k = 0; k < sel.size(); ++k)
-          x.block<1, 3>(Index(i), 3 * Index(k)) = d.displacement.block<1, 3>(train[i], 3 * sel[k]);
-      }
-      const LinearMap f = fit_linear_map(x, y, p.ridge);
-      double sse = 0;
-      for (Index t = d.fold_begin[std::size_t(test)]; t < d.fold_begin[std::size_t(test + 1)]; ++t) {
-        Eigen::RowVectorXd xt(3 * Index(sel.size()));
-        for (std::size_t k = 0; k < sel.size(); ++k) xt.segment<3>(3 * Index(k)) = d.displacement.block<1, 3>(t, 3 * sel[k]);
-        sse += (d.displacement.row(t) - (xt * f.coefficients + f.intercept)).squaredNorm();
-      }
-      return sse;
+      return definition_block_sse(d, sel, test, out);
     };
     double outer = 0;
     for (Index b = 0; b < folds; ++b) {
@@ -286,6 +289,55 @@ TEST_SUITE("eval") {
     const NestedGreedyResult all = nested_greedy(d, d.marker_count(), o);
     CHECK(all.rmse == doctest::Approx(GreedySelector(d, o).cv_rmse(all.layouts[0])).epsilon(1e-9));
     CHECK_THROWS_WITH_AS(without_block(fold_grams(d), 5), doctest::Contains("[optimark.evaluate.nested]"), invalid_input);
+  }
+
+  TEST_CASE("nested evaluation: training_data is the protocol on the training frames - nested_linear by the definition") {
+    const Capture c = combination_capture(300, 6, 7, 0.3);
+    const EvaluationProtocol p{2, 5, 1e-3};
+    const EvaluationData d = prepare_evaluation(c, RegionMap::single(c), p);
+    REQUIRE(d.fold_begin == std::vector<Index>{0, 30, 60, 90, 120, 150});
+    for (Index b : {Index(0), Index(2), Index(4)}) {
+      CAPTURE(b);
+      const EvaluationData t = training_data(d, b);
+      // Hand-derived: the other four blocks, in order, 120 rows.
+      CHECK(t.protocol.folds == 4);
+      CHECK(t.fold_begin == std::vector<Index>{0, 30, 60, 90, 120});
+      REQUIRE(t.frame_count() == 120);
+      CHECK(t.frames[0] == (b == 0 ? 60 : 0));  // kept frame 30 (capture frame 60) when block 0 is out
+      CHECK(t.rest == d.rest);                  // displacements stay relative to t_0
+      const Index r = b == 0 ? 30 : 0;
+      CHECK(t.displacement.row(0) == d.displacement.row(r));
+      // The similarity is the protocol's, on a capture of these frames alone.
+      Capture ct = c;
+      ct.positions.resize(t.frame_count(), c.positions.cols());
+      for (Index i = 0; i < t.frame_count(); ++i) ct.positions.row(i) = c.positions.row(t.frames[std::size_t(i)]);
+      const EvaluationData e = prepare_evaluation(ct, RegionMap::single(ct), EvaluationProtocol{1, 4, p.ridge});
+      CHECK((e.similarity - t.similarity).cwiseAbs().maxCoeff() < 1e-12);
+      if (b != 0) CHECK((e.displacement - t.displacement).cwiseAbs().maxCoeff() < 1e-9);
+    }
+    // A fixed layout: nested = the plain cross-validated error.
+    const std::vector<Index> fixed = {0, 4};
+    const NestedEvaluation same = nested_linear(d, [&](Index) { return fixed; });
+    CHECK(same.rmse == doctest::Approx(evaluate_linear(d, fixed).overall.rmse_mm).epsilon(1e-9));
+    // A layout per fold: the frame-by-frame definition, block by block; choose sees b in order.
+    std::vector<Index> asked;
+    const auto per_fold = [&](Index b) {
+      asked.push_back(b);
+      return std::vector<Index>{b, (b + 3) % d.marker_count()};
+    };
+    const NestedEvaluation r = nested_linear(d, per_fold);
+    CHECK(asked == std::vector<Index>{0, 1, 2, 3, 4});
+    double sse = 0;
+    for (Index b = 0; b < p.folds; ++b) {
+      CHECK(r.layouts[std::size_t(b)] == per_fold(b));
+      sse += definition_block_sse(d, r.layouts[std::size_t(b)], b, {b});
+    }
+    CHECK(r.rmse == doctest::Approx(std::sqrt(sse / double(d.frame_count() * d.marker_count()))).epsilon(1e-8));
+    CHECK_THROWS_WITH_AS(nested_linear(d, [](Index) { return std::vector<Index>{0, 0}; }),
+                         doctest::Contains("[optimark.evaluate.duplicate_marker]"), invalid_input);
+    CHECK_THROWS_WITH_AS(training_data(d, 5), doctest::Contains("[optimark.evaluate.nested]"), invalid_input);
+    const EvaluationData two = prepare_evaluation(c, RegionMap::single(c), EvaluationProtocol{2, 2, 1e-3});
+    CHECK_THROWS_WITH_AS(training_data(two, 0), doctest::Contains("[optimark.evaluate.nested]"), invalid_input);
   }
 
   TEST_CASE("influence reconstruction: clusters by correlation - weights over the layout") {
