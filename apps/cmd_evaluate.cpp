@@ -396,13 +396,17 @@ int run(const EvalArgs& a) {
       optimark::EvalSeries s{method, {}};
       for (const Row& r : rows)
         if (r.method == method && r.requested > 0)
-          s.points.push_back({double(r.markers.size()), r.linear.overall.rmse_mm, r.influence.overall.rmse_mm,
-                              r.method == "random" ? r.rmse_sd : 0.0});
+          // --nested plots the honest linear error (the layout chosen inside each fold); random's
+          // bars stay its plain spread (its nested layouts are its plain ones).
+          s.points.push_back({double(r.markers.size()), a.nested ? r.nested_rmse : r.linear.overall.rmse_mm,
+                              r.influence.overall.rmse_mm, r.method == "random" ? r.rmse_sd : 0.0});
       if (!s.points.empty()) series.push_back(std::move(s));
     }
     optimark::EvalSvgOptions o;
     o.credit = in.credit + "; " + std::to_string(d.frame_count()) + " frames used, " + std::to_string(m) +
-               " markers, " + std::to_string(a.folds) + "-block cross-validation (docs/evaluation.md)";
+               " markers, " + std::to_string(a.folds) + "-block cross-validation (docs/evaluation.md)" +
+               (a.nested ? "; solid lines: each fold's layout chosen on its training blocks alone (--nested)" : "");
+    if (a.nested) o.linear_label = "linear map (nested)";
     write_output(log, a.svg_out, optimark::eval_svg(series, o));
   }
   return 0;

@@ -30,6 +30,7 @@ struct EvalSeries {
 struct EvalSvgOptions {
   std::string title;   // default "Reconstruction error against marker count"
   std::string credit;  // data source; "; " starts a new line
+  std::string linear_label = "linear map";  // legend of the solid lines (e.g. "linear map (nested)")
   double width_px = 760, height_px = 480;
 };
 
@@ -141,7 +142,7 @@ inline std::string eval_svg(const std::vector<EvalSeries>& series, const EvalSvg
   }
   const double ny = top + 14 + 20 * double(series.size()) + 10;
   s += "<text x=\"" + fmt(left + pw + 16) + "\" y=\"" + fmt(ny) +
-       "\" font-size=\"10\" fill=\"#555555\">solid: linear map</text>\n";
+       "\" font-size=\"10\" fill=\"#555555\">solid: " + detail::xml_escape(o.linear_label) + "</text>\n";
   s += "<text x=\"" + fmt(left + pw + 16) + "\" y=\"" + fmt(ny + 14) +
        "\" font-size=\"10\" fill=\"#555555\">dashed: influence weights</text>\n";
   s += "<text x=\"" + fmt(left + pw + 16) + "\" y=\"" + fmt(ny + 28) +

@@ -133,13 +133,14 @@ TEST_SUITE("cli") {
     CHECK(read_text(eval2) == read_text(eval));
 
     // --nested: every method's layout chosen again inside each fold, beside the plain number.
-    const auto evaln = temp_path("eval_nested.json");
+    const auto evaln = temp_path("eval_nested.json"), svgn = temp_path("eval_nested.svg");
     const auto rn = run_cli("evaluate --quiet --counts 6 --methods greedy,qr,seed,kmedoids,farthest,random --draws 3 "
-                            "--stride 25 --nested --json " + q(evaln));
+                            "--stride 25 --nested --json " + q(evaln) + " --svg " + q(svgn));
     INFO(rn.output);
     REQUIRE(rn.exit_code == 0);
     CHECK(rn.output.find("chosen inside each fold") != std::string::npos);
     CHECK(rn.output.find("| qr | 6 |") != std::string::npos);
+    CHECK(read_text(svgn).find("solid: linear map (nested)") != std::string::npos);
     const auto nj = nlohmann::json::parse(read_text(evaln));
     REQUIRE(nj["results"].size() == 6);
     for (const auto& row : nj["results"]) {
