@@ -78,7 +78,8 @@ struct Row {
   std::vector<Index> markers;
   optimark::ReconstructionReport linear, influence;
   double rmse_sd = 0, rmse_influence_sd = 0;
-  double nested_rmse = -1;  // --nested: the layout chosen inside each fold (mm); -1 = not asked
+  double nested_rmse = -1;            // --nested: the layout chosen inside each fold (mm); -1 = not asked
+  double nested_rmse_influence = -1;  // --nested: the same for the influence mapping (mm)
   json extra = json::object();
 };
 
@@ -162,19 +163,36 @@ int run(const EvalArgs& a) {
     grams = optimark::fold_grams(d);
     for (Index b = 0; b < a.folds; ++b) train.push_back(optimark::training_data(d, b));
   }
-  const auto record_nested = [&](Row& row, const optimark::NestedEvaluation& ne) {
-    row.nested_rmse = ne.rmse;
+  // Both nested errors of the per-fold layouts `folds` (fold b's chosen without block b).
+  const auto record_nested = [&](Row& row, const std::vector<optimark::ClusteredLayout>& folds) {
+    const auto fold = [&](Index b) { return folds[std::size_t(b)]; };
+    const optimark::NestedEvaluation lin =
+        optimark::nested_linear(d, [&](Index b) { return folds[std::size_t(b)].selected; }, &grams);
+    row.nested_rmse = lin.rmse;
+    row.nested_rmse_influence = optimark::nested_influence(d, fold).rmse;
     json layouts = json::array();
-    for (const auto& l : ne.layouts) {
+    for (const auto& l : lin.layouts) {
       json names = json::array();
       for (Index j : l) names.push_back(d.markers[std::size_t(j)]);
       layouts.push_back(names);
     }
-    row.extra["rmse_mm_nested"] = ne.rmse;
+    row.extra["rmse_mm_nested"] = row.nested_rmse;
+    row.extra["rmse_mm_influence_nested"] = row.nested_rmse_influence;
     row.extra["nested_layouts"] = layouts;
   };
+  // A layout without clusters of its own, fold b: each marker to the layout marker it
+  // correlates with most on the training frames.
+  const auto clustered = [&](Index b, std::vector<Index> sel) {
+    optimark::ClusteredLayout l;
+    l.owner = optimark::assign_by_correlation(train[std::size_t(b)], sel);
+    l.selected = std::move(sel);
+    return l;
+  };
   const auto nested_row = [&](Row& row, const auto& choose) {
-    if (a.nested) record_nested(row, optimark::nested_linear(d, choose, &grams));
+    if (!a.nested) return;
+    std::vector<optimark::ClusteredLayout> folds;
+    for (Index b = 0; b < a.folds; ++b) folds.push_back(clustered(b, choose(b)));
+    record_nested(row, folds);
   };
   // The seed method on fold b's training frames: a capture of those frames alone (already
   // every stride-th, so the layout runs at stride 1).
@@ -194,10 +212,18 @@ int run(const EvalArgs& a) {
     p.target_count = k;
     return optimark::compute_layout(*c, in.regions, p);
   };
-  const auto layout_markers = [&](const optimark::LayoutResult& layout) {
-    std::vector<Index> sel;
-    for (const auto& lm : layout.layout) sel.push_back(d.find(lm.name));
-    return sel;
+  // The seed layout's markers and its own clusters (per evaluated marker, a position in the layout).
+  const auto seed_clusters = [&](const optimark::LayoutResult& layout) {
+    optimark::ClusteredLayout l;
+    for (const auto& lm : layout.layout) l.selected.push_back(d.find(lm.name));
+    l.owner.assign(std::size_t(m), -1);
+    for (const auto& r : layout.regions)
+      for (const auto& c : r.clustering.clusters) {
+        const Index rep = d.find(r.markers[std::size_t(c.representative)]);
+        const Index pos = Index(std::find(l.selected.begin(), l.selected.end(), rep) - l.selected.begin());
+        for (Index mm : c.members) l.owner[std::size_t(d.find(r.markers[std::size_t(mm)]))] = pos;
+      }
+    return l;
   };
 
   for (Index k : counts) {
@@ -205,17 +231,14 @@ int run(const EvalArgs& a) {
       log("%s at K = %lld", method.c_str(), static_cast<long long>(k));
       if (method == "seed") {
         const optimark::LayoutResult layout = seed_layout({}, k, a.stride);
-        const std::vector<Index> sel = layout_markers(layout);
-        std::vector<Index> owner(std::size_t(m), -1);
-        for (const auto& r : layout.regions)
-          for (const auto& c : r.clustering.clusters) {
-            const Index rep = d.find(r.markers[std::size_t(c.representative)]);
-            const Index pos = Index(std::find(sel.begin(), sel.end(), rep) - sel.begin());
-            for (Index mm : c.members) owner[std::size_t(d.find(r.markers[std::size_t(mm)]))] = pos;
-          }
-        Row row = evaluate_row(d, "seed", k, sel, &owner);
+        const optimark::ClusteredLayout own = seed_clusters(layout);
+        Row row = evaluate_row(d, "seed", k, own.selected, &own.owner);
         row.extra = {{"refinement", layout.refinement}, {"exact_count", layout.target.exact}};
-        nested_row(row, [&](Index b) { return layout_markers(seed_layout(train[std::size_t(b)].frames, k, 1)); });
+        if (a.nested) {
+          std::vector<optimark::ClusteredLayout> folds;
+          for (Index b = 0; b < a.folds; ++b) folds.push_back(seed_clusters(seed_layout(train[std::size_t(b)].frames, k, 1)));
+          record_nested(row, folds);
+        }
         rows.push_back(std::move(row));
       } else if (method == "random") {
         std::vector<Row> draws;
@@ -250,7 +273,10 @@ int run(const EvalArgs& a) {
           row.influence.per_region[g].rmse_mm =
               mean_sd([g](const Row& r) { return r.influence.per_region[g].rmse_mm; }, unused);
         }
-        if (a.nested) row.nested_rmse = mean_sd([](const Row& r) { return r.nested_rmse; }, unused);
+        if (a.nested) {
+          row.nested_rmse = mean_sd([](const Row& r) { return r.nested_rmse; }, unused);
+          row.nested_rmse_influence = mean_sd([](const Row& r) { return r.nested_rmse_influence; }, unused);
+        }
         json per_draw = json::array();
         for (const auto& r : draws) per_draw.push_back(r.linear.overall.rmse_mm);
         row.extra = {{"draws", a.draws},
@@ -259,7 +285,10 @@ int run(const EvalArgs& a) {
                      {"rmse_mm_sd", row.rmse_sd},
                      {"rmse_mm_influence_sd", row.rmse_influence_sd},
                      {"rmse_mm_draws", per_draw}};
-        if (a.nested) row.extra["rmse_mm_nested"] = row.nested_rmse;
+        if (a.nested) {
+          row.extra["rmse_mm_nested"] = row.nested_rmse;
+          row.extra["rmse_mm_influence_nested"] = row.nested_rmse_influence;
+        }
         rows.push_back(std::move(row));
       } else if (method == "farthest") {
         Row row = evaluate_row(d, "farthest", k, optimark::farthest_point_order(d.rest, k));
@@ -285,7 +314,10 @@ int run(const EvalArgs& a) {
         if (nested) {
           log("greedy K=%lld nested: selecting again inside each of the %lld folds", static_cast<long long>(k),
               static_cast<long long>(a.folds));
-          record_nested(row, nested->select(k));
+          std::vector<optimark::ClusteredLayout> folds;
+          const optimark::NestedGreedyResult ng = nested->select(k);
+          for (Index b = 0; b < a.folds; ++b) folds.push_back(clustered(b, ng.layouts[std::size_t(b)]));
+          record_nested(row, folds);
         }
         rows.push_back(std::move(row));
       }
@@ -322,12 +354,13 @@ int run(const EvalArgs& a) {
   bool any_nested = false;
   for (const Row& r : rows) any_nested = any_nested || r.nested_rmse >= 0;
   if (any_nested) {
-    std::printf("\n| method | K | RMSE linear, layout chosen on all frames (mm) | RMSE linear, chosen inside each fold (mm) |\n");
-    std::printf("|---|---:|---:|---:|\n");
+    std::printf("\n| method | K | RMSE linear, layout chosen on all frames (mm) | RMSE linear, chosen inside each fold (mm) "
+                "| RMSE influence, all frames (mm) | RMSE influence, inside each fold (mm) |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|\n");
     for (const Row& r : rows)
       if (r.nested_rmse >= 0)
-        std::printf("| %s | %zu | %.3f | %.3f |\n", r.method.c_str(), r.markers.size(), r.linear.overall.rmse_mm,
-                    r.nested_rmse);
+        std::printf("| %s | %zu | %.3f | %.3f | %.3f | %.3f |\n", r.method.c_str(), r.markers.size(),
+                    r.linear.overall.rmse_mm, r.nested_rmse, r.influence.overall.rmse_mm, r.nested_rmse_influence);
   }
 
   if (!a.json_out.empty()) {
@@ -361,7 +394,8 @@ int run(const EvalArgs& a) {
                       "layout chosen again inside each fold on its training blocks alone: the seed method on a capture "
                       "of those frames at stride 1, k-medoids on their correlation, QR on their displacements, greedy "
                       "by its inner cross-validation; random and farthest do not look at the motion, so every fold "
-                      "keeps their layout)"}};
+                      "keeps their layout; clusters for the influence mapping, rmse_mm_influence_nested, from the "
+                      "training frames' correlation, or the seed layout's own)"}};
     json results = json::array();
     for (const Row& r : rows) {
       json names = json::array();
@@ -396,17 +430,21 @@ int run(const EvalArgs& a) {
       optimark::EvalSeries s{method, {}};
       for (const Row& r : rows)
         if (r.method == method && r.requested > 0)
-          // --nested plots the honest linear error (the layout chosen inside each fold); random's
-          // bars stay its plain spread (its nested layouts are its plain ones).
+          // --nested plots the honest errors (the layout chosen inside each fold); random's bars
+          // stay its plain spread (its nested layouts are its plain ones).
           s.points.push_back({double(r.markers.size()), a.nested ? r.nested_rmse : r.linear.overall.rmse_mm,
-                              r.influence.overall.rmse_mm, r.method == "random" ? r.rmse_sd : 0.0});
+                              a.nested ? r.nested_rmse_influence : r.influence.overall.rmse_mm,
+                              r.method == "random" ? r.rmse_sd : 0.0});
       if (!s.points.empty()) series.push_back(std::move(s));
     }
     optimark::EvalSvgOptions o;
     o.credit = in.credit + "; " + std::to_string(d.frame_count()) + " frames used, " + std::to_string(m) +
                " markers, " + std::to_string(a.folds) + "-block cross-validation (docs/evaluation.md)" +
-               (a.nested ? "; solid lines: each fold's layout chosen on its training blocks alone (--nested)" : "");
-    if (a.nested) o.linear_label = "linear map (nested)";
+               (a.nested ? "; every line: each fold's layout chosen on its training blocks alone (--nested)" : "");
+    if (a.nested) {
+      o.linear_label = "linear (nested)";
+      o.influence_label = "influence (nested)";
+    }
     write_output(log, a.svg_out, optimark::eval_svg(series, o));
   }
   return 0;

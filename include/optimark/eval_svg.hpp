@@ -30,7 +30,8 @@ struct EvalSeries {
 struct EvalSvgOptions {
   std::string title;   // default "Reconstruction error against marker count"
   std::string credit;  // data source; "; " starts a new line
-  std::string linear_label = "linear map";  // legend of the solid lines (e.g. "linear map (nested)")
+  std::string linear_label = "linear map";            // legend of the solid lines
+  std::string influence_label = "influence weights";  // legend of the dashed lines
   double width_px = 760, height_px = 480;
 };
 
@@ -144,7 +145,7 @@ inline std::string eval_svg(const std::vector<EvalSeries>& series, const EvalSvg
   s += "<text x=\"" + fmt(left + pw + 16) + "\" y=\"" + fmt(ny) +
        "\" font-size=\"10\" fill=\"#555555\">solid: " + detail::xml_escape(o.linear_label) + "</text>\n";
   s += "<text x=\"" + fmt(left + pw + 16) + "\" y=\"" + fmt(ny + 14) +
-       "\" font-size=\"10\" fill=\"#555555\">dashed: influence weights</text>\n";
+       "\" font-size=\"10\" fill=\"#555555\">dashed: " + detail::xml_escape(o.influence_label) + "</text>\n";
   s += "<text x=\"" + fmt(left + pw + 16) + "\" y=\"" + fmt(ny + 28) +
        "\" font-size=\"10\" fill=\"#555555\">bars: random +- 1 sd</text>\n";
   s += "</svg>\n";

@@ -167,9 +167,11 @@ inline void check_selection(const EvaluationData& d, const std::vector<Index>& s
 }
 
 /// Columns 3k..3k+2 of every selected marker.
-inline Eigen::MatrixXd selected_columns(const Eigen::MatrixXd& disp, const std::vector<Index>& selected) {
+template <typename Derived>
+Eigen::MatrixXd selected_columns(const Eigen::MatrixBase<Derived>& disp, const std::vector<Index>& selected) {
   Eigen::MatrixXd x(disp.rows(), 3 * Index(selected.size()));
-  for (std::size_t k = 0; k < selected.size(); ++k) x.middleCols<3>(3 * Index(k)) = disp.middleCols<3>(3 * selected[k]);
+  for (std::size_t k = 0; k < selected.size(); ++k)
+    x.middleCols<3>(3 * Index(k)) = disp.template middleCols<3>(3 * selected[k]);
   return x;
 }
 
@@ -199,6 +201,22 @@ inline Eigen::MatrixXd rows_outside(const Eigen::MatrixXd& m, Index b0, Index b1
   out.topRows(b0) = m.topRows(b0);
   out.bottomRows(m.rows() - b1) = m.bottomRows(m.rows() - b1);
   return out;
+}
+
+/// Rows [r0, r1) of every marker's displacement reconstructed as sum_k W(j, k) d_{selected[k]}(t)
+/// (protocol step 4a), size = [r1 - r0, 3M].
+inline Eigen::MatrixXd weighted_estimate(const EvaluationData& d, const std::vector<Index>& selected,
+                                         const Eigen::MatrixXd& weights, Index r0, Index r1) {
+  const Eigen::MatrixXd x = selected_columns(d.displacement.middleRows(r0, r1 - r0), selected);
+  Eigen::MatrixXd est(r1 - r0, 3 * d.marker_count());
+  for (Index j = 0; j < d.marker_count(); ++j)
+    for (Index a = 0; a < 3; ++a) {
+      Eigen::VectorXd c = Eigen::VectorXd::Zero(r1 - r0);
+      for (Index k = 0; k < weights.cols(); ++k)
+        if (weights(j, k) != 0) c += weights(j, k) * x.col(3 * k + a);
+      est.col(3 * j + a) = c;
+    }
+  return est;
 }
 }  // namespace detail
 
@@ -252,17 +270,8 @@ inline ReconstructionReport evaluate_weights(const EvaluationData& d, const std:
     throw invalid_input("evaluate.weights", "weights are [" + std::to_string(weights.rows()) + ", " +
                                                 std::to_string(weights.cols()) + "], expected [" +
                                                 std::to_string(d.marker_count()) + ", " + std::to_string(selected.size()) + "]");
-  const Eigen::MatrixXd x = detail::selected_columns(d.displacement, selected);
-  Eigen::MatrixXd est(d.frame_count(), 3 * d.marker_count());
-  for (Index j = 0; j < d.marker_count(); ++j)
-    for (Index a = 0; a < 3; ++a) {
-      Eigen::VectorXd c = Eigen::VectorXd::Zero(d.frame_count());
-      for (Index k = 0; k < weights.cols(); ++k)
-        if (weights(j, k) != 0) c += weights(j, k) * x.col(3 * k + a);
-      est.col(3 * j + a) = c;
-    }
   std::vector<std::vector<double>> errors(d.regions.size());
-  detail::add_errors(d, d.displacement, est, errors);
+  detail::add_errors(d, d.displacement, detail::weighted_estimate(d, selected, weights, 0, d.frame_count()), errors);
   return detail::report_from(d, errors);
 }
 
@@ -474,6 +483,33 @@ NestedEvaluation nested_linear(const EvaluationData& d, Choose&& choose, const F
     sse += linear_fold_sse(*grams, r.layouts.back(), std::size_t(b));
   }
   r.rmse = std::sqrt(sse / double(grams->total_count * d.marker_count()));
+  return r;
+}
+
+/// A layout with its clusters: `owner` gives each evaluated marker a position in `selected`
+/// (the seed layout's own clusters, or assign_by_correlation).
+struct ClusteredLayout {
+  std::vector<Index> selected;
+  std::vector<Index> owner;
+};
+
+/// The nested influence RMSE (protocol 4a): `choose(b)` returns fold b's ClusteredLayout,
+/// chosen without block b (clusters by training_data(d, b)'s correlation); its influence
+/// weights (evaluation_influence, at the shared rest pose) reconstruct block b's frames. The
+/// influence mapping fits nothing, so only the choice of markers and clusters is held out.
+template <typename Choose, typename Kernel = WendlandC2>
+NestedEvaluation nested_influence(const EvaluationData& d, Choose&& choose, const InfluenceParameters& p = {},
+                                  Kernel kernel = {}) {
+  NestedEvaluation r;
+  double sse = 0;
+  for (Index b = 0; b < d.protocol.folds; ++b) {
+    const ClusteredLayout l = choose(b);
+    const Eigen::MatrixXd w = evaluation_influence(d, l.selected, l.owner, p, kernel);
+    const Index b0 = d.fold_begin[std::size_t(b)], b1 = d.fold_begin[std::size_t(b + 1)];
+    sse += (d.displacement.middleRows(b0, b1 - b0) - detail::weighted_estimate(d, l.selected, w, b0, b1)).squaredNorm();
+    r.layouts.push_back(l.selected);
+  }
+  r.rmse = std::sqrt(sse / double(d.frame_count() * d.marker_count()));
   return r;
 }
 

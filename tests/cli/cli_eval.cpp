@@ -140,13 +140,17 @@ TEST_SUITE("cli") {
     REQUIRE(rn.exit_code == 0);
     CHECK(rn.output.find("chosen inside each fold") != std::string::npos);
     CHECK(rn.output.find("| qr | 6 |") != std::string::npos);
-    CHECK(read_text(svgn).find("solid: linear map (nested)") != std::string::npos);
+    CHECK(read_text(svgn).find("solid: linear (nested)") != std::string::npos);
+    CHECK(read_text(svgn).find("dashed: influence (nested)") != std::string::npos);
+    CHECK(rn.output.find("RMSE influence, inside each fold") != std::string::npos);
     const auto nj = nlohmann::json::parse(read_text(evaln));
     REQUIRE(nj["results"].size() == 6);
     for (const auto& row : nj["results"]) {
       INFO(row["method"]);
       REQUIRE(row.contains("rmse_mm_nested"));
       CHECK(row["rmse_mm_nested"].get<double>() > 0);
+      REQUIRE(row.contains("rmse_mm_influence_nested"));
+      CHECK(row["rmse_mm_influence_nested"].get<double>() > 0);
       if (row["method"] == "random") continue;
       REQUIRE(row["nested_layouts"].size() == 5);
       // The seed method reaches K only where its refinement search can (exact_count); the

@@ -333,6 +333,31 @@ TEST_SUITE("eval") {
       sse += definition_block_sse(d, r.layouts[std::size_t(b)], b, {b});
     }
     CHECK(r.rmse == doctest::Approx(std::sqrt(sse / double(d.frame_count() * d.marker_count()))).epsilon(1e-8));
+    // The influence mapping, nested: a fixed layout and clusters give the plain error ...
+    const ClusteredLayout fixed_l{fixed, assign_by_correlation(d, fixed)};
+    CHECK(nested_influence(d, [&](Index) { return fixed_l; }).rmse ==
+          doctest::Approx(evaluate_weights(d, fixed, evaluation_influence(d, fixed, fixed_l.owner)).overall.rmse_mm)
+              .epsilon(1e-10));
+    // ... and per-fold layouts, clustered on their training frames, the definition frame by frame.
+    const auto per_fold_clustered = [&](Index b) {
+      const std::vector<Index> sel{b, (b + 3) % d.marker_count()};
+      return ClusteredLayout{sel, assign_by_correlation(training_data(d, b), sel)};
+    };
+    const NestedEvaluation ri = nested_influence(d, per_fold_clustered);
+    double isse = 0;
+    for (Index b = 0; b < p.folds; ++b) {
+      const ClusteredLayout l = per_fold_clustered(b);
+      const Eigen::MatrixXd w = evaluation_influence(d, l.selected, l.owner);
+      for (Index t = d.fold_begin[std::size_t(b)]; t < d.fold_begin[std::size_t(b + 1)]; ++t)
+        for (Index j = 0; j < d.marker_count(); ++j) {
+          Eigen::RowVector3d e = d.displacement.block<1, 3>(t, 3 * j);
+          for (std::size_t k = 0; k < l.selected.size(); ++k)
+            e -= w(j, Index(k)) * d.displacement.block<1, 3>(t, 3 * l.selected[k]);
+          isse += e.squaredNorm();
+        }
+    }
+    CHECK(ri.rmse == doctest::Approx(std::sqrt(isse / double(d.frame_count() * d.marker_count()))).epsilon(1e-10));
+    CHECK(ri.layouts == r.layouts);
     CHECK_THROWS_WITH_AS(nested_linear(d, [](Index) { return std::vector<Index>{0, 0}; }),
                          doctest::Contains("[optimark.evaluate.duplicate_marker]"), invalid_input);
     CHECK_THROWS_WITH_AS(training_data(d, 5), doctest::Contains("[optimark.evaluate.nested]"), invalid_input);
