@@ -194,23 +194,23 @@ int run(const EvalArgs& a) {
     for (Index b = 0; b < a.folds; ++b) folds.push_back(clustered(b, choose(b)));
     record_nested(row, folds);
   };
-  // The seed method on fold b's training frames: a capture of those frames alone (already
-  // every stride-th, so the layout runs at stride 1).
-  const auto seed_layout = [&](const std::vector<Index>& frames, Index k, Index stride) {
-    optimark::Capture sub;
-    const optimark::Capture* c = &in.capture;
-    if (!frames.empty()) {
-      sub.marker_names = in.capture.marker_names;
-      sub.frame_rate = in.capture.frame_rate;
-      sub.source = in.capture.source;
-      sub.positions.resize(Index(frames.size()), in.capture.positions.cols());
-      for (std::size_t i = 0; i < frames.size(); ++i) sub.positions.row(Index(i)) = in.capture.positions.row(frames[i]);
-      c = &sub;
-    }
+  const auto seed_layout = [&](const optimark::Capture& c, Index k, Index stride) {
     optimark::LayoutParameters p;
     p.stride = stride;
     p.target_count = k;
-    return optimark::compute_layout(*c, in.regions, p);
+    return optimark::compute_layout(c, in.regions, p);
+  };
+  // Fold b's training frames as a capture of their own, for the seed method (they are
+  // already every stride-th frame, so its layout runs on them at stride 1).
+  const auto training_capture = [&](Index b) {
+    const std::vector<Index>& frames = train[std::size_t(b)].frames;
+    optimark::Capture sub;
+    sub.marker_names = in.capture.marker_names;
+    sub.frame_rate = in.capture.frame_rate;
+    sub.source = in.capture.source;
+    sub.positions.resize(Index(frames.size()), in.capture.positions.cols());
+    for (std::size_t i = 0; i < frames.size(); ++i) sub.positions.row(Index(i)) = in.capture.positions.row(frames[i]);
+    return sub;
   };
   // The seed layout's markers and its own clusters (per evaluated marker, a position in the layout).
   const auto seed_clusters = [&](const optimark::LayoutResult& layout) {
@@ -230,13 +230,13 @@ int run(const EvalArgs& a) {
     for (const auto& method : methods) {
       log("%s at K = %lld", method.c_str(), static_cast<long long>(k));
       if (method == "seed") {
-        const optimark::LayoutResult layout = seed_layout({}, k, a.stride);
+        const optimark::LayoutResult layout = seed_layout(in.capture, k, a.stride);
         const optimark::ClusteredLayout own = seed_clusters(layout);
         Row row = evaluate_row(d, "seed", k, own.selected, &own.owner);
         row.extra = {{"refinement", layout.refinement}, {"exact_count", layout.target.exact}};
         if (a.nested) {
           std::vector<optimark::ClusteredLayout> folds;
-          for (Index b = 0; b < a.folds; ++b) folds.push_back(seed_clusters(seed_layout(train[std::size_t(b)].frames, k, 1)));
+          for (Index b = 0; b < a.folds; ++b) folds.push_back(seed_clusters(seed_layout(training_capture(b), k, 1)));
           record_nested(row, folds);
         }
         rows.push_back(std::move(row));
@@ -314,10 +314,8 @@ int run(const EvalArgs& a) {
         if (nested) {
           log("greedy K=%lld nested: selecting again inside each of the %lld folds", static_cast<long long>(k),
               static_cast<long long>(a.folds));
-          std::vector<optimark::ClusteredLayout> folds;
           const optimark::NestedGreedyResult ng = nested->select(k);
-          for (Index b = 0; b < a.folds; ++b) folds.push_back(clustered(b, ng.layouts[std::size_t(b)]));
-          record_nested(row, folds);
+          nested_row(row, [&](Index b) { return ng.layouts[std::size_t(b)]; });
         }
         rows.push_back(std::move(row));
       }
