@@ -242,10 +242,10 @@ inline bool gltf_no_file_read(std::vector<unsigned char>*, std::string* err, con
 }
 
 /// The mesh of glTF bytes (.gltf text, or .glb when they start with "glTF"). `base_dir`: the
-/// folder external buffers are read from; nullptr = none is read (parse_gltf_mesh).
+/// folder external buffers are read from; nullptr = none is read (parse_gltf_mesh). The
+/// callers have checked mm_per_unit.
 inline GltfMesh gltf_mesh_from_bytes(const std::string& bytes, const std::string& path, const std::string* base_dir,
                                      double mm_per_unit) {
-  check_mm_per_unit(mm_per_unit, "reading '" + path + "'");
   if (bytes.size() > std::numeric_limits<unsigned>::max())
     throw parse_error("gltf.too_large", path, "", "tinygltf reads at most 4 GiB");
   tinygltf::TinyGLTF loader;
@@ -394,6 +394,7 @@ inline GltfMesh read_gltf_mesh(const std::string& path, double mm_per_unit = glt
 /// or the .glb BIN chunk) is refused (gltf.read). Throws parse_error.
 inline GltfMesh parse_gltf_mesh(const std::string& bytes, const std::string& name,
                                 double mm_per_unit = gltf_mm_per_unit) {
+  detail::check_mm_per_unit(mm_per_unit, "reading '" + name + "'");
   return detail::gltf_mesh_from_bytes(bytes, name, nullptr, mm_per_unit);
 }
 
