@@ -4,12 +4,12 @@
 #include <filesystem>
 #include <sstream>
 
-#include <optimark/gaps.hpp>
+#include <optimark/clean/gap_fill.hpp>
 #include <optimark/io/capture_file.hpp>
 #include <optimark/io/detail/file_io.hpp>
 #include <optimark/io/json.hpp>
-#include <optimark/stabilize.hpp>
-#include <optimark/synth.hpp>
+#include <optimark/clean/stabilize.hpp>
+#include <optimark/synth/face.hpp>
 
 namespace optimark_cli {
 

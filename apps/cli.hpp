@@ -13,7 +13,8 @@
 #include <string>
 #include <vector>
 
-#include <optimark/optimark.hpp>
+#include <optimark/errors.hpp>
+#include <optimark/types.hpp>
 
 namespace optimark_cli {
 

@@ -6,8 +6,8 @@
 #define OPTIMARK_TINYGLTF_IMPLEMENTATION
 #include <optimark/io/gltf.hpp>
 
-#include <optimark/drive.hpp>
-#include <optimark/io/influence.hpp>
+#include <optimark/rig/drive.hpp>
+#include <optimark/io/weights.hpp>
 #include <optimark/io/mesh_file.hpp>
 #include <optimark/io/obj.hpp>
 

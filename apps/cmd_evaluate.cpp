@@ -1,17 +1,17 @@
 // optimark evaluate: how well layouts of K markers reconstruct the whole dense capture
-// (include/optimark/evaluate.hpp states the protocol), for the seed method and baselines at the
-// same K (baselines.hpp) and the greedy held-out optimiser (select.hpp); a table on stdout,
+// (include/optimark/eval/protocol.hpp states the protocol), for the seed method and baselines at the
+// same K (eval/baselines.hpp) and the greedy held-out optimiser (eval/greedy.hpp); a table on stdout,
 // JSON {"protocol", "results"} and the RMSE-versus-K plot (SVG).
-#include <optimark/baselines.hpp>
-#include <optimark/eval_svg.hpp>
-#include <optimark/evaluate.hpp>
-#include <optimark/gaps.hpp>
+#include <optimark/eval/baselines.hpp>
+#include <optimark/svg/eval_svg.hpp>
+#include <optimark/eval.hpp>
+#include <optimark/clean/gap_fill.hpp>
 #include <optimark/io/capture_file.hpp>
 #include <optimark/io/json.hpp>
 #include <optimark/layout.hpp>
-#include <optimark/mirror.hpp>
-#include <optimark/select.hpp>
-#include <optimark/stabilize.hpp>
+#include <optimark/rig/mirror.hpp>
+#include <optimark/eval/greedy.hpp>
+#include <optimark/clean/stabilize.hpp>
 
 #include <cmath>
 #include <filesystem>

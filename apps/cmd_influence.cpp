@@ -1,9 +1,9 @@
 // optimark influence: per-vertex weights over the layout markers (the paper's region of main
 // influence; include/optimark/influence.hpp) for a mesh, or for the dense markers themselves;
 // weights as CSV or JSON, and the influence picture (SVG).
-#include <optimark/influence.hpp>
-#include <optimark/influence_svg.hpp>
-#include <optimark/io/influence.hpp>
+#include <optimark/rig/influence.hpp>
+#include <optimark/svg/influence_svg.hpp>
+#include <optimark/io/weights.hpp>
 #include <optimark/io/json.hpp>
 #include <optimark/io/mesh_file.hpp>
 

@@ -1,8 +1,8 @@
 // optimark layout: the seed method (docs/method.md) on a capture, with optional
 // pre-processing and mirroring; a summary on stdout, the report (JSON) and picture (SVG).
 #include <optimark/io/json.hpp>
-#include <optimark/mirror.hpp>
-#include <optimark/svg.hpp>
+#include <optimark/rig/mirror.hpp>
+#include <optimark/svg/layout_svg.hpp>
 
 #include "cli.hpp"
 

@@ -1,7 +1,7 @@
 // optimark synth: write the built-in dense capture (and its regions) to files.
 #include <optimark/io/capture_file.hpp>
 #include <optimark/io/json.hpp>
-#include <optimark/synth.hpp>
+#include <optimark/synth/face.hpp>
 
 #include "cli.hpp"
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include <optimark/influence.hpp>
-#include <optimark/io/influence.hpp>
+#include <optimark/rig/influence.hpp>
+#include <optimark/io/weights.hpp>
 #include <optimark/io/json.hpp>
 
 namespace optimark_cli {

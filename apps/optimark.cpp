@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <optimark/version.hpp>
+
 #include "cli.hpp"
 
 int main(int argc, char** argv) {

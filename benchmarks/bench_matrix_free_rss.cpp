@@ -6,7 +6,7 @@
 // Prints the input size, the generation and layout times and the layout size; compare
 // "Maximum resident set size" from time -v with the input bytes printed here.
 #include <optimark/layout.hpp>
-#include <optimark/synth_dense.hpp>
+#include <optimark/synth/dense.hpp>
 
 #include <chrono>
 #include <cstdio>

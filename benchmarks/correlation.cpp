@@ -28,8 +28,8 @@
 #include <optimark/covariance.hpp>
 #include <optimark/layout.hpp>
 #include <optimark/sample.hpp>
-#include <optimark/simd_covariance.hpp>
-#include <optimark/synth_dense.hpp>
+#include <optimark/fast/simd_covariance.hpp>
+#include <optimark/synth/dense.hpp>
 
 #include <cstdint>
 #include <cstdio>

@@ -3,7 +3,7 @@
 // correlates with most (studios rarely want a marker that stands for nothing but itself).
 // It composes with the library's policies through optimark::Compose.
 #include <optimark/optimark.hpp>
-#include <optimark/synth.hpp>
+#include <optimark/synth/face.hpp>
 
 #include <cstdio>
 

@@ -2,7 +2,7 @@
 // so two markers count as similar only when they move together along every axis.
 // It plugs into LayoutOptimizer like the built-in PearsonSum.
 #include <optimark/optimark.hpp>
-#include <optimark/synth.hpp>
+#include <optimark/synth/face.hpp>
 
 #include <cstdio>
 

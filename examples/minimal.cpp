@@ -1,6 +1,6 @@
 // The README recipe: lay out the built-in dense capture and print the layout.
 #include <optimark/optimark.hpp>
-#include <optimark/synth.hpp>
+#include <optimark/synth/face.hpp>
 
 #include <cstdio>
 

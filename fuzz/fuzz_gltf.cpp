@@ -4,7 +4,7 @@
 // binary) of the mesh driven by one frame. See fuzz_support.hpp for the contract.
 #define OPTIMARK_TINYGLTF_IMPLEMENTATION
 #include <optimark/io/gltf.hpp>
-#include <optimark/mesh.hpp>
+#include <optimark/rig/mesh.hpp>
 
 #include "fuzz_support.hpp"
 

@@ -1,7 +1,7 @@
 // libFuzzer target: the OBJ reader (io/obj.hpp), then validate_mesh, triangulate and an
 // obj_to_string + parse_obj round trip. See fuzz_support.hpp for the contract.
 #include <optimark/io/obj.hpp>
-#include <optimark/mesh.hpp>
+#include <optimark/rig/mesh.hpp>
 
 #include "fuzz_support.hpp"
 

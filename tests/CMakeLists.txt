@@ -1,40 +1,44 @@
-# Tests: one doctest main compiled once; each folder under tests/ is one test binary
-# (tests/core -> optimark_tests_core, ...), its files mirroring the headers they test.
-# doctest's TEST_SUITE names become ctest labels.
+# Tests. The folders under tests/ mirror include/optimark/ (core = the top-level headers,
+# fast, clean, rig, eval, io, svg, synth), plus three that cut across stages: hardening
+# (hostile input, numerics, regressions), cli (the built tool) and packaging (consumers).
+# Two binaries, so that the library's tests link once: optimark_tests (every folder but cli
+# and packaging) and optimark_tests_cli. doctest's TEST_SUITE names become ctest labels.
 find_package(doctest 2.4 REQUIRED)
 include(${doctest_DIR}/doctest.cmake)
 
 add_library(optimark_doctest_main OBJECT doctest_main.cpp)
 target_link_libraries(optimark_doctest_main PUBLIC doctest::doctest)
 
-# Where the read-only shared data lives (../shared next to the source tree); tests skip,
-# saying why, when it is absent.
+# Where the read-only shared data lives (../shared next to the source tree). Tests that need
+# it print "SKIPPED: ..." and return when it is absent; ctest then reports them as skipped.
 get_filename_component(OPTIMARK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
 
-file(GLOB _suites LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
-     ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(suite ${_suites})
-  if(NOT IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${suite} OR suite STREQUAL "packaging")
-    continue()
-  endif()
-  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*.cpp)
-  if(NOT _sources)
-    continue()
-  endif()
-  set(target optimark_tests_${suite})
-  add_executable(${target} ${_sources} $<TARGET_OBJECTS:optimark_doctest_main>)
+function(optimark_add_test_binary target name)
+  add_executable(${target} ${ARGN} $<TARGET_OBJECTS:optimark_doctest_main>)
   target_link_libraries(${target} PRIVATE optimark::optimark optimark_dev_flags
                         doctest::doctest nlohmann_json::nlohmann_json)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE
     OPTIMARK_SHARED_DIR="${OPTIMARK_SHARED_DIR}"
-    OPTIMARK_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp_${suite}"
+    OPTIMARK_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp_${name}"
     OPTIMARK_CLI="$<TARGET_FILE:optimark_cli>")
-  if(suite STREQUAL "cli")
-    add_dependencies(${target} optimark_cli)  # the CLI suite runs the built tool
-  endif()
-  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp_${suite})
-  doctest_discover_tests(${target} ADD_LABELS 1 PROPERTIES TIMEOUT 300)
+  # Eigen, doctest and nlohmann/json parsed once per binary, not once per file.
+  target_precompile_headers(${target} PRIVATE <Eigen/Core> <doctest/doctest.h> <nlohmann/json.hpp>
+                            <string> <vector> <filesystem>)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp_${name})
+  doctest_discover_tests(${target} ADD_LABELS 1
+    PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+endfunction()
+
+set(_library_sources)
+foreach(suite core fast clean rig eval io svg synth hardening)
+  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*.cpp)
+  list(APPEND _library_sources ${_sources})
 endforeach()
+optimark_add_test_binary(optimark_tests library ${_library_sources})
+
+file(GLOB _cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
+optimark_add_test_binary(optimark_tests_cli cli ${_cli_sources})
+add_dependencies(optimark_tests_cli optimark_cli)  # the CLI suite runs the built tool
 
 add_subdirectory(packaging)

@@ -4,7 +4,7 @@
 // Recipe:
 //   1. Load a capture (positions [T, 3*M] in mm, NaN = missing):
 //        optimark::Capture capture = optimark::io::read_csv("take.csv").capture;
-//      or use the built-in dense capture: optimark::synthesize_face().
+//      or use the built-in dense capture: optimark::synthesize_face() (<optimark/synth.hpp>).
 //   2. Say which markers form which region (or one region of all):
 //        optimark::RegionMap regions = optimark::RegionMap::single(capture);
 //   3. Set parameters (defaults: stride 5, refinement 1.0, PearsonSum):
@@ -14,32 +14,25 @@
 //   5. Read the results: result.layout (one marker per cluster, position at the rest frame),
 //      result.regions[r].clustering (clusters, members), mean_correlation, threshold.
 //
-// The stages, one header each, in pipeline order (read, stabilise, sample, correlate,
-// cluster, lay out, mirror, influence, evaluate):
-//   types.hpp            Capture, Region, RegionMap
-//   io/*.hpp             C3D, TRC, Maya ASCII, wide CSV, OBJ, glTF, JSON (not included here:
-//                        io/json.hpp needs nlohmann/json, io/gltf.hpp tinygltf)
-//   gaps.hpp             gap filling, pairwise-complete correlation
-//   stabilize.hpp        rigid head stabilisation (Kabsch), automatic stable set
-//   regions.hpp          region map -> marker indices (checks), regions by name prefix
-//   sample.hpp           steps 1-2: stride, listwise deletion, position matrices
-//   covariance.hpp       covariance kernels (naive reference, rank-update)
-//   simd_covariance.hpp  the fused AVX-512/AVX2 kernel with run-time dispatch
-//   correlation.hpp      steps 3-5: per-axis Pearson, metric policies, mean correlation
-//   streaming.hpp        mergeable correlation accumulators (chunked, distributed)
-//   displacement.hpp     step 7: largest displacement from the rest frame
-//   cluster.hpp          steps 8-9: GreedyMaxDisplacement, Reallocation, Compose
-//   matrix_free.hpp      the same clustering without the M x M matrix (dense inputs)
-//   layout.hpp           the pipeline per region, target-count search
-//   mirror.hpp           symmetry plane, mirrored twins
-//   mesh.hpp             triangle meshes
-//   influence.hpp        region of main influence: per-vertex weights (fall-off policies)
-//   drive.hpp            driving a mesh by the layout markers
-//   evaluate.hpp         held-out reconstruction protocol and error statistics
-//   baselines.hpp        random, farthest-point, k-medoids, QR-pivoting marker choices
-//   select.hpp           greedy forward selection on the held-out error
-//   synth.hpp            the built-in dense capture; synth_dense.hpp large synthetic inputs
-//   svg.hpp, influence_svg.hpp, eval_svg.hpp   pictures
+// The library, by stage. The core pipeline sits at the top, one header per method step, in
+// order; each folder below it is one stage with an umbrella header of the same name. A header
+// includes only headers of its own or an earlier stage (tests/hygiene checks it):
+//   core   types.hpp         Capture, Region, RegionMap, Matrix<Scalar>
+//          regions.hpp       region map -> marker indices (checks), regions by name prefix
+//          sample.hpp        steps 1-2: stride, listwise deletion, position matrices
+//          covariance.hpp    step 3's kernels: naive reference, rank-update
+//          correlation.hpp   steps 3-5: per-axis Pearson, metric policies, mean correlation
+//          displacement.hpp  step 7: largest displacement from the rest frame
+//          cluster.hpp       steps 8-9: GreedyMaxDisplacement, Reallocation, Compose
+//   fast/  (fast.hpp)        SIMD kernel, matrix-free clustering, streaming statistics
+//   clean/ (clean.hpp)       gap filling, pairwise-complete correlation, head stabilisation
+//   core   layout.hpp        steps 6 and 10: the pipeline per region, target-count search
+//   rig/   (rig.hpp)         mirror, mesh, influence weights, driving a mesh
+//   eval/  (eval.hpp)        held-out reconstruction, nested evaluation, baselines, greedy
+//   io/    (io.hpp)          C3D, TRC, Maya ASCII, CSV, OBJ; JSON and glTF need their packages
+//   svg/   (svg.hpp)         the pictures
+//   synth/ (synth.hpp)       the built-in capture and large synthetic inputs
+// This header includes the library without io/, svg/ and synth/ (include those by name).
 #pragma once
 
 #include "version.hpp"
@@ -51,16 +44,8 @@
 #include "correlation.hpp"
 #include "displacement.hpp"
 #include "cluster.hpp"
+#include "fast.hpp"
+#include "clean.hpp"
 #include "layout.hpp"
-#include "gaps.hpp"
-#include "stabilize.hpp"
-#include "simd_covariance.hpp"
-#include "streaming.hpp"
-#include "matrix_free.hpp"
-#include "mirror.hpp"
-#include "mesh.hpp"
-#include "influence.hpp"
-#include "drive.hpp"
-#include "evaluate.hpp"
-#include "baselines.hpp"
-#include "select.hpp"
+#include "rig.hpp"
+#include "eval.hpp"

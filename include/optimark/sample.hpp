@@ -13,10 +13,6 @@
 
 namespace optimark {
 
-/// Dynamic column-major matrix of Scalar, the library's matrix type.
-template <typename Scalar>
-using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-
 /// One region's position matrices over its kept frames.
 template <typename Scalar = double>
 struct RegionSample {
@@ -36,7 +32,7 @@ struct RegionSample {
 
 /// Builds the sample of one region: frames 0, stride, 2*stride, ... of `capture`, minus every
 /// frame where any marker of `region` is missing (listwise deletion, method.md step 1).
-/// With `listwise = false` (pairwise-complete mode, gaps.hpp) the sampled frames from the
+/// With `listwise = false` (pairwise-complete mode, clean/pairwise.hpp) the sampled frames from the
 /// first complete one on are all kept, NaN where a marker is missing; that first complete
 /// frame is the rest pose t_0 (error "region.no_complete_frame" when there is none).
 /// Throws invalid_input "parameters.stride" for stride < 1 and "region.too_few_frames"

@@ -24,6 +24,10 @@ namespace optimark {
 
 using Index = Eigen::Index;
 
+/// Dynamic column-major matrix of Scalar, the library's matrix type.
+template <typename Scalar>
+using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
 /// Marker trajectories of one take.
 struct Capture {
   /// Unique marker names, size M. The order is the marker order of every matrix below.

@@ -11,7 +11,7 @@ using optimark_test::temp_path;
 using optimark_test::write_text;
 
 namespace {
-// The four-marker capture of tests/core/fixtures.hpp (hand_capture), as a CSV file:
+// The four-marker capture of tests/fixtures.hpp (hand_capture), as a CSV file:
 // its layout at stride 1 and refinement 1 is derived by hand in tests/core/layout.cpp:
 // clusters {a, b, c} around b, and {d}.
 const char* kHandCsv =

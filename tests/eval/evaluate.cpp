@@ -1,12 +1,12 @@
-// evaluate.hpp, baselines.hpp, select.hpp: the protocol where the answer is known, the fast
+// eval/*.hpp (protocol ... nested), eval/baselines.hpp, eval/greedy.hpp: the protocol where the answer is known, the fast
 // criterion against the frame-by-frame definition, the baselines by hand, determinism.
 #include <doctest/doctest.h>
 
 #include <Eigen/QR>
-#include <optimark/baselines.hpp>
-#include <optimark/eval_svg.hpp>
-#include <optimark/evaluate.hpp>
-#include <optimark/select.hpp>
+#include <optimark/eval/baselines.hpp>
+#include <optimark/svg/eval_svg.hpp>
+#include <optimark/eval.hpp>
+#include <optimark/eval/greedy.hpp>
 
 #include <random>
 

@@ -11,7 +11,7 @@
 // Already covered elsewhere and not repeated: the 18 real C3D files, truncation of five of
 // them at every 512-byte block and around the data start, 2000 random corruptions of
 // sgi_real.c3d, TRIAL-field 2^31 frames (tests/io/c3d.cpp); a real Maya take cut anywhere
-// (tests/io/maya_ascii.cpp); CSV and TRC error lines (tests/core/csv.cpp, tests/io/trc.cpp).
+// (tests/io/maya_ascii.cpp); CSV and TRC error lines (tests/io/csv.cpp, tests/io/trc.cpp).
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
@@ -22,7 +22,7 @@
 #include <optimark/io/maya_ascii.hpp>
 #include <optimark/io/obj.hpp>
 #include <optimark/io/trc.hpp>
-#include <optimark/mesh.hpp>
+#include <optimark/rig/mesh.hpp>
 
 #include <cmath>
 #include <cstring>

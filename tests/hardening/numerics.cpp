@@ -4,8 +4,9 @@
 #include <doctest/doctest.h>
 
 #include <optimark/optimark.hpp>
-#include <optimark/gaps.hpp>
-#include <optimark/synth.hpp>
+#include <optimark/clean/gap_fill.hpp>
+#include <optimark/clean/pairwise.hpp>
+#include <optimark/synth/face.hpp>
 
 #include <cmath>
 #include <limits>

@@ -21,3 +21,28 @@ add_test(NAME packaging.add_subdirectory
     --build-options -DOPTIMARK_SOURCE_DIR=${PROJECT_SOURCE_DIR}
     --test-command consumer)
 set_tests_properties(packaging.add_subdirectory PROPERTIES LABELS packaging)
+
+# Header hygiene: every public header compiles on its own (it includes what it uses), and no
+# header includes a later stage's (check_stages.py; the stage order is optimark.hpp's).
+get_target_property(_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+file(GLOB_RECURSE _public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include
+     ${PROJECT_SOURCE_DIR}/include/optimark/*.hpp)
+foreach(h ${_public_headers})
+  if(h MATCHES "/detail/")
+    continue()
+  endif()
+  string(REGEX REPLACE "[/.]" "_" _name "${h}")
+  set(_src ${CMAKE_CURRENT_BINARY_DIR}/header_alone/${_name}.cpp)
+  file(WRITE ${_src}.in "#include <${h}>\n#include <${h}>  // and twice: the include guard\n")
+  configure_file(${_src}.in ${_src} COPYONLY)
+  add_test(NAME packaging.header_alone.${h}
+    COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -Wall -Wextra -Werror
+            -I${PROJECT_SOURCE_DIR}/include -I${_eigen_include} ${_src})
+  set_tests_properties(packaging.header_alone.${h} PROPERTIES LABELS "packaging;hygiene")
+endforeach()
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME packaging.stage_order
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_stages.py ${PROJECT_SOURCE_DIR}/include)
+  set_tests_properties(packaging.stage_order PROPERTIES LABELS "packaging;hygiene")
+endif()

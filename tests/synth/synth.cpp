@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
-#include <optimark/synth.hpp>
+#include <optimark/synth/face.hpp>
 #include <set>
 #include <string>
 #include <vector>

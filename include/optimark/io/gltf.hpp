@@ -45,9 +45,9 @@
 #include <utility>
 #include <vector>
 
-#include "../drive.hpp"
 #include "../errors.hpp"
-#include "../mesh.hpp"
+#include "../rig/mesh.hpp"
+#include "../rig/sequence.hpp"
 #include "detail/file_io.hpp"
 
 #if defined(__has_include)

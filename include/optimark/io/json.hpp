@@ -21,7 +21,7 @@
 
 #include "../errors.hpp"
 #include "../layout.hpp"
-#include "../mirror.hpp"
+#include "../rig/mirror.hpp"
 #include "../types.hpp"
 #include "../version.hpp"
 #include "detail/file_io.hpp"

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "../errors.hpp"
-#include "../mesh.hpp"
+#include "../rig/mesh.hpp"
 #include "detail/text.hpp"
 #include "gltf.hpp"
 #include "obj.hpp"

@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "../errors.hpp"
-#include "../mesh.hpp"
+#include "../rig/mesh.hpp"
 #include "detail/file_io.hpp"
 #include "detail/text.hpp"
 

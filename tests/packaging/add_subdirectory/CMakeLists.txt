@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.21)
 project(optimark_add_subdirectory_consumer LANGUAGES CXX)
 add_subdirectory(${OPTIMARK_SOURCE_DIR} optimark)
 # As a subproject, optimark builds no tests, tools, examples or benchmarks of its own.
-foreach(t optimark_cli optimark_tests_core)
+foreach(t optimark_cli optimark_tests)
   if(TARGET ${t})
     message(FATAL_ERROR "optimark built '${t}' as a subproject")
   endif()

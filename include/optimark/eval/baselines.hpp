@@ -1,0 +1,251 @@
+// Baseline layouts at a marker count K, to compare the seed method against (eval/protocol.hpp):
+//   random_markers         K distinct markers drawn uniformly (seeded; splitmix64, so the same
+//                          seed gives the same draw on every platform)
+//   farthest_point_order   farthest-point sampling on rest positions: start at the marker
+//                          farthest from the centroid, then repeatedly the marker farthest from
+//                          those chosen (ties: the lower index); its first K entries are the
+//                          layout at K
+//   k_medoids              k-medoids on a distance matrix (here the correlation distance
+//                          1 - R/3, R = PearsonSum): BUILD initialisation, then alternate
+//                          (assign to the nearest medoid; each cluster's medoid becomes the
+//                          member with the least total distance to its cluster) until nothing
+//                          changes
+//   qr_pivots              column-pivoted QR (Businger-Golub), optionally in blocks of columns
+//   qr_markers             the PySensors recipe (QR pivoting on the basis modes): the top
+//                          r = 3K right singular vectors of the displacement matrix [N, 3M],
+//                          pivoted in blocks of a marker's 3 coordinates
+// Every function returns marker indices (of the matrices given) and documents its ties.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "../errors.hpp"
+#include "../types.hpp"
+
+namespace optimark {
+
+namespace detail {
+inline void check_count(Index k, Index m, const char* what) {
+  if (k < 1 || k > m)
+    throw invalid_input("baselines.count", std::string(what) + ": marker count " + std::to_string(k) +
+                                               " outside [1, " + std::to_string(m) + "]");
+}
+/// splitmix64: a tiny generator whose output is fixed by its definition.
+inline std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+}  // namespace detail
+
+/// K distinct markers of [0, m), uniformly (partial Fisher-Yates with splitmix64 and
+/// rejection sampling), in ascending order.
+inline std::vector<Index> random_markers(Index m, Index k, std::uint64_t seed) {
+  detail::check_count(k, m, "random");
+  std::vector<Index> p(static_cast<std::size_t>(m));
+  std::iota(p.begin(), p.end(), Index(0));
+  std::uint64_t state = seed;
+  for (Index i = 0; i < k; ++i) {
+    const std::uint64_t range = std::uint64_t(m - i);
+    const std::uint64_t limit = std::numeric_limits<std::uint64_t>::max() - std::numeric_limits<std::uint64_t>::max() % range;
+    std::uint64_t r;
+    do r = detail::splitmix64(state);
+    while (r >= limit);
+    std::swap(p[std::size_t(i)], p[std::size_t(i + Index(r % range))]);
+  }
+  p.resize(std::size_t(k));
+  std::sort(p.begin(), p.end());
+  return p;
+}
+
+/// Farthest-point order of the rows of `points` (size = [M, 3], mm), its first `k` entries.
+template <typename Derived>
+std::vector<Index> farthest_point_order(const Eigen::MatrixBase<Derived>& points, Index k) {
+  const Index m = points.rows();
+  detail::check_count(k, m, "farthest");
+  const Eigen::RowVector3d c = points.colwise().mean();
+  std::vector<Index> out;
+  Index first = 0;
+  double far = -1;
+  for (Index i = 0; i < m; ++i) {
+    const double d = (points.row(i) - c).norm();
+    if (d > far) {
+      far = d;
+      first = i;
+    }
+  }
+  out.push_back(first);
+  std::vector<double> nearest(static_cast<std::size_t>(m));
+  for (Index i = 0; i < m; ++i) nearest[std::size_t(i)] = (points.row(i) - points.row(first)).norm();
+  while (Index(out.size()) < k) {
+    Index best = -1;
+    for (Index i = 0; i < m; ++i)
+      if (std::find(out.begin(), out.end(), i) == out.end() &&
+          (best < 0 || nearest[std::size_t(i)] > nearest[std::size_t(best)]))
+        best = i;
+    out.push_back(best);
+    for (Index i = 0; i < m; ++i)
+      nearest[std::size_t(i)] = std::min(nearest[std::size_t(i)], (points.row(i) - points.row(best)).norm());
+  }
+  return out;
+}
+
+struct KMedoidsResult {
+  std::vector<Index> medoids;     // in ascending order
+  std::vector<Index> assignment;  // size = [M]: position in `medoids` of each point's medoid
+  double cost = 0;                // sum of distances to the assigned medoid
+  Index iterations = 0;
+};
+
+/// k-medoids on a symmetric distance matrix (size = [M, M], >= 0): BUILD, then alternate.
+/// Ties: the lower index everywhere.
+template <typename Derived>
+KMedoidsResult k_medoids(const Eigen::MatrixBase<Derived>& distance, Index k, Index max_iterations = 100) {
+  const Index m = distance.rows();
+  if (distance.cols() != m)
+    throw invalid_input("baselines.distance", "k-medoids needs a square distance matrix, got [" + std::to_string(m) +
+                                                  ", " + std::to_string(distance.cols()) + "]");
+  detail::check_count(k, m, "k-medoids");
+  const auto d = [&](Index i, Index j) { return double(distance(i, j)); };
+  std::vector<Index> med;
+  std::vector<double> near(std::size_t(m), std::numeric_limits<double>::infinity());
+  // BUILD: the point with the least total distance, then the point that reduces the cost most.
+  while (Index(med.size()) < k) {
+    Index best = -1;
+    double best_gain = -std::numeric_limits<double>::infinity();
+    for (Index c = 0; c < m; ++c) {
+      if (std::find(med.begin(), med.end(), c) != med.end()) continue;
+      double gain = 0;
+      for (Index i = 0; i < m; ++i) {
+        const double cur = near[std::size_t(i)];
+        gain += std::isinf(cur) ? -d(i, c) : std::max(0.0, cur - d(i, c));
+      }
+      if (gain > best_gain) {
+        best_gain = gain;
+        best = c;
+      }
+    }
+    med.push_back(best);
+    for (Index i = 0; i < m; ++i) near[std::size_t(i)] = std::min(near[std::size_t(i)], d(i, best));
+  }
+  KMedoidsResult r;
+  std::vector<Index> assign(static_cast<std::size_t>(m));
+  const auto do_assign = [&]() {
+    for (Index i = 0; i < m; ++i) {
+      Index b = 0;
+      for (Index c = 1; c < k; ++c)
+        if (d(i, med[std::size_t(c)]) < d(i, med[std::size_t(b)]) ||
+            (d(i, med[std::size_t(c)]) == d(i, med[std::size_t(b)]) && med[std::size_t(c)] < med[std::size_t(b)]))
+          b = c;
+      assign[std::size_t(i)] = b;
+    }
+  };
+  for (r.iterations = 0; r.iterations < max_iterations; ++r.iterations) {
+    do_assign();
+    bool changed = false;
+    for (Index c = 0; c < k; ++c) {
+      Index best = med[std::size_t(c)];
+      double best_cost = std::numeric_limits<double>::infinity();
+      for (Index x = 0; x < m; ++x) {
+        if (assign[std::size_t(x)] != c) continue;
+        double cost = 0;
+        for (Index i = 0; i < m; ++i)
+          if (assign[std::size_t(i)] == c) cost += d(i, x);
+        if (cost < best_cost) {
+          best_cost = cost;
+          best = x;
+        }
+      }
+      if (best != med[std::size_t(c)]) {
+        med[std::size_t(c)] = best;
+        changed = true;
+      }
+    }
+    if (!changed) break;
+  }
+  // Ascending medoids, assignment renumbered.
+  std::vector<Index> order(static_cast<std::size_t>(k));
+  std::iota(order.begin(), order.end(), Index(0));
+  std::sort(order.begin(), order.end(), [&](Index a, Index b) { return med[std::size_t(a)] < med[std::size_t(b)]; });
+  std::vector<Index> rank(static_cast<std::size_t>(k));
+  for (Index i = 0; i < k; ++i) {
+    r.medoids.push_back(med[std::size_t(order[std::size_t(i)])]);
+    rank[std::size_t(order[std::size_t(i)])] = i;
+  }
+  do_assign();
+  for (Index i = 0; i < m; ++i) {
+    r.assignment.push_back(rank[std::size_t(assign[std::size_t(i)])]);
+    r.cost += d(i, med[std::size_t(assign[std::size_t(i)])]);
+  }
+  return r;
+}
+
+/// Column-pivoted QR, greedily: repeatedly the block of `block` consecutive columns of `a`
+/// (block j = columns [j block, (j+1) block)) with the largest residual norm (Frobenius; ties:
+/// the lower block), then its columns are projected out of every other column. With block = 1
+/// this is Businger-Golub pivoting (the pivots of Eigen's ColPivHouseholderQR). Returns the
+/// first `k` blocks chosen.
+template <typename Derived>
+std::vector<Index> qr_pivots(const Eigen::MatrixBase<Derived>& a, Index k, Index block = 1) {
+  if (block < 1 || a.cols() % block != 0)
+    throw invalid_input("baselines.block", "QR pivoting: " + std::to_string(a.cols()) +
+                                               " columns do not split into blocks of " + std::to_string(block));
+  const Index blocks = a.cols() / block;
+  detail::check_count(k, blocks, "qr");
+  Eigen::MatrixXd r = a.template cast<double>();
+  std::vector<Index> out;
+  std::vector<bool> used(std::size_t(blocks), false);
+  const double scale = std::max(r.norm(), 1e-300);
+  for (Index step = 0; step < k; ++step) {
+    Index best = -1;
+    double best_norm = -1;
+    for (Index j = 0; j < blocks; ++j) {
+      if (used[std::size_t(j)]) continue;
+      const double n = r.middleCols(j * block, block).squaredNorm();
+      if (n > best_norm * (1 + 1e-12) + 1e-300) {
+        best_norm = n;
+        best = j;
+      }
+    }
+    out.push_back(best);
+    used[std::size_t(best)] = true;
+    // Orthonormal basis of the chosen block's residual (modified Gram-Schmidt), projected out.
+    for (Index c = 0; c < block; ++c) {
+      Eigen::VectorXd q = r.col(best * block + c);
+      const double qn = q.norm();
+      if (qn <= 1e-13 * scale) continue;
+      q /= qn;
+      r -= q * (q.transpose() * r);
+    }
+  }
+  return out;
+}
+
+/// QR sensor placement on displacements (size = [N, 3M], column 3m + a): the top
+/// r = min(3K, rank) right singular vectors V_r (size = [3M, r]) and QR pivoting of V_r^T in
+/// blocks of 3 (one marker). `svd_v` may pass the V of a precomputed SVD (all columns).
+/// A template only so that the translation units that never call it do not compile Eigen's
+/// BDCSVD (about 20 s of compile time per unit with GCC 12).
+template <typename MatrixType = Eigen::MatrixXd>
+std::vector<Index> qr_markers(const MatrixType& displacement, Index k, const Eigen::MatrixXd* svd_v = nullptr) {
+  if (displacement.cols() % 3 != 0)
+    throw invalid_input("baselines.size", "displacements must have 3 columns per marker, got " +
+                                              std::to_string(displacement.cols()));
+  detail::check_count(k, displacement.cols() / 3, "qr");
+  Eigen::MatrixXd v;
+  if (svd_v) v = *svd_v;
+  else v = Eigen::BDCSVD<Eigen::MatrixXd>(displacement, Eigen::ComputeThinV).matrixV();
+  const Index r = std::min<Index>(3 * k, v.cols());
+  return qr_pivots(v.leftCols(r).transpose(), k, 3);
+}
+
+}  // namespace optimark

@@ -1,0 +1,118 @@
+// Nested evaluation: every layout chosen without its test block, so that the test frames
+// choose nothing; the honest error of a method that looks at the motion.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "../correlation.hpp"
+#include "../errors.hpp"
+#include "../types.hpp"
+#include "gram_cv.hpp"
+#include "influence_error.hpp"
+#include "linear_map.hpp"
+#include "protocol.hpp"
+#include "statistics.hpp"
+
+namespace optimark {
+
+// ---- nested evaluation: every layout chosen without its test block ---------------------------
+
+/// Fold b's training frames (the kept frames outside block b) as an EvaluationData of their
+/// own: the same markers, regions and rest pose (frame t_0, the reference of every
+/// displacement), the displacement rows outside block b, the similarity recomputed on those
+/// rows, and the other blocks as its folds - 1 blocks (so that greedy's inner
+/// cross-validation runs on it too). Any method that chooses a layout from an EvaluationData
+/// and runs on training_data(d, b) has never seen block b's motion.
+inline EvaluationData training_data(const EvaluationData& d, Index b) {
+  if (b < 0 || b >= d.protocol.folds || d.protocol.folds < 3)
+    throw invalid_input("evaluate.nested", "a nested evaluation needs at least 3 blocks and a block in range, got block " +
+                                               std::to_string(b) + " of " + std::to_string(d.protocol.folds));
+  const Index b0 = d.fold_begin[std::size_t(b)], b1 = d.fold_begin[std::size_t(b + 1)];
+  EvaluationData t;
+  t.protocol = d.protocol;
+  t.protocol.folds = d.protocol.folds - 1;
+  t.markers = d.markers;
+  t.capture_index = d.capture_index;
+  t.region = d.region;
+  t.regions = d.regions;
+  t.rest = d.rest;
+  t.frames.assign(d.frames.begin(), d.frames.begin() + b0);
+  t.frames.insert(t.frames.end(), d.frames.begin() + b1, d.frames.end());
+  t.displacement = detail::rows_outside(d.displacement, b0, b1);
+  for (Index c = 0; c <= d.protocol.folds; ++c)
+    if (c != b + 1) t.fold_begin.push_back(d.fold_begin[std::size_t(c)] - (c > b ? b1 - b0 : 0));
+  // PearsonSum of the positions on these rows (a displacement is a position shifted by the
+  // rest pose, which no correlation sees).
+  RegionSample<double> s;
+  s.markers = d.capture_index;
+  s.frames = t.frames;
+  s.sampled_frames = t.frame_count();
+  const Index m = d.marker_count();
+  for (Index a = 0; a < 3; ++a) {
+    s.axis[std::size_t(a)].resize(t.frame_count(), m);
+    for (Index j = 0; j < m; ++j)
+      s.axis[std::size_t(a)].col(j) = t.displacement.col(3 * j + a).array() + d.rest(j, a);
+  }
+  t.similarity = correlation(s);
+  return t;
+}
+
+/// What a nested evaluation gives: the cross-validated RMSE of the linear map (protocol 4b)
+/// with block b's layout chosen without block b, and those layouts.
+struct NestedEvaluation {
+  double rmse = 0;                          // mm, over every block's test frames and every marker
+  std::vector<std::vector<Index>> layouts;  // per block: the layout chosen without it
+};
+
+/// The nested linear RMSE: `choose(b)` returns the layout of fold b (indices into d.markers),
+/// chosen without block b (typically from training_data(d, b)); the linear map is fitted on
+/// the other blocks and tested on b, as in evaluate_linear. `grams` = fold_grams(d), computed
+/// when null (pass it to share it across calls).
+template <typename Choose>
+NestedEvaluation nested_linear(const EvaluationData& d, Choose&& choose, const FoldGrams* grams = nullptr) {
+  FoldGrams own;
+  if (!grams) {
+    own = fold_grams(d);
+    grams = &own;
+  }
+  NestedEvaluation r;
+  double sse = 0;
+  for (Index b = 0; b < d.protocol.folds; ++b) {
+    r.layouts.push_back(choose(b));
+    detail::check_selection(d, r.layouts.back());
+    sse += linear_fold_sse(*grams, r.layouts.back(), std::size_t(b));
+  }
+  r.rmse = std::sqrt(sse / double(grams->total_count * d.marker_count()));
+  return r;
+}
+
+/// A layout with its clusters: `owner` gives each evaluated marker a position in `selected`
+/// (the seed layout's own clusters, or assign_by_correlation).
+struct ClusteredLayout {
+  std::vector<Index> selected;
+  std::vector<Index> owner;
+};
+
+/// The nested influence RMSE (protocol 4a): `choose(b)` returns fold b's ClusteredLayout,
+/// chosen without block b (clusters by training_data(d, b)'s correlation); its influence
+/// weights (evaluation_influence, at the shared rest pose) reconstruct block b's frames. The
+/// influence mapping fits nothing, so only the choice of markers and clusters is held out.
+template <typename Choose, typename Kernel = WendlandC2>
+NestedEvaluation nested_influence(const EvaluationData& d, Choose&& choose, const InfluenceParameters& p = {},
+                                  Kernel kernel = {}) {
+  NestedEvaluation r;
+  double sse = 0;
+  for (Index b = 0; b < d.protocol.folds; ++b) {
+    const ClusteredLayout l = choose(b);
+    const Eigen::MatrixXd w = evaluation_influence(d, l.selected, l.owner, p, kernel);
+    const Index b0 = d.fold_begin[std::size_t(b)], b1 = d.fold_begin[std::size_t(b + 1)];
+    sse += (d.displacement.middleRows(b0, b1 - b0) - detail::weighted_estimate(d, l.selected, w, b0, b1)).squaredNorm();
+    r.layouts.push_back(l.selected);
+  }
+  r.rmse = std::sqrt(sse / double(d.frame_count() * d.marker_count()));
+  return r;
+}
+
+}  // namespace optimark

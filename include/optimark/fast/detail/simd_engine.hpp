@@ -1,0 +1,273 @@
+// Internals of fast/simd_covariance.hpp: the cache-blocked sweep over frames that drives the
+// micro-kernels of simd_kernels.hpp for one or three axes, its workspace, the optional thread
+// team, and the final centring / normalisation. Users include <optimark/simd_covariance.hpp>.
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <mutex>
+#include <thread>
+#include <type_traits>
+#include <vector>
+
+#include "simd_kernels.hpp"
+
+namespace optimark {
+namespace detail {
+namespace simd {
+
+/// A reusable barrier for a fixed team (C++17 has no std::barrier).
+class Barrier {
+ public:
+  explicit Barrier(int count) : count_(count) {}
+  void wait() {
+    if (count_ <= 1) return;
+    std::unique_lock<std::mutex> lock(mutex_);
+    const std::size_t generation = generation_;
+    if (++waiting_ == count_) {
+      waiting_ = 0;
+      ++generation_;
+      cv_.notify_all();
+    } else {
+      cv_.wait(lock, [&] { return generation_ != generation; });
+    }
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  int count_;
+  int waiting_ = 0;
+  std::size_t generation_ = 0;
+};
+
+/// Runs body(thread_index) on `threads` threads (the caller is thread 0) and joins them.
+template <typename Body>
+void run_team(int threads, Body&& body) {
+  if (threads <= 1) {
+    body(0);
+    return;
+  }
+  std::vector<std::thread> team;
+  team.reserve(std::size_t(threads - 1));
+  for (int i = 1; i < threads; ++i) team.emplace_back([&body, i] { body(i); });
+  body(0);
+  for (std::thread& t : team) t.join();
+}
+
+/// 64-byte aligned, reusable storage (grows, never shrinks).
+template <typename T>
+class AlignedBuffer {
+ public:
+  T* get(std::size_t count) {
+    const std::size_t pad = 64 / sizeof(T);
+    if (raw_.size() < count + pad) raw_.assign(count + pad, T(0));
+    const auto addr = reinterpret_cast<std::uintptr_t>(raw_.data());
+    return reinterpret_cast<T*>((addr + 63) & ~std::uintptr_t(63));
+  }
+
+ private:
+  std::vector<T> raw_;
+};
+
+/// Shifted co-moments of up to three axes in one sweep over the frames.
+///
+/// For every axis a and columns i <= j it forms, with the shift s_j = X(0, j) (the first
+/// frame, so that a constant column shifts to exact zeros and offsets of 1e6 mm cancel
+/// exactly):
+///   S_ij = sum_t (X_ti - s_i)(X_tj - s_j)   (double tile store; block sums in T)
+///   u_j  = sum_t (X_tj - s_j)               (double)
+///   nonzero_j = some X_tj != s_j            (the exact zero-variance test)
+/// and then cov_ij = (S_ij - u_i u_j / n) / n. T is the arithmetic of the products (float or
+/// double); Src the stored data (float data may run in double: double accumulation).
+template <typename T>
+class Engine {
+ public:
+  /// Frames per block (the cache blocking of the frame dimension). default = 256.
+  Index block_frames = 256;
+
+  /// Sweeps n frames of `axes` (1..3) axis matrices, each column-major [n, m] with column
+  /// stride ld[a]. Results stay in the workspace until the next call.
+  template <typename Src>
+  void sweep(const Src* const* data, const Index* ld, int axes, Index n, Index m, Isa isa, int threads) {
+    ks_ = kernel_set<T>(isa);
+    n_ = n, m_ = m, axes_ = axes;
+    const int W = ks_.W, MR = ks_.MR, NC = ks_.NC;
+    const Index mp = (m + NC - 1) / NC * NC, panels = mp / W, nct = mp / NC;
+    const Index kc_max = std::max<Index>(8, block_frames);
+    const std::size_t ps = std::size_t(kc_max) * std::size_t(W);
+    T* packed = packed_.get(std::size_t(panels) * ps);
+    const T* zeros = zeros_.get(std::size_t(kc_max));  // AlignedBuffer zero-fills
+
+    offsets_.assign(std::size_t(nct) + 1, 0);
+    rows_.assign(std::size_t(nct), 0);
+    for (Index c = 0; c < nct; ++c) {
+      const Index rows = (std::min<Index>((c + 1) * NC, m) + MR - 1) / MR * MR;  // row tiles
+      rows_[std::size_t(c)] = rows;
+      offsets_[std::size_t(c) + 1] = offsets_[std::size_t(c)] + std::size_t(rows) * std::size_t(NC);
+    }
+    for (int a = 0; a < axes; ++a) {
+      tiles_[a].assign(offsets_.back(), 0.0);
+      sums_[a].assign(std::size_t(mp), 0.0);
+      nonzero_[a].assign(std::size_t(mp), 0);
+      shift_[a].assign(std::size_t(mp), T(0));
+      if (n > 0)
+        for (Index j = 0; j < m; ++j) shift_[a][std::size_t(j)] = T(data[a][j * ld[a]]);
+    }
+    if (n == 0 || m == 0) return;
+
+    // Static partitions (the results do not depend on them: each tile and each panel is
+    // owned by one thread and summed in frame order).
+    const int team = int(std::max<Index>(1, std::min<Index>(threads, nct)));
+    std::vector<Index> col_begin(std::size_t(team) + 1, nct), panel_begin(std::size_t(team) + 1, panels);
+    {
+      const double total = double(offsets_.back());
+      Index c = 0;
+      for (int th = 0; th < team; ++th) {
+        col_begin[std::size_t(th)] = c;
+        panel_begin[std::size_t(th)] = panels * th / team;
+        while (c < nct && double(offsets_[std::size_t(c) + 1]) <= total * (th + 1) / team + 0.5) ++c;
+      }
+      col_begin[std::size_t(team)] = nct;
+    }
+    // Row chunks of about 512 KiB of packed data stay in L2 while column tiles stream.
+    const Index chunk = std::max<Index>(NC, Index(512 * 1024 / (sizeof(T) * std::size_t(kc_max))) / NC * NC);
+
+    Barrier barrier(team);
+    run_team(team, [&](int th) {
+      const Index p0 = panel_begin[std::size_t(th)], p1 = panel_begin[std::size_t(th) + 1];
+      const Index c0 = col_begin[std::size_t(th)], c1 = col_begin[std::size_t(th) + 1];
+      for (Index t0 = 0; t0 < n; t0 += kc_max) {
+        const Index kc = std::min(kc_max, n - t0);
+        for (int a = 0; a < axes; ++a) {
+          for (Index p = p0; p < p1; ++p) {
+            const Src* col[16];
+            for (int c = 0; c < W; ++c) {
+              const Index j = p * W + c;
+              col[c] = j < m ? data[a] + j * ld[a] + t0 : nullptr;
+            }
+            T* dst = packed + std::size_t(p) * ps;
+            const T* sh = shift_[a].data() + p * W;
+            double* su = sums_[a].data() + p * W;
+            unsigned char* nz = nonzero_[a].data() + p * W;
+            if constexpr (std::is_same<Src, T>::value) {
+              if (ks_.pack_same) {
+                // Padding columns of the last panel read a block of zeros (shift 0: they pack
+                // to zeros, sum 0, never non-zero), so it too takes the vector packer.
+                for (int c = 0; c < W; ++c)
+                  if (col[c] == nullptr) col[c] = zeros;
+                ks_.pack_same(col, sh, kc, dst, su, nz);
+                continue;
+              }
+            }
+            pack_panel<Src, T>(W, col, sh, kc, dst, su, nz);
+          }
+          barrier.wait();
+          double* tiles = tiles_[a].data();
+          for (Index r0 = 0; r0 < mp; r0 += chunk)
+            for (Index c = c0; c < c1; ++c) {
+              const Index rows = rows_[std::size_t(c)];
+              if (r0 >= rows) continue;
+              const Index r1 = std::min(rows, r0 + chunk);
+              const T* cp = packed + std::size_t(c * NC / W) * ps;
+              double* tile = tiles + offsets_[std::size_t(c)];
+              // Rows at or past j0 + NC - W see only the tile's last W columns on or above the
+              // diagonal (a tenth of the work at m = 141 lies in such half tiles).
+              const Index tail_from = ks_.kernel_tail ? c * NC + NC - W : rows;
+              for (Index i0 = r0; i0 < r1; i0 += MR)
+                (i0 >= tail_from ? ks_.kernel_tail : ks_.kernel)(
+                    packed + std::size_t(i0 / W) * ps + std::size_t(i0 % W), cp, ps, kc,
+                    tile + std::size_t(i0) * std::size_t(NC));
+            }
+          barrier.wait();
+        }
+      }
+    });
+  }
+
+  /// Population covariance of axis a: C(i, j) = (S_ij - u_i u_j / n) / n, both triangles.
+  template <typename Scalar>
+  void covariance(int a, Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& C) const {
+    C.resize(m_, m_);
+    const double n = double(n_);
+    for_upper(a, [&](Index i, Index j, double cov) { C(i, j) = Scalar(cov); }, n);
+    mirror_upper(C);
+  }
+
+  /// Pearson correlation of axis a with the zero-variance rule (a column whose samples are all
+  /// exactly equal correlates 0 with the others, 1 with itself) and clamping to [-1, 1].
+  template <typename Scalar>
+  void correlation(int a, Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& R) const {
+    R.resize(m_, m_);
+    const double n = double(n_);
+    inv_.resize(std::size_t(m_));
+    for (Index j = 0; j < m_; ++j) {
+      const double v = cov(a, j, j, n);
+      inv_[std::size_t(j)] = (!nonzero_[a][std::size_t(j)] || !(v > 0)) ? 0.0 : 1.0 / std::sqrt(v);
+    }
+    const double* inv = inv_.data();
+    for_upper(a, [&](Index i, Index j, double cov) {
+      R(i, j) = i == j ? Scalar(1) : Scalar(std::clamp(cov * inv[i] * inv[j], -1.0, 1.0));
+    }, n);
+    mirror_upper(R);
+  }
+
+  const unsigned char* nonzero(int a) const { return nonzero_[a].data(); }
+
+ private:
+  /// Calls f(i, j, cov_ij) for every i <= j < m in the tile store's order: column tile by
+  /// column tile, row by row, so the tile store is read contiguously and each of the NC
+  /// output columns is written sequentially (a naive j-then-i walk with an integer division
+  /// per entry took a tenth of the whole call at m = 2048).
+  template <typename F>
+  void for_upper(int a, F&& f, double n) const {
+    const Index NC = ks_.NC;
+    const double* u = sums_[a].data();
+    for (Index c = 0; c * NC < m_; ++c) {
+      const double* tile = tiles_[a].data() + offsets_[std::size_t(c)];
+      const Index j0 = c * NC, j1 = std::min(m_, j0 + NC);
+      for (Index i = 0; i < j1; ++i) {
+        const double* row = tile + std::size_t(i) * std::size_t(NC);
+        for (Index j = std::max(i, j0); j < j1; ++j) f(i, j, (row[j - j0] - u[i] * u[j] / n) / n);
+      }
+    }
+  }
+
+  /// Copies the upper triangle into the lower in 32 x 32 blocks (a column-by-column mirror
+  /// writes across m cache lines per column).
+  template <typename Mat>
+  static void mirror_upper(Mat& R) {
+    const Index m = R.rows(), B = 32;
+    for (Index jb = 0; jb < m; jb += B)
+      for (Index ib = 0; ib <= jb; ib += B)
+        for (Index j = jb; j < std::min(m, jb + B); ++j)
+          for (Index i = ib; i < std::min(j, ib + B); ++i) R(j, i) = R(i, j);
+  }
+
+  double cov(int a, Index i, Index j, double n) const {  // i <= j
+    const Index c = j / ks_.NC;
+    const double s = tiles_[a][offsets_[std::size_t(c)] + std::size_t(i) * std::size_t(ks_.NC) + std::size_t(j % ks_.NC)];
+    return (s - sums_[a][std::size_t(i)] * sums_[a][std::size_t(j)] / n) / n;
+  }
+
+  KernelSet<T> ks_;
+  Index n_ = 0, m_ = 0;
+  int axes_ = 0;
+  AlignedBuffer<T> packed_;               // panels x KC x W, one axis at a time
+  AlignedBuffer<T> zeros_;                // KC zeros, the source of padding columns
+  std::vector<double> tiles_[3];          // per axis, upper-triangle tiles of S
+  std::vector<double> sums_[3];           // u, size = [mp]
+  std::vector<unsigned char> nonzero_[3]; // size = [mp]
+  std::vector<T> shift_[3];               // s, size = [mp]
+  std::vector<std::size_t> offsets_;      // tile store offset of each column tile
+  std::vector<Index> rows_;               // rows (multiple of MR) of each column tile
+  mutable std::vector<double> inv_;
+};
+
+}  // namespace simd
+}  // namespace detail
+}  // namespace optimark

@@ -1,0 +1,458 @@
+// Internals of fast/simd_covariance.hpp: instruction-set detection, the packing routines and the
+// register-blocked micro-kernels, one set per instruction set (AVX-512, AVX2+FMA, portable).
+// Users include <optimark/simd_covariance.hpp>, never this file.
+//
+// Data layout of one frame block (kc <= KC frames) of one axis, the "packed" buffer:
+//   panel p = columns [p*W, p*W + W), stored frame-major: packed[p*KC*W + t*W + c]
+//             = X(t0 + t, p*W + c) - shift(p*W + c)     (zero for padding columns)
+// A micro-kernel computes one tile of the upper triangle of S = Xs^T Xs (Xs the shifted block)
+// with MR rows (broadcast scalars) and NC = NV*W columns (NV vectors):
+//   tile[r*NC + q] += sum_t packed(t, i0 + r) * packed(t, j0 + q)
+// accumulated in registers over the block and added once to the double tile store.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
+#define OPTIMARK_SIMD_X86 1
+#include <immintrin.h>
+/// Per-function instruction sets: the library needs no -march flag, callers are dispatched at
+/// run time (simd::detect_isa).
+#define OPTIMARK_TARGET_AVX512 __attribute__((target("avx512f,avx512dq,avx2,fma")))
+#define OPTIMARK_TARGET_AVX2 __attribute__((target("avx2,fma")))
+#else
+#define OPTIMARK_SIMD_X86 0
+#endif
+
+namespace optimark {
+namespace simd {
+
+/// Instruction sets the SIMD kernels are written for. `automatic` = the best the CPU runs.
+enum class Isa { automatic, portable, avx2, avx512 };
+
+inline const char* isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::automatic: return "automatic";
+    case Isa::portable: return "portable";
+    case Isa::avx2: return "avx2";
+    case Isa::avx512: return "avx512";
+  }
+  return "?";
+}
+
+/// The best instruction set this CPU runs (cpuid through __builtin_cpu_supports).
+inline Isa detect_isa() {
+#if OPTIMARK_SIMD_X86
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+      __builtin_cpu_supports("fma"))
+    return Isa::avx512;
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return Isa::avx2;
+#endif
+  return Isa::portable;
+}
+
+/// `requested`, or the detected one for Isa::automatic; an instruction set the CPU lacks is
+/// lowered to the best it has (never executed where it would fault).
+inline Isa resolve_isa(Isa requested) {
+  const Isa best = detect_isa();
+  if (requested == Isa::automatic) return best;
+  const auto rank = [](Isa i) { return i == Isa::avx512 ? 2 : i == Isa::avx2 ? 1 : 0; };
+  return rank(requested) <= rank(best) ? requested : best;
+}
+
+}  // namespace simd
+
+namespace detail {
+namespace simd {
+
+using optimark::simd::Isa;
+using Index = Eigen::Index;
+
+/// Packs one panel of W columns for kc frames: dst[t*W + c] = T(col[c][t]) - T(shift[c])
+/// (shift already in T), zero where col[c] is null (padding). Adds each shifted value to
+/// sums[c] (double) and ORs "some shifted value is non-zero" into nonzero[c]. Portable.
+template <int W, typename Src, typename T>
+inline void pack_panel_generic(const Src* const* col, const T* shift, Index kc, T* dst,
+                               double* sums, unsigned char* nonzero) {
+  for (int c = 0; c < W; ++c) {
+    if (col[c] == nullptr) {
+      for (Index t = 0; t < kc; ++t) dst[t * W + c] = T(0);
+      continue;
+    }
+    const Src* src = col[c];
+    const T s = shift[c];
+    double sum = 0;
+    bool nz = false;
+    for (Index t = 0; t < kc; ++t) {
+      const T d = T(src[t]) - s;
+      dst[t * W + c] = d;
+      sum += double(d);
+      nz = nz || d != T(0);
+    }
+    sums[c] += sum;
+    nonzero[c] = static_cast<unsigned char>(nonzero[c] | (nz ? 1 : 0));
+  }
+}
+
+/// Portable micro-kernel (plain loops; the compiler vectorises what its flags allow).
+template <typename T, int MR, int NC, int W>
+inline void micro_kernel_generic(const T* rp, const T* cp, std::size_t ps, Index kc, double* tile) {
+  T acc[MR][NC] = {};
+  for (Index t = 0; t < kc; ++t) {
+    T b[NC];
+    for (int v = 0; v < NC / W; ++v)
+      for (int l = 0; l < W; ++l) b[v * W + l] = cp[std::size_t(v) * ps + std::size_t(t) * W + l];
+    for (int r = 0; r < MR; ++r) {
+      const T a = rp[t * W + r];
+      for (int q = 0; q < NC; ++q) acc[r][q] += a * b[q];
+    }
+  }
+  for (int r = 0; r < MR; ++r)
+    for (int q = 0; q < NC; ++q) tile[r * NC + q] += double(acc[r][q]);
+}
+
+#if OPTIMARK_SIMD_X86
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+// GCC 12 flags its own AVX-512 headers (_mm512_undefined_* self-initialisation) when inlined.
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
+// ---- AVX-512 ---------------------------------------------------------------------------
+
+/// double, 8 rows x 16 columns (2 zmm): 16 accumulators, per frame 2 loads + 8 broadcasts
+/// for 16 FMAs.
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d(const double* rp, const double* cp,
+                                                         std::size_t ps, Index kc, double* tile) {
+  __m512d a0 = _mm512_setzero_pd(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0, a7 = a0;
+  __m512d b0 = a0, b1 = a0, b2 = a0, b3 = a0, b4 = a0, b5 = a0, b6 = a0, b7 = a0;
+  const double* c1 = cp + ps;
+#pragma GCC unroll 4  // a quarter of the loop overhead: 6.5 -> 6.1 ms at 141 x 6000 x 3 axes
+  for (Index t = 0; t < kc; ++t) {
+    const __m512d x0 = _mm512_load_pd(cp + t * 8), x1 = _mm512_load_pd(c1 + t * 8);
+    const double* r = rp + t * 8;
+    __m512d s;
+    s = _mm512_set1_pd(r[0]); a0 = _mm512_fmadd_pd(s, x0, a0); b0 = _mm512_fmadd_pd(s, x1, b0);
+    s = _mm512_set1_pd(r[1]); a1 = _mm512_fmadd_pd(s, x0, a1); b1 = _mm512_fmadd_pd(s, x1, b1);
+    s = _mm512_set1_pd(r[2]); a2 = _mm512_fmadd_pd(s, x0, a2); b2 = _mm512_fmadd_pd(s, x1, b2);
+    s = _mm512_set1_pd(r[3]); a3 = _mm512_fmadd_pd(s, x0, a3); b3 = _mm512_fmadd_pd(s, x1, b3);
+    s = _mm512_set1_pd(r[4]); a4 = _mm512_fmadd_pd(s, x0, a4); b4 = _mm512_fmadd_pd(s, x1, b4);
+    s = _mm512_set1_pd(r[5]); a5 = _mm512_fmadd_pd(s, x0, a5); b5 = _mm512_fmadd_pd(s, x1, b5);
+    s = _mm512_set1_pd(r[6]); a6 = _mm512_fmadd_pd(s, x0, a6); b6 = _mm512_fmadd_pd(s, x1, b6);
+    s = _mm512_set1_pd(r[7]); a7 = _mm512_fmadd_pd(s, x0, a7); b7 = _mm512_fmadd_pd(s, x1, b7);
+  }
+  const __m512d A[8] = {a0, a1, a2, a3, a4, a5, a6, a7}, B[8] = {b0, b1, b2, b3, b4, b5, b6, b7};
+  for (int r = 0; r < 8; ++r) {
+    double* o = tile + r * 16;
+    _mm512_storeu_pd(o, _mm512_add_pd(_mm512_loadu_pd(o), A[r]));
+    _mm512_storeu_pd(o + 8, _mm512_add_pd(_mm512_loadu_pd(o + 8), B[r]));
+  }
+}
+
+/// The right half of that tile only (8 rows x columns 8..15), for the tile of a diagonal
+/// block whose left half lies below the diagonal: 8 FMAs per frame instead of 16.
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d_tail(const double* rp, const double* cp,
+                                                              std::size_t ps, Index kc, double* tile) {
+  __m512d acc[8];
+  for (int r = 0; r < 8; ++r) acc[r] = _mm512_setzero_pd();
+  const double* c1 = cp + ps;
+  for (Index t = 0; t < kc; ++t) {
+    const __m512d x1 = _mm512_load_pd(c1 + t * 8);
+    for (int r = 0; r < 8; ++r) acc[r] = _mm512_fmadd_pd(_mm512_set1_pd(rp[t * 8 + r]), x1, acc[r]);
+  }
+  for (int r = 0; r < 8; ++r) {
+    double* o = tile + r * 16 + 8;
+    _mm512_storeu_pd(o, _mm512_add_pd(_mm512_loadu_pd(o), acc[r]));
+  }
+}
+
+OPTIMARK_TARGET_AVX512 inline void add_ps_to_pd_avx512(double* o, __m512 v) {
+  const __m512d lo = _mm512_cvtps_pd(_mm512_castps512_ps256(v));
+  const __m512d hi = _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1)));
+  _mm512_storeu_pd(o, _mm512_add_pd(_mm512_loadu_pd(o), lo));
+  _mm512_storeu_pd(o + 8, _mm512_add_pd(_mm512_loadu_pd(o + 8), hi));
+}
+
+/// float, 8 rows x 32 columns (2 zmm), panels of W = 16; the block sum (<= KC products) is
+/// float, the running sum across blocks double.
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_f(const float* rp, const float* cp,
+                                                         std::size_t ps, Index kc, double* tile) {
+  __m512 a0 = _mm512_setzero_ps(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0, a7 = a0;
+  __m512 b0 = a0, b1 = a0, b2 = a0, b3 = a0, b4 = a0, b5 = a0, b6 = a0, b7 = a0;
+  const float* c1 = cp + ps;
+#pragma GCC unroll 4
+  for (Index t = 0; t < kc; ++t) {
+    const __m512 x0 = _mm512_load_ps(cp + t * 16), x1 = _mm512_load_ps(c1 + t * 16);
+    const float* r = rp + t * 16;
+    __m512 s;
+    s = _mm512_set1_ps(r[0]); a0 = _mm512_fmadd_ps(s, x0, a0); b0 = _mm512_fmadd_ps(s, x1, b0);
+    s = _mm512_set1_ps(r[1]); a1 = _mm512_fmadd_ps(s, x0, a1); b1 = _mm512_fmadd_ps(s, x1, b1);
+    s = _mm512_set1_ps(r[2]); a2 = _mm512_fmadd_ps(s, x0, a2); b2 = _mm512_fmadd_ps(s, x1, b2);
+    s = _mm512_set1_ps(r[3]); a3 = _mm512_fmadd_ps(s, x0, a3); b3 = _mm512_fmadd_ps(s, x1, b3);
+    s = _mm512_set1_ps(r[4]); a4 = _mm512_fmadd_ps(s, x0, a4); b4 = _mm512_fmadd_ps(s, x1, b4);
+    s = _mm512_set1_ps(r[5]); a5 = _mm512_fmadd_ps(s, x0, a5); b5 = _mm512_fmadd_ps(s, x1, b5);
+    s = _mm512_set1_ps(r[6]); a6 = _mm512_fmadd_ps(s, x0, a6); b6 = _mm512_fmadd_ps(s, x1, b6);
+    s = _mm512_set1_ps(r[7]); a7 = _mm512_fmadd_ps(s, x0, a7); b7 = _mm512_fmadd_ps(s, x1, b7);
+  }
+  const __m512 A[8] = {a0, a1, a2, a3, a4, a5, a6, a7}, B[8] = {b0, b1, b2, b3, b4, b5, b6, b7};
+  for (int r = 0; r < 8; ++r) {
+    add_ps_to_pd_avx512(tile + r * 32, A[r]);
+    add_ps_to_pd_avx512(tile + r * 32 + 16, B[r]);
+  }
+}
+
+/// The right half of the float tile (8 rows x columns 16..31), as micro_kernel_avx512_d_tail.
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_f_tail(const float* rp, const float* cp,
+                                                              std::size_t ps, Index kc, double* tile) {
+  __m512 acc[8];
+  for (int r = 0; r < 8; ++r) acc[r] = _mm512_setzero_ps();
+  const float* c1 = cp + ps;
+  for (Index t = 0; t < kc; ++t) {
+    const __m512 x1 = _mm512_load_ps(c1 + t * 16);
+    for (int r = 0; r < 8; ++r) acc[r] = _mm512_fmadd_ps(_mm512_set1_ps(rp[t * 16 + r]), x1, acc[r]);
+  }
+  for (int r = 0; r < 8; ++r) add_ps_to_pd_avx512(tile + r * 32 + 16, acc[r]);
+}
+
+/// Packs a full panel of 8 double columns: 8x8 blocks transposed in registers (24 shuffles
+/// per 64 values), shifted, summed, non-zero flags as masks. Frames past the last multiple of
+/// 8 go through the portable loop.
+OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_d(const double* const* col, const double* shift,
+                                                       Index kc, double* dst, double* sums,
+                                                       unsigned char* nonzero) {
+  const __m512d sh = _mm512_loadu_pd(shift);
+  __m512d sum = _mm512_setzero_pd();
+  __mmask8 nz = 0;
+  const Index k8 = kc - kc % 8;
+  for (Index t = 0; t < k8; t += 8) {
+    const __m512d r0 = _mm512_loadu_pd(col[0] + t), r1 = _mm512_loadu_pd(col[1] + t);
+    const __m512d r2 = _mm512_loadu_pd(col[2] + t), r3 = _mm512_loadu_pd(col[3] + t);
+    const __m512d r4 = _mm512_loadu_pd(col[4] + t), r5 = _mm512_loadu_pd(col[5] + t);
+    const __m512d r6 = _mm512_loadu_pd(col[6] + t), r7 = _mm512_loadu_pd(col[7] + t);
+    // lane q of tE = frame 2q, of tO = frame 2q+1, each as (row 2k, row 2k+1)
+    const __m512d e01 = _mm512_unpacklo_pd(r0, r1), o01 = _mm512_unpackhi_pd(r0, r1);
+    const __m512d e23 = _mm512_unpacklo_pd(r2, r3), o23 = _mm512_unpackhi_pd(r2, r3);
+    const __m512d e45 = _mm512_unpacklo_pd(r4, r5), o45 = _mm512_unpackhi_pd(r4, r5);
+    const __m512d e67 = _mm512_unpacklo_pd(r6, r7), o67 = _mm512_unpackhi_pd(r6, r7);
+    const __m512d ae04 = _mm512_shuffle_f64x2(e01, e23, 0x88), ae26 = _mm512_shuffle_f64x2(e01, e23, 0xDD);
+    const __m512d ao15 = _mm512_shuffle_f64x2(o01, o23, 0x88), ao37 = _mm512_shuffle_f64x2(o01, o23, 0xDD);
+    const __m512d be04 = _mm512_shuffle_f64x2(e45, e67, 0x88), be26 = _mm512_shuffle_f64x2(e45, e67, 0xDD);
+    const __m512d bo15 = _mm512_shuffle_f64x2(o45, o67, 0x88), bo37 = _mm512_shuffle_f64x2(o45, o67, 0xDD);
+    __m512d f[8];
+    f[0] = _mm512_shuffle_f64x2(ae04, be04, 0x88);
+    f[4] = _mm512_shuffle_f64x2(ae04, be04, 0xDD);
+    f[2] = _mm512_shuffle_f64x2(ae26, be26, 0x88);
+    f[6] = _mm512_shuffle_f64x2(ae26, be26, 0xDD);
+    f[1] = _mm512_shuffle_f64x2(ao15, bo15, 0x88);
+    f[5] = _mm512_shuffle_f64x2(ao15, bo15, 0xDD);
+    f[3] = _mm512_shuffle_f64x2(ao37, bo37, 0x88);
+    f[7] = _mm512_shuffle_f64x2(ao37, bo37, 0xDD);
+    __m512d d[8];
+    for (int q = 0; q < 8; ++q) {
+      d[q] = _mm512_sub_pd(f[q], sh);
+      _mm512_store_pd(dst + (t + q) * 8, d[q]);
+    }
+    // Pairwise trees: one add and one compare on the loop-carried chains per 8 frames (a
+    // running add per frame made the packing latency-bound).
+    const __m512d s01 = _mm512_add_pd(d[0], d[1]), s23 = _mm512_add_pd(d[2], d[3]);
+    const __m512d s45 = _mm512_add_pd(d[4], d[5]), s67 = _mm512_add_pd(d[6], d[7]);
+    sum = _mm512_add_pd(sum, _mm512_add_pd(_mm512_add_pd(s01, s23), _mm512_add_pd(s45, s67)));
+    const __m512d n01 = _mm512_or_pd(d[0], d[1]), n23 = _mm512_or_pd(d[2], d[3]);
+    const __m512d n45 = _mm512_or_pd(d[4], d[5]), n67 = _mm512_or_pd(d[6], d[7]);
+    const __m512d any = _mm512_or_pd(_mm512_or_pd(n01, n23), _mm512_or_pd(n45, n67));
+    // Some bit besides the sign set in some frame <=> some shifted value != 0 (or NaN).
+    const __m512i mag = _mm512_andnot_si512(_mm512_set1_epi64(INT64_MIN), _mm512_castpd_si512(any));
+    nz = static_cast<__mmask8>(nz | _mm512_test_epi64_mask(mag, mag));
+  }
+  alignas(64) double s[8];
+  _mm512_store_pd(s, sum);
+  for (int c = 0; c < 8; ++c) {
+    sums[c] += s[c];
+    if (nz & (1u << c)) nonzero[c] = 1;
+  }
+  if (k8 < kc) {
+    const double* tail[8];
+    for (int c = 0; c < 8; ++c) tail[c] = col[c] + k8;
+    pack_panel_generic<8>(tail, shift, kc - k8, dst + k8 * 8, sums, nonzero);
+  }
+}
+
+/// Packs 8 float columns x kc frames into lanes [0, 8) of rows of width W (8 or 16), 8x8
+/// blocks transposed in registers; sums in double, non-zero flags as masks.
+template <int W>
+OPTIMARK_TARGET_AVX2 inline void pack8_avx_f(const float* const* col, const float* shift, Index kc,
+                                             float* dst, double* sums, unsigned char* nonzero) {
+  const __m256 sh = _mm256_loadu_ps(shift);
+  __m256d sum_lo = _mm256_setzero_pd(), sum_hi = sum_lo;
+  int nz = 0;
+  const Index k8 = kc - kc % 8;
+  for (Index t = 0; t < k8; t += 8) {
+    __m256 r[8];
+    for (int c = 0; c < 8; ++c) r[c] = _mm256_loadu_ps(col[c] + t);
+    const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+    const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+    const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
+    const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
+    const __m256 s0 = _mm256_shuffle_ps(t0, t2, 0x44), s1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+    const __m256 s2 = _mm256_shuffle_ps(t1, t3, 0x44), s3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+    const __m256 s4 = _mm256_shuffle_ps(t4, t6, 0x44), s5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+    const __m256 s6 = _mm256_shuffle_ps(t5, t7, 0x44), s7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+    __m256 f[8];
+    f[0] = _mm256_permute2f128_ps(s0, s4, 0x20), f[4] = _mm256_permute2f128_ps(s0, s4, 0x31);
+    f[1] = _mm256_permute2f128_ps(s1, s5, 0x20), f[5] = _mm256_permute2f128_ps(s1, s5, 0x31);
+    f[2] = _mm256_permute2f128_ps(s2, s6, 0x20), f[6] = _mm256_permute2f128_ps(s2, s6, 0x31);
+    f[3] = _mm256_permute2f128_ps(s3, s7, 0x20), f[7] = _mm256_permute2f128_ps(s3, s7, 0x31);
+    for (int q = 0; q < 8; ++q) {
+      const __m256 d = _mm256_sub_ps(f[q], sh);
+      _mm256_storeu_ps(dst + (t + q) * W, d);
+      sum_lo = _mm256_add_pd(sum_lo, _mm256_cvtps_pd(_mm256_castps256_ps128(d)));
+      sum_hi = _mm256_add_pd(sum_hi, _mm256_cvtps_pd(_mm256_extractf128_ps(d, 1)));
+      nz |= _mm256_movemask_ps(_mm256_cmp_ps(d, _mm256_setzero_ps(), _CMP_NEQ_UQ));
+    }
+  }
+  alignas(32) double s[8];
+  _mm256_store_pd(s, sum_lo);
+  _mm256_store_pd(s + 4, sum_hi);
+  for (int c = 0; c < 8; ++c) {
+    sums[c] += s[c];
+    if (nz & (1 << c)) nonzero[c] = 1;
+  }
+  for (Index t = k8; t < kc; ++t)
+    for (int c = 0; c < 8; ++c) {
+      const float d = col[c][t] - shift[c];
+      dst[t * W + c] = d;
+      sums[c] += double(d);
+      if (d != 0.0f) nonzero[c] = 1;
+    }
+}
+
+/// Full panel of 16 float columns (AVX-512 float): two 8-column halves.
+OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_f(const float* const* col, const float* shift,
+                                                       Index kc, float* dst, double* sums,
+                                                       unsigned char* nonzero) {
+  pack8_avx_f<16>(col, shift, kc, dst, sums, nonzero);
+  pack8_avx_f<16>(col + 8, shift + 8, kc, dst + 8, sums + 8, nonzero + 8);
+}
+
+/// Full panel of 8 float columns (AVX2 float).
+OPTIMARK_TARGET_AVX2 inline void pack_panel_avx2_f(const float* const* col, const float* shift,
+                                                   Index kc, float* dst, double* sums,
+                                                   unsigned char* nonzero) {
+  pack8_avx_f<8>(col, shift, kc, dst, sums, nonzero);
+}
+
+// ---- AVX2 + FMA --------------------------------------------------------------------------
+
+/// double, 4 rows x 12 columns (3 ymm): 12 accumulators of the 16 ymm registers.
+OPTIMARK_TARGET_AVX2 inline void micro_kernel_avx2_d(const double* rp, const double* cp,
+                                                     std::size_t ps, Index kc, double* tile) {
+  __m256d a[4][3];
+  for (int r = 0; r < 4; ++r)
+    for (int v = 0; v < 3; ++v) a[r][v] = _mm256_setzero_pd();
+  for (Index t = 0; t < kc; ++t) {
+    const __m256d x0 = _mm256_load_pd(cp + t * 4), x1 = _mm256_load_pd(cp + ps + t * 4),
+                  x2 = _mm256_load_pd(cp + 2 * ps + t * 4);
+    for (int r = 0; r < 4; ++r) {
+      const __m256d s = _mm256_broadcast_sd(rp + t * 4 + r);
+      a[r][0] = _mm256_fmadd_pd(s, x0, a[r][0]);
+      a[r][1] = _mm256_fmadd_pd(s, x1, a[r][1]);
+      a[r][2] = _mm256_fmadd_pd(s, x2, a[r][2]);
+    }
+  }
+  for (int r = 0; r < 4; ++r)
+    for (int v = 0; v < 3; ++v) {
+      double* o = tile + r * 12 + v * 4;
+      _mm256_storeu_pd(o, _mm256_add_pd(_mm256_loadu_pd(o), a[r][v]));
+    }
+}
+
+/// float, 4 rows x 24 columns (3 ymm), panels of W = 8.
+OPTIMARK_TARGET_AVX2 inline void micro_kernel_avx2_f(const float* rp, const float* cp,
+                                                     std::size_t ps, Index kc, double* tile) {
+  __m256 a[4][3];
+  for (int r = 0; r < 4; ++r)
+    for (int v = 0; v < 3; ++v) a[r][v] = _mm256_setzero_ps();
+  for (Index t = 0; t < kc; ++t) {
+    const __m256 x0 = _mm256_load_ps(cp + t * 8), x1 = _mm256_load_ps(cp + ps + t * 8),
+                 x2 = _mm256_load_ps(cp + 2 * ps + t * 8);
+    for (int r = 0; r < 4; ++r) {
+      const __m256 s = _mm256_broadcast_ss(rp + t * 8 + r);
+      a[r][0] = _mm256_fmadd_ps(s, x0, a[r][0]);
+      a[r][1] = _mm256_fmadd_ps(s, x1, a[r][1]);
+      a[r][2] = _mm256_fmadd_ps(s, x2, a[r][2]);
+    }
+  }
+  for (int r = 0; r < 4; ++r)
+    for (int v = 0; v < 3; ++v) {
+      double* o = tile + r * 24 + v * 8;
+      const __m256d lo = _mm256_cvtps_pd(_mm256_castps256_ps128(a[r][v]));
+      const __m256d hi = _mm256_cvtps_pd(_mm256_extractf128_ps(a[r][v], 1));
+      _mm256_storeu_pd(o, _mm256_add_pd(_mm256_loadu_pd(o), lo));
+      _mm256_storeu_pd(o + 4, _mm256_add_pd(_mm256_loadu_pd(o + 4), hi));
+    }
+}
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif  // OPTIMARK_SIMD_X86
+
+/// One instruction set's geometry and routines for compute type T.
+template <typename T>
+struct KernelSet {
+  int W = 4;   // panel width = vector lanes
+  int MR = 4;  // rows per tile (broadcast)
+  int NC = 8;  // columns per tile (NV vectors of W)
+  void (*kernel)(const T*, const T*, std::size_t, Index, double*) = nullptr;
+  /// The same tile's last W columns only (null = none): used where the first NC - W columns
+  /// lie wholly below the diagonal, i.e. i0 >= j0 + NC - W.
+  void (*kernel_tail)(const T*, const T*, std::size_t, Index, double*) = nullptr;
+  /// Full-panel packer from a T source; null = the portable loop.
+  void (*pack_same)(const T* const*, const T*, Index, T*, double*, unsigned char*) = nullptr;
+};
+
+template <typename T>
+inline KernelSet<T> kernel_set(Isa isa) {
+  KernelSet<T> k;
+#if OPTIMARK_SIMD_X86
+  if (isa == Isa::avx512) {
+    if constexpr (std::is_same<T, double>::value) {
+      k.W = 8, k.MR = 8, k.NC = 16, k.kernel = &micro_kernel_avx512_d, k.pack_same = &pack_panel_avx512_d;
+      k.kernel_tail = &micro_kernel_avx512_d_tail;
+    } else {
+      k.W = 16, k.MR = 8, k.NC = 32, k.kernel = &micro_kernel_avx512_f, k.pack_same = &pack_panel_avx512_f;
+      k.kernel_tail = &micro_kernel_avx512_f_tail;
+    }
+    return k;
+  }
+  if (isa == Isa::avx2) {
+    if constexpr (std::is_same<T, double>::value) k.W = 4, k.MR = 4, k.NC = 12, k.kernel = &micro_kernel_avx2_d;
+    else k.W = 8, k.MR = 4, k.NC = 24, k.kernel = &micro_kernel_avx2_f, k.pack_same = &pack_panel_avx2_f;
+    return k;
+  }
+#else
+  (void)isa;
+#endif
+  k.W = 4, k.MR = 4, k.NC = 8, k.kernel = &micro_kernel_generic<T, 4, 8, 4>;
+  return k;
+}
+
+/// Portable packer for any panel width the kernel sets use.
+template <typename Src, typename T>
+inline void pack_panel(int W, const Src* const* col, const T* shift, Index kc, T* dst, double* sums,
+                       unsigned char* nonzero) {
+  switch (W) {
+    case 4: pack_panel_generic<4>(col, shift, kc, dst, sums, nonzero); break;
+    case 8: pack_panel_generic<8>(col, shift, kc, dst, sums, nonzero); break;
+    default: pack_panel_generic<16>(col, shift, kc, dst, sums, nonzero); break;
+  }
+}
+
+}  // namespace simd
+}  // namespace detail
+}  // namespace optimark

@@ -1,0 +1,209 @@
+// Tests of fast/simd_covariance.hpp: every instruction set and accumulation mode against the naive
+// reference on awkward sizes, offsets of 1e6 mm and constant columns; threads bitwise
+// deterministic; the fused path detected by pearson_per_axis; identical clusters in
+// LayoutOptimizer.
+#include <optimark/layout.hpp>
+#include <optimark/fast/simd_covariance.hpp>
+#include <optimark/synth/dense.hpp>
+
+#include <cstdint>
+#include <doctest/doctest.h>
+
+#include "test_support.hpp"
+
+using optimark::Index;
+using optimark::simd::Isa;
+
+namespace {
+/// A region sample [n, m] per axis: shared smooth motion plus noise, around `offset` mm, with
+/// columns 2 (all axes) and 5 (y only) constant when they exist.
+template <typename Scalar>
+optimark::RegionSample<Scalar> random_sample(Index n, Index m, double offset, std::uint64_t seed) {
+  optimark::detail::DenseRng rng{seed};
+  optimark::RegionSample<Scalar> s;
+  for (int a = 0; a < 3; ++a) {
+    auto& x = s.axis[std::size_t(a)];
+    x.resize(n, m);
+    for (Index j = 0; j < m; ++j) {
+      const double base = offset + 200 * (rng.uniform() - 0.5), gain = 10 * (rng.uniform() - 0.5);
+      for (Index t = 0; t < n; ++t)
+        x(t, j) = Scalar(base + gain * std::sin(0.05 * double(t) + 0.3 * double(j)) + (rng.uniform() - 0.5));
+      if (j == 2 || (j == 5 && a == 1)) x.col(j).setConstant(Scalar(base));
+    }
+  }
+  return s;
+}
+
+template <typename Scalar>
+double max_error(const optimark::AxisCorrelations<Scalar>& a, const optimark::AxisCorrelations<Scalar>& b) {
+  double e = 0;
+  for (std::size_t k = 0; k < 3; ++k) e = std::max(e, double((a[k] - b[k]).cwiseAbs().maxCoeff()));
+  return e;
+}
+
+std::vector<Isa> isas() {
+  std::vector<Isa> out{Isa::portable};
+  if (optimark::simd::resolve_isa(Isa::avx2) == Isa::avx2) out.push_back(Isa::avx2);
+  if (optimark::simd::resolve_isa(Isa::avx512) == Isa::avx512) out.push_back(Isa::avx512);
+  return out;
+}
+
+/// The zero-variance rule must hold exactly: constant column j correlates exactly 0 with the
+/// others and exactly 1 with itself.
+template <typename Scalar>
+void check_constant_columns(const optimark::AxisCorrelations<Scalar>& r, Index m) {
+  for (std::size_t a = 0; a < 3; ++a)
+    for (Index j : {Index(2), Index(5)}) {
+      if (j >= m || (j == 5 && a != 1)) continue;
+      for (Index i = 0; i < m; ++i) {
+        CHECK(r[a](i, j) == Scalar(i == j ? 1 : 0));
+        CHECK(r[a](j, i) == Scalar(i == j ? 1 : 0));
+      }
+    }
+}
+}  // namespace
+
+TEST_SUITE("simd_covariance") {
+  TEST_CASE_TEMPLATE("fused correlation agrees with the naive reference on awkward sizes", Scalar, double, float) {
+    // The naive reference is computed once per shape (it dominates the time, and more so
+    // under the sanitizers), then every instruction set and accumulation is checked against it.
+    for (Index m : {1, 7, 141, 1023})
+      for (Index n : {2, 3, 601})
+        for (double offset : {0.0, 1e6}) {
+          if (m == 1023 && n != 601) continue;  // time
+          if (std::is_same<Scalar, float>::value && offset == 1e6 && n > 3) continue;  // float cannot hold the signal at 1e6 mm
+          const auto s = random_sample<Scalar>(n, m, offset, std::uint64_t(m * 1000 + n));
+          optimark::NaiveCovariance naive;
+          const auto ref = optimark::pearson_per_axis(s, naive);
+          check_constant_columns(ref, m);
+          for (Isa isa : isas())
+            for (auto acc : {optimark::Accumulation::native, optimark::Accumulation::double_precision}) {
+              if (m == 1023 && isa == Isa::portable) continue;  // time
+              if (std::is_same<Scalar, double>::value && acc != optimark::Accumulation::native) continue;
+              CAPTURE(optimark::simd::isa_name(isa));
+              CAPTURE(m);
+              CAPTURE(n);
+              CAPTURE(offset);
+              optimark::SimdCovariance kernel(1, acc, isa);
+              REQUIRE(kernel.isa() == isa);
+              const auto got = optimark::pearson_per_axis(s, kernel);
+              const double tol = std::is_same<Scalar, double>::value ? 1e-10
+                                 : acc == optimark::Accumulation::native ? 2e-4 : 1e-6;
+              CHECK(max_error(got, ref) <= tol);
+              check_constant_columns(got, m);
+            }
+        }
+  }
+
+  TEST_CASE_TEMPLATE("signed zeros are constant and one moved frame is not", Scalar, double, float) {
+    // The packers decide "some shifted value is non-zero" from the OR of the values' bits
+    // with the sign masked off: -0.0 must count as zero, a single non-zero frame anywhere
+    // (in the vector part or the scalar tail of a block) as motion.
+    for (Index n : {37, 300}) {
+      auto s = random_sample<Scalar>(n, 20, 0.0, std::uint64_t(n));
+      for (auto& x : s.axis) {
+        for (Index t = 0; t < n; ++t) x(t, 3) = (t % 2) ? Scalar(-0.0) : Scalar(0.0);
+        x.col(4).setZero();
+        x(n - 1, 4) = Scalar(0.5);  // the last frame: the scalar tail when n % 8 != 0
+        x.col(6).setConstant(Scalar(-0.0));
+        x(17, 6) = Scalar(-0.25);   // inside the vector part
+      }
+      const auto ref = optimark::pearson_per_axis(s, optimark::NaiveCovariance());
+      for (Isa isa : isas()) {
+        CAPTURE(optimark::simd::isa_name(isa));
+        CAPTURE(n);
+        optimark::SimdCovariance kernel(1, optimark::Accumulation::native, isa);
+        const auto got = optimark::pearson_per_axis(s, kernel);
+        const double tol = std::is_same<Scalar, double>::value ? 1e-10 : 2e-4;
+        CHECK(max_error(got, ref) <= tol);
+        for (std::size_t a = 0; a < 3; ++a)
+          for (Index i = 0; i < 20; ++i) CHECK(got[a](i, 3) == Scalar(i == 3 ? 1 : 0));
+        // Columns 4 and 6 move: their correlations with the others are not forced to 0
+        // (max_error above compares them with the reference; here that they are not zero).
+        CHECK(std::abs(double(ref[0](4, 0))) > 1e-3);
+        CHECK(std::abs(double(got[0](4, 0))) > 1e-3);
+        CHECK(std::abs(double(got[0](6, 0))) > 1e-3);
+      }
+    }
+  }
+
+  TEST_CASE_TEMPLATE("compute() gives the population covariance of one axis", Scalar, double, float) {
+    for (Isa isa : isas())
+      for (Index m : {1, 7, 141})
+        for (Index n : {2, 3, 601}) {
+          const auto s = random_sample<Scalar>(n, m, 1000.0, 7);
+          optimark::Matrix<Scalar> ref, got;
+          optimark::NaiveCovariance().compute(s.axis[0], ref);
+          optimark::SimdCovariance kernel(1, optimark::Accumulation::native, isa);
+          kernel.compute(s.axis[0], got);
+          REQUIRE(got.rows() == m);
+          const double scale = double(ref.cwiseAbs().maxCoeff()) + 1e-300;
+          const double tol = std::is_same<Scalar, double>::value ? 1e-12 : 1e-5;
+          CHECK(double((got - ref).cwiseAbs().maxCoeff()) / scale <= tol);
+          CHECK(got == got.transpose());
+          // through pearson(): the kernel interface path
+          const auto r = optimark::pearson(s.axis[0], kernel);
+          optimark::NaiveCovariance naive;
+          const auto rr = optimark::pearson(s.axis[0], naive);
+          CHECK(double((r - rr).cwiseAbs().maxCoeff()) <= (std::is_same<Scalar, double>::value ? 1e-10 : 2e-4));
+        }
+  }
+
+  TEST_CASE("the fused path is detected") {
+    CHECK(optimark::has_fused_correlation<optimark::SimdCovariance, double>::value);
+    CHECK(optimark::has_fused_correlation<optimark::SimdCovariance, float>::value);
+    CHECK_FALSE(optimark::has_fused_correlation<optimark::RankUpdateCovariance, double>::value);
+    CHECK_FALSE(optimark::has_fused_correlation<optimark::NaiveCovariance, float>::value);
+  }
+
+  TEST_CASE_TEMPLATE("one and two threads give bitwise identical results", Scalar, double, float) {
+    for (Index m : {7, 141, 700}) {
+      const auto s = random_sample<Scalar>(601, m, 500.0, 11);
+      optimark::SimdCovariance one(1), two(2), three(3);
+      const auto a = optimark::pearson_per_axis(s, one);
+      const auto b = optimark::pearson_per_axis(s, two);
+      const auto c = optimark::pearson_per_axis(s, three);
+      for (std::size_t k = 0; k < 3; ++k) {
+        CHECK(a[k] == b[k]);
+        CHECK(a[k] == c[k]);
+      }
+    }
+  }
+
+  TEST_CASE("workspace reuse across sizes gives the same results as a fresh kernel") {
+    optimark::SimdCovariance reused;
+    for (Index m : {141, 7, 300, 1}) {
+      const auto s = random_sample<double>(333, m, 100.0, std::uint64_t(m));
+      optimark::SimdCovariance fresh;
+      const auto a = optimark::pearson_per_axis(s, reused);
+      const auto b = optimark::pearson_per_axis(s, fresh);
+      for (std::size_t k = 0; k < 3; ++k) CHECK(a[k] == b[k]);
+    }
+  }
+
+  TEST_CASE("bad settings throw") {
+    CHECK_THROWS_AS(optimark::SimdCovariance(0), optimark::invalid_input);
+    optimark::SimdCovariance k;
+    CHECK_THROWS_WITH_AS(k.set_block_frames(4), doctest::Contains("simd_covariance.block_frames"),
+                         optimark::invalid_input);
+  }
+
+  TEST_CASE_TEMPLATE("LayoutOptimizer with SimdCovariance yields the clusters of RankUpdateCovariance", Scalar, double, float) {
+    for (std::uint64_t seed : {1u, 2u, 3u}) {
+      const optimark::Capture capture = optimark::synthesize_dense(180, 400, seed);
+      const auto regions = optimark::RegionMap::single(capture);
+      optimark::LayoutParameters params;
+      params.stride = 2;
+      for (double f : {0.9, 1.0, 1.2}) {
+        params.refinement = f;
+        using Seed = optimark::SeedClustering;
+        const auto a = optimark::LayoutOptimizer<Scalar, optimark::PearsonSum, Seed, optimark::RankUpdateCovariance>(params).run(capture, regions);
+        const auto b = optimark::LayoutOptimizer<Scalar, optimark::PearsonSum, Seed, optimark::SimdCovariance>(params).run(capture, regions);
+        REQUIRE(a.regions.size() == b.regions.size());
+        CHECK(a.regions[0].clustering.assignment == b.regions[0].clustering.assignment);
+        REQUIRE(a.layout.size() == b.layout.size());
+        for (std::size_t k = 0; k < a.layout.size(); ++k) CHECK(a.layout[k].marker == b.layout[k].marker);
+      }
+    }
+  }
+}

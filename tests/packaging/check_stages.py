@@ -1,0 +1,62 @@
+#!/usr/bin/env python3
+"""Every optimark header includes only headers of its own stage or an earlier one.
+
+The stages, in pipeline order (include/optimark/optimark.hpp says what each holds):
+  core steps 1-9 (the top-level headers but layout.hpp), fast/, clean/, layout.hpp, rig/,
+  eval/, io/, svg/, synth/; version/errors/types come first. The umbrella headers (fast.hpp,
+  ..., optimark.hpp) only gather their stage and are not checked.
+Usage: check_stages.py INCLUDE_DIR   (exit 1 and one line per violation)
+"""
+import os
+import re
+import sys
+
+CORE = ["version", "errors", "types", "regions", "sample", "covariance", "correlation",
+        "displacement", "cluster"]
+FOLDERS = ["fast", "clean", None, "rig", "eval", "io", "svg", "synth"]  # None = layout.hpp
+UMBRELLAS = {"optimark", "fast", "clean", "rig", "eval", "io", "svg", "synth"}
+
+
+def rank(rel):
+    """(stage, position) of a header path relative to include/optimark."""
+    parts = rel.split("/")
+    if len(parts) == 1:
+        stem = parts[0][:-4]
+        if stem == "layout":
+            return len(CORE) + FOLDERS.index(None)
+        if stem in CORE:
+            return CORE.index(stem)
+        return None  # an umbrella
+    return len(CORE) + FOLDERS.index(parts[0])
+
+
+def main():
+    root = os.path.join(sys.argv[1], "optimark")
+    bad = []
+    for dirpath, _, files in os.walk(root):
+        for f in sorted(files):
+            if not f.endswith(".hpp"):
+                continue
+            path = os.path.join(dirpath, f)
+            rel = os.path.relpath(path, root).replace(os.sep, "/")
+            me = rank(rel)
+            if me is None:
+                continue
+            for line in open(path, encoding="utf-8"):
+                m = re.match(r'\s*#\s*include\s+"([^"]+)"', line)
+                if not m:
+                    continue
+                target = os.path.normpath(os.path.join(os.path.dirname(rel), m.group(1))).replace(os.sep, "/")
+                them = rank(target)
+                if them is None:
+                    bad.append(f"{rel}: includes the umbrella {target}")
+                elif them > me:
+                    bad.append(f"{rel}: includes {target}, a later stage")
+    for b in bad:
+        print(b)
+    print(f"check_stages: {len(bad)} violation(s)")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
