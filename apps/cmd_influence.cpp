@@ -1,5 +1,5 @@
 // optimark influence: per-vertex weights over the layout markers (the paper's region of main
-// influence; include/optimark/influence.hpp) for a mesh, or for the dense markers themselves;
+// influence; include/optimark/rig/influence.hpp) for a mesh, or for the dense markers themselves;
 // weights as CSV or JSON, and the influence picture (SVG).
 #include <optimark/rig/influence.hpp>
 #include <optimark/svg/influence_svg.hpp>

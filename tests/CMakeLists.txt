@@ -41,4 +41,12 @@ file(GLOB _cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 optimark_add_test_binary(optimark_tests_cli cli ${_cli_sources})
 add_dependencies(optimark_tests_cli optimark_cli)  # the CLI suite runs the built tool
 
+# Skipped is not passed: with the shared data made absent, a test that needs it is reported
+# by ctest as skipped (SKIP_REGULAR_EXPRESSION above), never as passed.
+add_test(NAME hygiene.absent_data_is_skipped
+  COMMAND ${CMAKE_COMMAND} -E env OPTIMARK_SHARED_DIR=${CMAKE_CURRENT_BINARY_DIR}/no_shared_here
+          ${CMAKE_CTEST_COMMAND} --test-dir ${PROJECT_BINARY_DIR} -L "^animface$" --no-tests=error)
+set_tests_properties(hygiene.absent_data_is_skipped PROPERTIES LABELS hygiene
+  PASS_REGULAR_EXPRESSION "[*][*][*]Skipped" FAIL_REGULAR_EXPRESSION "[*][*][*]Failed|Passed")
+
 add_subdirectory(packaging)

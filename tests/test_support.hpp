@@ -16,8 +16,12 @@
 
 namespace optimark_test {
 
-/// ../shared next to the source tree (set by CMake).
-inline std::filesystem::path shared_dir() { return OPTIMARK_SHARED_DIR; }
+/// ../shared next to the source tree (set by CMake), or $OPTIMARK_SHARED_DIR when set (the
+/// hygiene test points it at a missing folder to check that absent data is reported skipped).
+inline std::filesystem::path shared_dir() {
+  const char* env = std::getenv("OPTIMARK_SHARED_DIR");
+  return env && *env ? std::filesystem::path(env) : std::filesystem::path(OPTIMARK_SHARED_DIR);
+}
 
 /// Path of a file under ../shared/data, or empty (with a printed reason) when absent.
 /// Use: `auto p = shared_data("c3d-samples/Vicon.c3d"); if (p.empty()) return;`

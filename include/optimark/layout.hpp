@@ -43,9 +43,9 @@ struct LayoutParameters {
   /// closest reachable count; see LayoutResult::target). default = 0 (off).
   Index target_count = 0;
   /// Gap rule: false = listwise deletion (method.md, default); true = pairwise-complete
-  /// correlation (gaps.hpp), each pair over the sampled frames where both are present.
+  /// correlation (clean/pairwise.hpp), each pair over the sampled frames where both are present.
   bool pairwise_complete = false;
-  /// Regions of more than this many markers are clustered matrix-free (matrix_free.hpp: rows
+  /// Regions of more than this many markers are clustered matrix-free (fast/matrix_free.hpp: rows
   /// of R on demand, O(K m N) time, O(K m + N m) memory) when the metric is PearsonSum or
   /// PearsonMean, the cluster policy SeedClustering, target_count is 0 and pairwise_complete
   /// is false; 0 = never. default = 4096.
