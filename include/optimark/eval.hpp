@@ -8,6 +8,7 @@
 //   eval/nested.hpp           every layout chosen again without its test block
 //   eval/baselines.hpp        random, farthest-point, k-medoids, QR-pivoting layouts
 //   eval/greedy.hpp           greedy forward selection on the held-out error
+//   eval/optimizer.hpp        the layout optimiser: conditional-variance greedy + exchange, constraints
 #pragma once
 
 #include "eval/baselines.hpp"
@@ -16,5 +17,6 @@
 #include "eval/influence_error.hpp"
 #include "eval/linear_map.hpp"
 #include "eval/nested.hpp"
+#include "eval/optimizer.hpp"
 #include "eval/protocol.hpp"
 #include "eval/statistics.hpp"

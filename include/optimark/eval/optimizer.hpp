@@ -1,0 +1,442 @@
+// Beyond the paper: the layout optimiser. K markers chosen so that the motion of every marker
+// is best predicted from them, under the constraints users have (fixed markers, forbidden
+// markers, per-region minimum counts, left/right pairs).
+//
+// Criterion: the total conditional variance of all markers given the chosen ones, the
+// Gaussian-process sensor-placement criterion (A. Krause, A. Singh, C. Guestrin, "Near-optimal
+// sensor placements in Gaussian processes", JMLR 9, 2008), on the empirical covariance of the
+// displacements:
+//   X = EvaluationData::displacement, size = [n, q = 3M] (mm, relative to the rest frame t_0),
+//   S = (X - mu)^T (X - mu) / n, size = [q, q] (mm^2), mu the column means,
+//   delta = ridge_relative * tr(S) / q (mm^2),
+//   F(A) = tr(S - S_{:,A} (S_AA + delta I)^{-1} S_{A,:}) (mm^2), A = the 3|A| coordinates.
+// F is what the best linear (ridge) prediction of every coordinate from the chosen ones leaves
+// unexplained on the frames it is computed on; it needs one covariance, not a refit per
+// candidate (greedy.hpp refits a cross-validated map per candidate). The ridge delta keeps
+// nearly collinear markers from being rewarded for noise.
+//
+// Units: a marker, or with `symmetric` a left/right pair (both or neither); the units are the
+// pairs in pair order, then the unpaired markers in evaluation order (as greedy.hpp). A unit
+// with a forbidden marker is dropped; a unit with a fixed marker is taken first (in unit
+// order) and counts toward K.
+//
+// Algorithm (select(K)):
+//   1. R = S conditioned on the fixed units. Conditioning on unit u (columns c, p = 3|u|):
+//      L = chol(R_cc + delta I), W = R_{:,c} L^{-T}, R <- R - W W^T, so that tr(R) = F.
+//   2. Greedy: add the unit of largest gain per slot g_u / |u|, g_u = ||R_{:,c} L_u^{-T}||_F^2
+//      (the drop of tr R it would give), among those that fit the remaining budget and keep
+//      the region minimum reachable (below); ties within a relative 1e-12: the lower unit.
+//   3. Exchange: for every non-fixed chosen unit i and every allowed unchosen unit j, F of the
+//      layout with i replaced by j (from R with i's conditioning removed, a rank-p update);
+//      apply the single best swap if it lowers F by more than a relative 1e-9 (ties: the
+//      earlier position of i, then the lower j); at most max_exchange_passes passes. A swap
+//      never leaves the region minimum less met than before.
+// The result is a local optimum for single swaps, not the global optimum (choosing the best
+// K is NP-hard; F is not submodular in general, so the greedy bound of Krause et al. is a
+// guide, not a guarantee here).
+//
+// Region minimum: with SelectionConstraints::region_minimum given, region r must hold at least
+// region_minimum[r] markers (refused when it cannot); otherwise, with one_per_region, at least
+// one marker per region when K allows (dropped for a K too small, as greedy.hpp does;
+// OptimizedLayout::region_minimum_met says so). A step only takes a unit after which the
+// remaining budget can still meet every minimum, estimated per region as the deficit plus
+// (the size of its cheapest unit - 1): exact without pairs and for a one-per-region rule.
+//
+// Complexity: the covariance O(n q^2); each greedy step O(q^2) for every unit's gain plus
+// O(q^2 p) for the conditioning, O(K q^2) in all; each exchange pass O(q^2 3K + K q^2 + U q^2)
+// for U candidate units (one residual per removed unit, every candidate's gain on it);
+// memory O(q^2). Deterministic: no threads, a fixed order everywhere.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "../errors.hpp"
+#include "../types.hpp"
+#include "protocol.hpp"
+
+namespace optimark {
+
+/// What a layout must respect. Markers are named as in EvaluationData::markers or given by
+/// index into it (both lists are used together).
+struct SelectionConstraints {
+  /// Markers that must be in the layout (e.g. the stabilisation markers). default = none.
+  std::vector<std::string> fixed_names;
+  std::vector<Index> fixed;
+  /// Markers that may not be chosen (e.g. eyelid rims, the lip line). default = none.
+  std::vector<std::string> forbidden_names;
+  std::vector<Index> forbidden;
+  /// Per region (EvaluationData::regions order): the least number of markers it must hold;
+  /// size = [regions], or empty for the rule below. default = empty.
+  std::vector<Index> region_minimum;
+  /// With region_minimum empty: at least one marker per region when K allows. default = true.
+  bool one_per_region = true;
+  /// Left/right pairs as indices into EvaluationData::markers (rig/mirror.hpp's name pairs);
+  /// with `symmetric` a pair is chosen whole or not at all. default = none, false.
+  std::vector<std::pair<Index, Index>> pairs;
+  bool symmetric = false;
+};
+
+struct ConditionalVarianceOptions {
+  /// Ridge of the conditioning, relative to the mean coordinate variance:
+  /// delta = ridge_relative * tr(S) / q (mm^2); > 0. default = 0.01.
+  double ridge_relative = 0.01;
+  /// Exchange passes after the greedy, >= 0 (0 = the greedy alone). default = 20.
+  Index max_exchange_passes = 20;
+};
+
+struct OptimizedLayout {
+  /// Indices into EvaluationData::markers: the fixed units, then the greedy's picks in order;
+  /// an exchange replaces a unit in place.
+  std::vector<Index> markers;
+  double objective_mm2 = 0;         // F(markers), mm^2 (total residual variance)
+  double greedy_objective_mm2 = 0;  // F after the greedy, before the exchange, mm^2
+  double total_variance_mm2 = 0;    // F of no marker = tr(S), mm^2
+  Index exchanges = 0;              // swaps applied
+  bool region_minimum_met = true;   // every region minimum (explicit, or the rule) holds
+};
+
+/// Conditional-variance greedy with exchange refinement (see the top of this header). Holds the
+/// covariance of `data`'s displacements; select(K) may be called for several K.
+class ConditionalVarianceSelector {
+ public:
+  explicit ConditionalVarianceSelector(const EvaluationData& data, SelectionConstraints constraints = {},
+                                       ConditionalVarianceOptions options = {})
+      : data_(data), options_(options) {
+    const Index m = data.marker_count();
+    if (m < 1 || data.frame_count() < 1 || data.displacement.rows() != data.frame_count() ||
+        data.displacement.cols() != 3 * m)
+      throw invalid_input("select.data", "the evaluation data has " + std::to_string(data.frame_count()) +
+                                             " frame(s), " + std::to_string(m) + " marker(s) and displacements [" +
+                                             std::to_string(data.displacement.rows()) + ", " +
+                                             std::to_string(data.displacement.cols()) + "]");
+    if (!(options.ridge_relative > 0) || !std::isfinite(options.ridge_relative))
+      throw invalid_input("select.ridge", "the conditioning ridge must be a finite number > 0, got " +
+                                              std::to_string(options.ridge_relative));
+    if (options.max_exchange_passes < 0)
+      throw invalid_input("select.passes", "exchange passes must be >= 0, got " +
+                                               std::to_string(options.max_exchange_passes));
+    // Markers: -1 free, 1 fixed, 2 forbidden.
+    std::vector<int> state(std::size_t(m), 0);
+    const auto resolve = [&](const std::vector<std::string>& names, std::vector<Index> idx, const char* what) {
+      for (const auto& n : names) {
+        const Index j = data.find(n);
+        if (j < 0) throw invalid_input("select.unknown_marker", std::string(what) + " marker '" + n + "' is not an evaluated marker");
+        idx.push_back(j);
+      }
+      for (Index j : idx)
+        if (j < 0 || j >= m)
+          throw invalid_input("select.unknown_marker", std::string(what) + " marker index " + std::to_string(j) +
+                                                           " outside [0, " + std::to_string(m) + ")");
+      return idx;
+    };
+    for (Index j : resolve(constraints.fixed_names, constraints.fixed, "fixed")) state[std::size_t(j)] = 1;
+    for (Index j : resolve(constraints.forbidden_names, constraints.forbidden, "forbidden")) {
+      if (state[std::size_t(j)] == 1)
+        throw invalid_input("select.fixed_forbidden", "marker '" + data.markers[std::size_t(j)] +
+                                                          "' is both fixed and forbidden");
+      state[std::size_t(j)] = 2;
+    }
+    // Units (greedy.hpp's order).
+    std::vector<bool> paired(std::size_t(m), false);
+    std::vector<std::vector<Index>> units;
+    if (constraints.symmetric)
+      for (const auto& p : constraints.pairs) {
+        if (p.first < 0 || p.first >= m || p.second < 0 || p.second >= m || p.first == p.second ||
+            paired[std::size_t(p.first)] || paired[std::size_t(p.second)])
+          throw invalid_input("select.pairs", "pair (" + std::to_string(p.first) + ", " + std::to_string(p.second) +
+                                                  ") is not two distinct unpaired markers of the " + std::to_string(m));
+        paired[std::size_t(p.first)] = paired[std::size_t(p.second)] = true;
+        units.push_back({p.first, p.second});
+      }
+    for (Index j = 0; j < m; ++j)
+      if (!paired[std::size_t(j)]) units.push_back({j});
+    for (auto& u : units) {
+      bool fixed = false, forbidden = false;
+      for (Index j : u) {
+        fixed = fixed || state[std::size_t(j)] == 1;
+        forbidden = forbidden || state[std::size_t(j)] == 2;
+      }
+      if (fixed && forbidden)
+        throw invalid_input("select.fixed_forbidden", "fixed marker '" + data.markers[std::size_t(u[0])] + "' and '" +
+                                                          data.markers[std::size_t(u[1])] +
+                                                          "' form a left/right pair, and one of them is forbidden");
+      if (forbidden) continue;
+      (fixed ? fixed_units_ : free_units_).push_back(Index(units_.size()));
+      units_.push_back(u);
+    }
+    for (Index u : fixed_units_) fixed_count_ += Index(units_[std::size_t(u)].size());
+    allowed_count_ = 0;
+    for (const auto& u : units_) allowed_count_ += Index(u.size());
+    // Region requirements and each region's cheapest unit.
+    const std::size_t g = data.regions.size();
+    cheapest_.assign(g, std::numeric_limits<Index>::max());
+    std::vector<Index> available(g, 0);
+    for (const auto& u : units_)
+      for (Index j : u) {
+        const std::size_t r = std::size_t(data.region[std::size_t(j)]);
+        cheapest_[r] = std::min(cheapest_[r], Index(u.size()));
+        ++available[r];
+      }
+    if (!constraints.region_minimum.empty()) {
+      if (constraints.region_minimum.size() != g)
+        throw invalid_input("select.region_minimum", "region minimum counts: " +
+                                                         std::to_string(constraints.region_minimum.size()) +
+                                                         " given for " + std::to_string(g) + " regions");
+      for (std::size_t r = 0; r < g; ++r) {
+        if (constraints.region_minimum[r] < 0 || constraints.region_minimum[r] > available[r])
+          throw invalid_input("select.region_minimum", "region '" + data.regions[r] + "' must hold " +
+                                                           std::to_string(constraints.region_minimum[r]) +
+                                                           " markers, but " + std::to_string(available[r]) +
+                                                           " of its markers may be chosen");
+      }
+      need_ = constraints.region_minimum;
+      explicit_minimum_ = true;
+    } else {
+      need_.assign(g, 0);
+      if (constraints.one_per_region)
+        for (std::size_t r = 0; r < g; ++r) need_[r] = available[r] > 0 ? 1 : 0;
+    }
+    // Covariance of the displacements, centred on their mean.
+    const Eigen::RowVectorXd mu = data.displacement.colwise().mean();
+    const Eigen::MatrixXd xc = data.displacement.rowwise() - mu;
+    s_ = xc.transpose() * xc / double(data.frame_count());
+    delta_ = options.ridge_relative * s_.trace() / double(s_.rows());
+    if (!(delta_ > 0)) delta_ = options.ridge_relative;  // a capture that does not move: any ridge
+  }
+
+  const EvaluationData& data() const { return data_; }
+  const ConditionalVarianceOptions& options() const { return options_; }
+  /// S, size = [3M, 3M] (mm^2), column 3j + a.
+  const Eigen::MatrixXd& covariance() const { return s_; }
+  /// delta (mm^2).
+  double ridge() const { return delta_; }
+  /// The units (marker lists) a layout is built of, forbidden ones dropped.
+  const std::vector<std::vector<Index>>& units() const { return units_; }
+
+  /// F(markers) (mm^2) by its direct formula; any markers (duplicates refused).
+  double objective(const std::vector<Index>& markers) const {
+    const std::vector<Index> c = columns(markers);
+    if (c.empty()) return s_.trace();
+    Eigen::MatrixXd a = s_(c, c);
+    a.diagonal().array() += delta_;
+    const Eigen::MatrixXd sc = s_(Eigen::all, c);
+    const Eigen::LLT<Eigen::MatrixXd> llt(a);
+    return s_.trace() - (sc.transpose() * sc).cwiseProduct(llt.solve(Eigen::MatrixXd::Identity(a.rows(), a.cols()))).sum();
+  }
+
+  /// K markers (see the top of this header).
+  OptimizedLayout select(Index k) const {
+    if (k < 1 || k > allowed_count_)
+      throw invalid_input("select.count", "marker count " + std::to_string(k) + " outside [1, " +
+                                              std::to_string(allowed_count_) + "] (the markers that may be chosen)");
+    if (fixed_count_ > k)
+      throw invalid_input("select.fixed_count", std::to_string(fixed_count_) + " fixed marker(s) (pairs counted whole) "
+                                                "exceed the marker count " + std::to_string(k));
+    std::vector<Index> chosen = fixed_units_;  // unit indices
+    std::vector<Index> count(need_.size(), 0);
+    Index used = 0;
+    for (Index u : chosen) add_counts(u, count, used, +1);
+    bool minimum = true;
+    if (cover_cost(count) > k - used) {
+      if (explicit_minimum_)
+        throw invalid_input("select.region_minimum", "the region minimum counts cannot be met with " +
+                                                         std::to_string(k) + " markers and the fixed ones");
+      minimum = false;  // the one-per-region rule, dropped for this K
+    }
+    Eigen::MatrixXd r = s_;
+    for (Index u : chosen) condition(r, u);
+    std::vector<bool> taken(units_.size(), false);
+    for (Index u : chosen) taken[std::size_t(u)] = true;
+    OptimizedLayout out;
+    out.total_variance_mm2 = s_.trace();
+    // Greedy.
+    for (;;) {
+      const Index remaining = k - used;
+      Index best = -1;
+      double best_score = -std::numeric_limits<double>::infinity();
+      const Eigen::VectorXd g1 = single_gains(r);
+      for (Index u : free_units_) {
+        const Index size = Index(units_[std::size_t(u)].size());
+        if (taken[std::size_t(u)] || size > remaining) continue;
+        if (minimum && !fits(count, u, remaining - size)) continue;
+        const double score = (size == 1 ? g1(units_[std::size_t(u)][0]) : gain(r, u)) / double(size);
+        if (best < 0 || score > best_score * (1 + 1e-12)) {
+          best = u;
+          best_score = score;
+        }
+      }
+      if (best < 0) break;  // budget spent (or only pairs left for one slot)
+      taken[std::size_t(best)] = true;
+      chosen.push_back(best);
+      add_counts(best, count, used, +1);
+      condition(r, best);
+    }
+    out.greedy_objective_mm2 = objective(markers_of(chosen));  // the direct formula, as every F below
+    double f = out.greedy_objective_mm2;
+    // Exchange.
+    for (Index pass = 0; pass < options_.max_exchange_passes && chosen.size() > fixed_units_.size(); ++pass) {
+      const std::vector<Index> cols = unit_columns(chosen);
+      Eigen::MatrixXd a = s_(cols, cols);
+      a.diagonal().array() += delta_;
+      const Eigen::MatrixXd p = Eigen::LLT<Eigen::MatrixXd>(a).solve(Eigen::MatrixXd::Identity(a.rows(), a.cols()));
+      const Eigen::MatrixXd y = s_(Eigen::all, cols) * p;  // S_{:,A} (S_AA + delta I)^{-1}, [q, 3|A|]
+      const Eigen::MatrixXd full = s_ - y * s_(cols, Eigen::all);
+      const Index current_cost = minimum ? cover_cost(count) : 0;
+      double best_f = f * (1 - 1e-9);
+      Index best_pos = -1, best_unit = -1;
+      Index offset = 0;
+      for (std::size_t pos = 0; pos < chosen.size(); ++pos) {
+        const Index ui = chosen[pos];
+        const Index pi = 3 * Index(units_[std::size_t(ui)].size());
+        const Index at = offset;
+        offset += pi;
+        if (pos < fixed_units_.size()) continue;
+        // Removing unit i from the conditioning: R_rest = R_full + Z P_cc^{-1} Z^T, Z = Y_{:,c},
+        // P = (S_AA + delta I)^{-1} (the partitioned inverse; nested.hpp's layouts are small).
+        const Eigen::MatrixXd z = y.middleCols(at, pi);
+        const Eigen::MatrixXd pcc = p.block(at, at, pi, pi);
+        const Eigen::LLT<Eigen::MatrixXd> lp(pcc);
+        const Eigen::MatrixXd v = lp.matrixL().solve(z.transpose()).transpose();  // Z L^{-T}
+        Eigen::MatrixXd rest = full;
+        rest.noalias() += v * v.transpose();
+        const double trace_rest = rest.trace();
+        std::vector<Index> count_rest = count;
+        Index used_rest = used;
+        add_counts(ui, count_rest, used_rest, -1);
+        const Index slots = k - used_rest;
+        const Eigen::VectorXd g1 = single_gains(rest);
+        for (Index uj : free_units_) {
+          const Index size = Index(units_[std::size_t(uj)].size());
+          if (taken[std::size_t(uj)] || size > slots) continue;
+          if (minimum && swap_cost(count_rest, uj) > current_cost) continue;
+          const double fj = trace_rest - (size == 1 ? g1(units_[std::size_t(uj)][0]) : gain(rest, uj));
+          if (fj < best_f) {
+            best_f = fj;
+            best_pos = Index(pos);
+            best_unit = uj;
+          }
+        }
+      }
+      if (best_pos < 0) break;
+      const Index out_unit = chosen[std::size_t(best_pos)];
+      taken[std::size_t(out_unit)] = false;
+      taken[std::size_t(best_unit)] = true;
+      add_counts(out_unit, count, used, -1);
+      add_counts(best_unit, count, used, +1);
+      chosen[std::size_t(best_pos)] = best_unit;
+      ++out.exchanges;
+      f = objective(markers_of(chosen));  // afresh, so that no rounding accumulates over passes
+    }
+    out.markers = markers_of(chosen);
+    out.objective_mm2 = f;
+    out.region_minimum_met = need_met(count);
+    return out;
+  }
+
+ private:
+  std::vector<Index> columns(const std::vector<Index>& markers) const {
+    std::vector<Index> c;
+    std::vector<bool> seen(std::size_t(data_.marker_count()), false);
+    for (Index j : markers) {
+      if (j < 0 || j >= data_.marker_count() || seen[std::size_t(j)])
+        throw invalid_input("select.markers", "marker " + std::to_string(j) + " is out of range or repeated");
+      seen[std::size_t(j)] = true;
+      for (Index a = 0; a < 3; ++a) c.push_back(3 * j + a);
+    }
+    return c;
+  }
+  std::vector<Index> markers_of(const std::vector<Index>& units) const {
+    std::vector<Index> out;
+    for (Index u : units) out.insert(out.end(), units_[std::size_t(u)].begin(), units_[std::size_t(u)].end());
+    return out;
+  }
+  std::vector<Index> unit_columns(const std::vector<Index>& units) const {
+    std::vector<Index> c;
+    for (Index u : units)
+      for (Index j : units_[std::size_t(u)])
+        for (Index a = 0; a < 3; ++a) c.push_back(3 * j + a);
+    return c;
+  }
+  void add_counts(Index u, std::vector<Index>& count, Index& used, Index sign) const {
+    for (Index j : units_[std::size_t(u)]) count[std::size_t(data_.region[std::size_t(j)])] += sign;
+    used += sign * Index(units_[std::size_t(u)].size());
+  }
+  /// Slots still needed to meet every region minimum (see the top).
+  Index cover_cost(const std::vector<Index>& count) const {
+    Index cost = 0;
+    for (std::size_t r = 0; r < need_.size(); ++r)
+      if (count[r] < need_[r]) cost += need_[r] - count[r] + cheapest_[r] - 1;
+    return cost;
+  }
+  bool need_met(const std::vector<Index>& count) const {
+    for (std::size_t r = 0; r < need_.size(); ++r)
+      if (count[r] < need_[r]) return false;
+    return true;
+  }
+  bool fits(const std::vector<Index>& count, Index u, Index remaining_after) const {
+    return swap_cost(count, u) <= remaining_after;
+  }
+  Index swap_cost(std::vector<Index> count, Index u) const {
+    Index used = 0;
+    add_counts(u, count, used, +1);
+    return cover_cost(count);
+  }
+  /// R <- R conditioned on unit u.
+  void condition(Eigen::MatrixXd& r, Index u) const {
+    const std::vector<Index> c = unit_columns({u});
+    Eigen::MatrixXd rcc = r(c, c);
+    rcc.diagonal().array() += delta_;
+    const Eigen::LLT<Eigen::MatrixXd> llt(rcc);
+    const Eigen::MatrixXd w = llt.matrixL().solve(Eigen::MatrixXd(r(Eigen::all, c)).transpose()).transpose();
+    r.noalias() -= w * w.transpose();
+  }
+  /// g_u on R for any unit.
+  double gain(const Eigen::MatrixXd& r, Index u) const {
+    const std::vector<Index> c = unit_columns({u});
+    Eigen::MatrixXd rcc = r(c, c);
+    rcc.diagonal().array() += delta_;
+    const Eigen::LLT<Eigen::MatrixXd> llt(rcc);
+    return llt.matrixL().solve(Eigen::MatrixXd(r(Eigen::all, c)).transpose()).squaredNorm();
+  }
+  /// g_u on R of every single marker j (as gain(r, {j})), size = [M]: the 3x3 blocks
+  /// R_{:,c}^T R_{:,c}, tr((R_cc + delta I)^{-1} R_{:,c}^T R_{:,c}).
+  Eigen::VectorXd single_gains(const Eigen::MatrixXd& r) const {
+    const Index m = data_.marker_count();
+    Eigen::VectorXd g(m);
+    for (Index j = 0; j < m; ++j) {
+      const auto c = r.middleCols(3 * j, 3);
+      const Eigen::Matrix3d ctc = c.transpose() * c;
+      Eigen::Matrix3d rcc = r.block(3 * j, 3 * j, 3, 3);
+      rcc.diagonal().array() += delta_;
+      g(j) = Eigen::LLT<Eigen::Matrix3d>(rcc).solve(ctc).trace();
+    }
+    return g;
+  }
+
+  const EvaluationData& data_;
+  ConditionalVarianceOptions options_;
+  std::vector<std::vector<Index>> units_;  // allowed units (forbidden ones dropped)
+  std::vector<Index> fixed_units_, free_units_;  // indices into units_
+  Index fixed_count_ = 0, allowed_count_ = 0;
+  std::vector<Index> need_;      // per region: the minimum count
+  std::vector<Index> cheapest_;  // per region: its cheapest unit's size
+  bool explicit_minimum_ = false;
+  Eigen::MatrixXd s_;
+  double delta_ = 0;
+};
+
+/// The optimised layout of K markers of `data` (ConditionalVarianceSelector(data, c, o).select(k)).
+inline OptimizedLayout conditional_variance_layout(const EvaluationData& data, Index k,
+                                                   const SelectionConstraints& constraints = {},
+                                                   const ConditionalVarianceOptions& options = {}) {
+  return ConditionalVarianceSelector(data, constraints, options).select(k);
+}
+
+}  // namespace optimark
