@@ -22,6 +22,13 @@
 // nested_greedy(K) / NestedGreedy::select(K): the honest error of the procedure -- selection
 // repeated inside every fold on the training blocks only (GreedySelector on without_block
 // grams), tested on the held-out block.
+//
+// Speed: the criterion is GramCvCriterion, linear_cv_sse (gram_cv.hpp) rewritten so that a
+// candidate layout of p = 3K coordinates costs O(p^3) per fold instead of O(p^2 q) (q = 3M): the
+// products of the training covariance with itself and with the test Gram are formed once per
+// fold (O(q^3), 4 [q, q] matrices held per fold). Same formula, same ridge; the two agree to
+// rounding (tests/eval/optimizer.cpp), so a pick can differ from linear_cv_sse's only on a
+// near-tie.
 #pragma once
 
 #include <algorithm>
@@ -38,6 +45,72 @@
 #include "../types.hpp"
 
 namespace optimark {
+
+/// linear_cv_sse(grams, selected) in O(folds p^3) per layout after an O(folds q^3) set-up (see
+/// the top). Per fold b, with C the training covariance Gram (centred, [q, q]), m the training
+/// mean, T, t the test block's Gram and sum, A the layout's coordinates, Ai = (C_AA + lambda I)^-1
+/// and M = Ai (C C)_AA Ai, the squared error of linear_fold_sse expands to
+///   tr T - 2 (m.t - (Ai m_A).(C t)_A) - 2 sum(Ai o (C T)_AA) + n_t |c|^2
+///   + 2 (t_A.(Ai (C m)_A) - t_A.(M m_A)) + sum(T_AA o M),
+///   |c|^2 = |m|^2 - 2 (Ai m_A).(C m)_A + m_A.(M m_A),
+/// c the intercept, o the elementwise product.
+class GramCvCriterion {
+ public:
+  explicit GramCvCriterion(const FoldGrams& g) : ridge_(g.ridge) {
+    for (std::size_t b = 0; b < g.gram.size(); ++b) {
+      Fold f;
+      f.n = double(g.total_count - g.count[b]);
+      f.nt = double(g.count[b]);
+      f.m = (g.total_sum - g.sum[b]) / f.n;
+      f.c = g.total_gram - g.gram[b];
+      f.c.noalias() -= f.n * f.m * f.m.transpose();
+      f.cc.noalias() = f.c * f.c;
+      f.ct.noalias() = f.c * g.gram[b];
+      f.t = g.gram[b];
+      f.ts = g.sum[b];
+      f.cm.noalias() = f.c * f.m;
+      f.cts.noalias() = f.c * f.ts;
+      f.trace_t = f.t.trace();
+      f.m_ts = f.m.dot(f.ts);
+      f.m_m = f.m.squaredNorm();
+      folds_.push_back(std::move(f));
+    }
+  }
+
+  /// Sum over the folds of the held-out squared 3D errors (mm^2), as linear_cv_sse.
+  double sse(const std::vector<Index>& selected) const {
+    std::vector<Index> cols;
+    for (Index k : selected)
+      for (Index a = 0; a < 3; ++a) cols.push_back(3 * k + a);
+    const Index p = Index(cols.size());
+    double total = 0;
+    for (const Fold& f : folds_) {
+      Eigen::MatrixXd cxx = f.c(cols, cols);
+      const double tr = cxx.trace();
+      cxx.diagonal().array() += ridge_ * (tr > 0 ? tr / double(p) : 1.0);
+      const Eigen::MatrixXd ai = cxx.ldlt().solve(Eigen::MatrixXd::Identity(p, p));
+      const Eigen::MatrixXd mm = ai * Eigen::MatrixXd(f.cc(cols, cols)) * ai;
+      const Eigen::VectorXd ma = f.m(cols), ta = f.ts(cols), cma = f.cm(cols), ctsa = f.cts(cols);
+      const Eigen::VectorXd u = ai * ma, mmx = mm * ma;
+      const double c_ts = f.m_ts - u.dot(ctsa);
+      const double c2 = f.m_m - 2 * u.dot(cma) + ma.dot(mmx);
+      const double t2 = ai.cwiseProduct(Eigen::MatrixXd(f.ct(cols, cols))).sum();
+      const double t4 = ta.dot(ai * cma) - ta.dot(mmx);
+      const double t5 = Eigen::MatrixXd(f.t(cols, cols)).cwiseProduct(mm).sum();
+      total += std::max(f.trace_t - 2 * c_ts - 2 * t2 + f.nt * c2 + 2 * t4 + t5, 0.0);
+    }
+    return total;
+  }
+
+ private:
+  struct Fold {
+    Eigen::MatrixXd c, cc, ct, t;  // [q, q]: C, C C, C T, T
+    Eigen::VectorXd m, ts, cm, cts;  // [q]: m, t, C m, C t
+    double n = 0, nt = 0, trace_t = 0, m_ts = 0, m_m = 0;
+  };
+  double ridge_ = 0;
+  std::vector<Fold> folds_;
+};
 
 struct GreedyOptions {
   /// Left/right pairs as indices into EvaluationData::markers; with `symmetric` a pair is
@@ -63,7 +136,7 @@ class GreedySelector {
   /// Selection on the blocks of `grams` only (e.g. without_block(fold_grams(data), b): the
   /// training blocks of fold b, for a nested evaluation).
   GreedySelector(const EvaluationData& data, FoldGrams grams, GreedyOptions options)
-      : data_(data), options_(std::move(options)), grams_(std::move(grams)) {
+      : data_(data), options_(std::move(options)), grams_(std::move(grams)), criterion_(grams_) {
     const Index m = data.marker_count();
     std::vector<bool> paired(std::size_t(m), false);
     if (options_.symmetric)
@@ -90,7 +163,7 @@ class GreedySelector {
 
   /// Cross-validated RMSE (mm) of the linear map on `selected`, over the selector's blocks.
   double cv_rmse(const std::vector<Index>& selected) const {
-    return std::sqrt(linear_cv_sse(grams_, selected) / double(grams_.total_count * data_.marker_count()));
+    return std::sqrt(criterion_.sse(selected) / double(grams_.total_count * data_.marker_count()));
   }
 
   /// K markers (see the top of this header).
@@ -199,7 +272,7 @@ class GreedySelector {
       if (!allowed(u)) continue;
       trial = sel;
       trial.insert(trial.end(), units_[u].begin(), units_[u].end());
-      const double sse = linear_cv_sse(grams_, trial);
+      const double sse = criterion_.sse(trial);
       if (sse < best_sse) {
         best_sse = sse;
         best = u;
@@ -225,6 +298,7 @@ class GreedySelector {
   const EvaluationData& data_;
   GreedyOptions options_;
   FoldGrams grams_;
+  GramCvCriterion criterion_;  // after grams_: built from it
   std::vector<std::vector<Index>> units_;
   std::vector<Index> cheapest_;                      // per region: its cheapest unit's size
   std::vector<std::pair<std::size_t, double>> path_;  // the unconstrained path: unit, CV RMSE

@@ -1,0 +1,62 @@
+// eval/greedy.hpp's GramCvCriterion: the O(p^3) rewrite of linear_cv_sse (gram_cv.hpp, itself
+// tested against the frame-by-frame definition in evaluate.cpp) agrees with it on every layout
+// of 1 to 3 markers of 7, on the training blocks of a fold too, and with a ridge that matters.
+#include <doctest/doctest.h>
+
+#include <optimark/eval/gram_cv.hpp>
+#include <optimark/eval/greedy.hpp>
+
+#include <random>
+
+using namespace optimark;
+
+namespace {
+EvaluationData moving_data(Index m, Index n, unsigned seed, double ridge) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0, 1);
+  EvaluationData d;
+  d.protocol.ridge = ridge;
+  for (Index j = 0; j < m; ++j) d.markers.push_back("m" + std::to_string(j));
+  d.region.assign(std::size_t(m), 0);
+  d.regions = {"all"};
+  for (Index t = 0; t < n; ++t) d.frames.push_back(t);
+  Eigen::MatrixXd mix(3, 3 * m);
+  for (Index i = 0; i < mix.size(); ++i) mix(i) = g(rng);
+  d.displacement.resize(n, 3 * m);
+  Eigen::RowVectorXd z = Eigen::RowVectorXd::Zero(3);
+  for (Index t = 0; t < n; ++t) {
+    for (Index i = 0; i < 3; ++i) z(i) = 0.8 * z(i) + g(rng);
+    d.displacement.row(t) = z * mix;
+    for (Index c = 0; c < 3 * m; ++c) d.displacement(t, c) += 0.2 * g(rng) + 5.0;  // an offset: the intercept matters
+  }
+  for (Index b = 0; b <= d.protocol.folds; ++b) d.fold_begin.push_back(b * n / d.protocol.folds);
+  return d;
+}
+}  // namespace
+
+TEST_SUITE("eval") {
+  TEST_CASE("greedy's GramCvCriterion equals linear_cv_sse on every small layout") {
+    for (double ridge : {1e-6, 0.1}) {
+      const EvaluationData d = moving_data(7, 45, 4, ridge);
+      const FoldGrams all = fold_grams(d);
+      // Rounding apart: measured up to 2e-9 relative at the protocol's ridge 1e-6 (the two
+      // orders of the arithmetic on a nearly singular C_AA), 2e-12 at 0.1.
+      const double tol = ridge < 1e-3 ? 1e-8 : 1e-10;
+      for (const FoldGrams& g : {all, without_block(all, 2)}) {
+        const GramCvCriterion fast(g);
+        Index layouts = 0;
+        for (Index a = 0; a < 7; ++a) {
+          CHECK(fast.sse({a}) == doctest::Approx(linear_cv_sse(g, {a})).epsilon(tol));
+          for (Index b = a + 1; b < 7; ++b) {
+            CHECK(fast.sse({a, b}) == doctest::Approx(linear_cv_sse(g, {a, b})).epsilon(tol));
+            for (Index c = b + 1; c < 7; ++c) {
+              CHECK(fast.sse({c, a, b}) == doctest::Approx(linear_cv_sse(g, {c, a, b})).epsilon(tol));
+              ++layouts;
+            }
+          }
+        }
+        CHECK(layouts == 35);
+      }
+    }
+  }
+}
