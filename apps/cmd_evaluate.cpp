@@ -1,7 +1,8 @@
 // optimark evaluate: how well layouts of K markers reconstruct the whole dense capture
 // (include/optimark/eval/protocol.hpp states the protocol), for the seed method and baselines at the
-// same K (eval/baselines.hpp) and the greedy held-out optimiser (eval/greedy.hpp); a table on stdout,
-// JSON {"protocol", "results"} and the RMSE-versus-K plot (SVG).
+// same K (eval/baselines.hpp), the greedy held-out optimiser (eval/greedy.hpp) and the
+// conditional-variance optimiser (eval/optimizer.hpp, method "optimized"); a table on stdout,
+// JSON {"protocol", "results", "recommended"} and the RMSE-versus-K plot (SVG).
 #include <optimark/eval/baselines.hpp>
 #include <optimark/svg/eval_svg.hpp>
 #include <optimark/eval.hpp>
@@ -11,6 +12,7 @@
 #include <optimark/layout.hpp>
 #include <optimark/rig/mirror.hpp>
 #include <optimark/eval/greedy.hpp>
+#include <optimark/eval/optimizer.hpp>
 #include <optimark/clean/stabilize.hpp>
 
 #include <cmath>
@@ -28,11 +30,13 @@ using optimark::Index;
 
 struct EvalArgs {
   Preprocess pre;
-  std::string inputs, credit, counts = "6,10,15,20", methods = "seed,random,farthest,kmedoids,qr,greedy", json_out, svg_out;
+  std::string inputs, credit, counts = "6,10,15,20", methods = "seed,random,farthest,kmedoids,qr,greedy,optimized", json_out,
+      svg_out, fixed, forbidden;
   Index stride = 5, folds = 5, draws = 20, max_count = 60;
   double ridge = 1e-6, max_rmse = 0;
   std::uint64_t seed = 1;
   bool no_symmetry = false, no_region_minimum = false, nested = false, quiet = false;
+  bool optimized_pairs = false, optimized_region_minimum = false;
 };
 
 /// --inputs: several takes of the same markers back to back, then the pre-processing of
@@ -102,12 +106,12 @@ int run(const EvalArgs& a) {
   if (!a.inputs.empty() && !a.pre.input.empty())
     throw optimark::invalid_input("cli.inputs", "--input and --inputs exclude each other");
   const std::vector<std::string> methods = split_names(a.methods);
-  const std::vector<std::string> known = {"seed", "random", "farthest", "kmedoids", "qr", "greedy"};
+  const std::vector<std::string> known = {"seed", "random", "farthest", "kmedoids", "qr", "greedy", "optimized"};
   if (methods.empty()) throw optimark::invalid_input("cli.methods", "--methods names no method");
   for (const auto& m : methods)
     if (std::find(known.begin(), known.end(), m) == known.end())
       throw optimark::invalid_input("cli.methods", "unknown method '" + m +
-                                                       "' (known: seed, random, farthest, kmedoids, qr, greedy)");
+                                                       "' (known: seed, random, farthest, kmedoids, qr, greedy, optimized)");
   std::vector<Index> counts;
   for (const auto& c : split_names(a.counts)) {
     char* end = nullptr;
@@ -150,6 +154,22 @@ int run(const EvalArgs& a) {
 
   std::vector<Row> rows;
   const auto has = [&](const char* name) { return std::find(methods.begin(), methods.end(), name) != methods.end(); };
+  // The optimiser's constraints: --fixed, --forbidden; pairs and one marker per region only when
+  // asked (--symmetric-pairs, --region-minimum): unlike greedy's, they are off by default, as
+  // on AnimFace they cost 5-30 % of nested RMSE (docs/evaluation.md).
+  optimark::SelectionConstraints constraints;
+  constraints.fixed_names = split_names(a.fixed);
+  constraints.forbidden_names = split_names(a.forbidden);
+  constraints.pairs = gopt.pairs;
+  constraints.symmetric = a.optimized_pairs && !gopt.pairs.empty();
+  constraints.one_per_region = a.optimized_region_minimum;
+  const bool constrained = !constraints.fixed_names.empty() || !constraints.forbidden_names.empty();
+  if (constrained && !has("optimized"))
+    throw optimark::invalid_input("cli.constraints", "--fixed and --forbidden apply to the method 'optimized' only; "
+                                                     "name it in --methods");
+  // Built before any other work, so that a contradiction in the constraints is refused at once.
+  std::unique_ptr<optimark::ConditionalVarianceSelector> optimizer;
+  if (has("optimized")) optimizer = std::make_unique<optimark::ConditionalVarianceSelector>(d, constraints);
   Eigen::MatrixXd svd_v;
   if (has("qr")) svd_v = Eigen::BDCSVD<Eigen::MatrixXd>(d.displacement, Eigen::ComputeThinV).matrixV();
   std::unique_ptr<optimark::GreedySelector> greedy;
@@ -163,6 +183,10 @@ int run(const EvalArgs& a) {
     grams = optimark::fold_grams(d);
     for (Index b = 0; b < a.folds; ++b) train.push_back(optimark::training_data(d, b));
   }
+  // --nested, the optimiser: one selector per fold on its training frames (shared by every K).
+  std::vector<optimark::ConditionalVarianceSelector> optimizer_folds;
+  if (a.nested && optimizer)
+    for (Index b = 0; b < a.folds; ++b) optimizer_folds.emplace_back(train[std::size_t(b)], constraints);
   // Both nested errors of the per-fold layouts `folds` (fold b's chosen without block b).
   const auto record_nested = [&](Row& row, const std::vector<optimark::ClusteredLayout>& folds) {
     const auto fold = [&](Index b) { return folds[std::size_t(b)]; };
@@ -318,7 +342,36 @@ int run(const EvalArgs& a) {
           nested_row(row, [&](Index b) { return ng.layouts[std::size_t(b)]; });
         }
         rows.push_back(std::move(row));
+      } else if (method == "optimized") {
+        const optimark::OptimizedLayout o = optimizer->select(k);
+        Row row = evaluate_row(d, "optimized", k, o.markers);
+        row.extra = {{"objective_mm2", o.objective_mm2},
+                     {"greedy_objective_mm2", o.greedy_objective_mm2},
+                     {"total_variance_mm2", o.total_variance_mm2},
+                     {"exchanges", o.exchanges},
+                     {"region_minimum_met", o.region_minimum_met},
+                     {"symmetric", constraints.symmetric},
+                     {"one_per_region", constraints.one_per_region},
+                     {"fixed", constraints.fixed_names},
+                     {"forbidden", constraints.forbidden_names}};
+        nested_row(row, [&](Index b) { return optimizer_folds[std::size_t(b)].select(k).markers; });
+        rows.push_back(std::move(row));
       }
+    }
+  }
+  // --nested: the best method per K on the nested linear error (with --fixed / --forbidden,
+  // among the methods that honour them: the optimiser alone).
+  json recommended = json::array();
+  for (Index k : counts) {
+    const Row* best = nullptr;
+    for (const Row& r : rows)
+      if (r.requested == k && r.nested_rmse >= 0 && (!constrained || r.method == "optimized") &&
+          (!best || r.nested_rmse < best->nested_rmse))
+        best = &r;
+    if (best) {
+      recommended.push_back({{"K", k}, {"method", best->method}, {"rmse_mm_nested", best->nested_rmse}});
+      log("recommended at K = %lld: %s (%.3f mm nested)", static_cast<long long>(k), best->method.c_str(),
+          best->nested_rmse);
     }
   }
   if (a.max_rmse > 0) {
@@ -392,8 +445,11 @@ int run(const EvalArgs& a) {
                       "layout chosen again inside each fold on its training blocks alone: the seed method on a capture "
                       "of those frames at stride 1, k-medoids on their correlation, QR on their displacements, greedy "
                       "by its inner cross-validation; random and farthest do not look at the motion, so every fold "
-                      "keeps their layout; clusters for the influence mapping, rmse_mm_influence_nested, from the "
-                      "training frames' correlation, or the seed layout's own)"}};
+                      "keeps their layout; the optimiser on the training frames' covariance; clusters for the "
+                      "influence mapping, rmse_mm_influence_nested, from the training frames' correlation, or the seed "
+                      "layout's own)"},
+        {"recommended", "with --nested: per K, the method of lowest rmse_mm_nested (with --fixed/--forbidden: among "
+                        "the methods that honour them, the optimiser alone)"}};
     json results = json::array();
     for (const Row& r : rows) {
       json names = json::array();
@@ -420,6 +476,7 @@ int run(const EvalArgs& a) {
       results.push_back(std::move(row));
     }
     j["results"] = results;
+    if (a.nested) j["recommended"] = recommended;
     write_output(log, a.json_out, j.dump(2) + "\n");
   }
   if (!a.svg_out.empty()) {
@@ -458,7 +515,14 @@ Command add_evaluate_command(CLI::App& app) {
   cmd->add_option("--inputs", args->inputs, "several takes FILE,FILE,... back to back (instead of --input)");
   cmd->add_option("--counts", args->counts, "marker counts K (default 6,10,15,20)");
   cmd->add_option("--methods", args->methods,
-                  "methods: seed,random,farthest,kmedoids,qr,greedy (default all)");
+                  "methods: seed,random,farthest,kmedoids,qr,greedy,optimized (default all)");
+  cmd->add_option("--fixed", args->fixed,
+                  "optimized: markers NAME,NAME,... that must be in the layout (they count toward K)");
+  cmd->add_option("--forbidden", args->forbidden, "optimized: markers NAME,NAME,... that may not be chosen");
+  cmd->add_flag("--symmetric-pairs", args->optimized_pairs,
+                "optimized: choose left/right pairs together (default off; greedy's are on, see --no-symmetry)");
+  cmd->add_flag("--region-minimum", args->optimized_region_minimum,
+                "optimized: at least one marker per region when K allows (default off; greedy's is on)");
   cmd->add_option("--stride", args->stride, "use every N-th frame (default 5, as the layout)");
   cmd->add_option("--folds", args->folds, "contiguous cross-validation blocks (default 5)");
   cmd->add_option("--ridge", args->ridge, "relative ridge term of the linear map (default 1e-6)");
@@ -467,8 +531,9 @@ Command add_evaluate_command(CLI::App& app) {
   cmd->add_option("--max-rmse-mm", args->max_rmse,
                   "also: the smallest greedy layout whose held-out RMSE is at most this (mm)");
   cmd->add_option("--max-count", args->max_count, "at most this many markers for --max-rmse-mm (default 60)");
-  cmd->add_flag("--no-symmetry", args->no_symmetry, "greedy: do not choose left/right pairs together");
-  cmd->add_flag("--no-region-minimum", args->no_region_minimum, "greedy: do not require a marker per region");
+  cmd->add_flag("--no-symmetry", args->no_symmetry, "greedy, optimized: do not choose left/right pairs together");
+  cmd->add_flag("--no-region-minimum", args->no_region_minimum,
+                "greedy, optimized: do not require a marker per region");
   cmd->add_flag("--nested", args->nested,
                 "also the nested error of every method: the layout chosen again inside each fold on its training "
                 "blocks alone (honest for a method that looks at the motion, greedy above all; costs folds x the "

@@ -1,5 +1,6 @@
 // influence -> drive -> evaluate end to end on the built-in capture, and every error path's
 // one line and exit code 2.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <sstream>
@@ -117,7 +118,7 @@ TEST_SUITE("cli") {
     const auto ej = nlohmann::json::parse(read_text(eval));
     CHECK(ej["protocol"]["folds"] == 5);
     CHECK(ej["protocol"]["ridge_relative"].get<double>() == doctest::Approx(1e-6));
-    CHECK(ej["results"].size() == 13);  // 6 methods x 2 counts + the error target
+    CHECK(ej["results"].size() == 15);  // 7 methods x 2 counts + the error target
     for (const auto& row : ej["results"]) {
       CHECK(row.contains("method"));
       CHECK(row["markers"].size() == row["count"]);
@@ -125,7 +126,7 @@ TEST_SUITE("cli") {
       CHECK(row["rmse_mm_influence"].get<double>() > 0);
       CHECK(row["p95_mm"].get<double>() <= row["max_mm"].get<double>());
     }
-    CHECK(ej["results"][12]["target_met"] == true);
+    CHECK(ej["results"][14]["target_met"] == true);
     CHECK(read_text(curve).find(">greedy</text>") != std::string::npos);
     // Deterministic.
     const auto eval2 = temp_path("eval2.json");
@@ -174,6 +175,101 @@ TEST_SUITE("cli") {
     const auto plainj = temp_path("eval_plain.json");
     REQUIRE(run_cli("evaluate --quiet --counts 6 --methods qr --stride 25 --json " + q(plainj)).exit_code == 0);
     CHECK_FALSE(nlohmann::json::parse(read_text(plainj))["results"][0].contains("rmse_mm_nested"));
+  }
+
+  TEST_CASE("evaluate --methods optimized: plain and nested - the recommendation - fixed and forbidden") {
+    const auto ej = temp_path("opt.json");
+    const auto r = run_cli("evaluate --quiet --counts 6,10 --methods qr,optimized --stride 25 --nested --json " + q(ej));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("| optimized | 6 |") != std::string::npos);
+    const auto j = nlohmann::json::parse(read_text(ej));
+    REQUIRE(j["results"].size() == 4);
+    std::vector<std::string> opt6, qr10;
+    for (const auto& row : j["results"]) {
+      INFO(row["method"]);
+      REQUIRE(row.contains("rmse_mm_nested"));
+      REQUIRE(row["nested_layouts"].size() == 5);
+      if (row["method"] != "optimized") {
+        if (row["count"] == 10) qr10 = row["markers"].get<std::vector<std::string>>();
+        continue;
+      }
+      // No constraint by default: exactly K; the exchange never raises the objective.
+      CHECK(row["count"] == row["requested"]);
+      CHECK(row["symmetric"] == false);
+      CHECK(row["one_per_region"] == false);
+      CHECK(row["objective_mm2"].get<double>() <= row["greedy_objective_mm2"].get<double>());
+      CHECK(row["objective_mm2"].get<double>() < row["total_variance_mm2"].get<double>());
+      for (const auto& l : row["nested_layouts"]) CHECK(l.size() == row["requested"].get<std::size_t>());
+      if (row["requested"] == 6) opt6 = row["markers"].get<std::vector<std::string>>();
+    }
+    // The recommendation: per K, the method of lowest nested RMSE, by the rows above.
+    REQUIRE(j["recommended"].size() == 2);
+    for (const auto& rec : j["recommended"]) {
+      double best = 1e300;
+      for (const auto& row : j["results"])
+        if (row["requested"] == rec["K"]) best = std::min(best, row["rmse_mm_nested"].get<double>());
+      CHECK(rec["rmse_mm_nested"].get<double>() == best);
+      for (const auto& row : j["results"])
+        if (row["requested"] == rec["K"] && row["method"] == rec["method"]) CHECK(row["rmse_mm_nested"] == best);
+    }
+    // Deterministic.
+    const auto ej2 = temp_path("opt2.json");
+    REQUIRE(run_cli("evaluate --quiet --counts 6,10 --methods qr,optimized --stride 25 --nested --json " + q(ej2))
+                .exit_code == 0);
+    CHECK(read_text(ej2) == read_text(ej));
+
+    // --forbidden: the plain layout's first marker is gone from every layout, plain and nested;
+    // --fixed: a QR marker that the optimiser did not choose is in every layout.
+    REQUIRE(!opt6.empty());
+    std::string fixed;
+    for (const auto& n : qr10)
+      if (std::find(opt6.begin(), opt6.end(), n) == opt6.end()) fixed = n;
+    REQUIRE(!fixed.empty());
+    const auto cj = temp_path("opt_constrained.json");
+    const auto rc = run_cli("evaluate --quiet --counts 6 --methods qr,optimized --stride 25 --nested --forbidden " +
+                            opt6[0] + " --fixed " + fixed + " --json " + q(cj));
+    INFO(rc.output);
+    REQUIRE(rc.exit_code == 0);
+    const auto c = nlohmann::json::parse(read_text(cj));
+    const auto& row = c["results"][1];
+    REQUIRE(row["method"] == "optimized");
+    const auto has = [](const nlohmann::json& names, const std::string& n) {
+      return std::find(names.begin(), names.end(), n) != names.end();
+    };
+    CHECK(has(row["markers"], fixed));
+    CHECK_FALSE(has(row["markers"], opt6[0]));
+    for (const auto& l : row["nested_layouts"]) {
+      CHECK(has(l, fixed));
+      CHECK_FALSE(has(l, opt6[0]));
+    }
+    CHECK(row["fixed"] == nlohmann::json::array({fixed}));
+    // With constraints, the recommendation is among the methods that honour them.
+    CHECK(c["recommended"][0]["method"] == "optimized");
+
+    // --symmetric-pairs --region-minimum: the built-in capture's left/right pairs together, a
+    // marker per region (K = 10 covers its regions).
+    const auto sj = temp_path("opt_sym.json");
+    REQUIRE(run_cli("evaluate --quiet --counts 10 --methods optimized --stride 25 --symmetric-pairs --region-minimum "
+                    "--json " + q(sj)).exit_code == 0);
+    const auto srow = nlohmann::json::parse(read_text(sj))["results"][0];
+    CHECK(srow["one_per_region"] == true);
+    CHECK(srow["region_minimum_met"] == true);
+    CHECK(srow["count"].get<int>() <= 10);
+    for (const auto& reg : srow["per_region"]) CHECK(reg["rmse_mm"].get<double>() >= 0);
+
+    // Contradictions: exit 2, a stable id.
+    std::string seven;
+    for (std::size_t i = 0; i < 7 && i < qr10.size(); ++i) seven += (i ? "," : "") + qr10[i];
+    expect_error(run_cli("evaluate --quiet --counts 6 --methods optimized --stride 25 --fixed " + seven),
+                 "[optimark.select.fixed_count]");
+    expect_error(run_cli("evaluate --quiet --counts 6 --methods optimized --stride 25 --fixed " + fixed +
+                         " --forbidden " + fixed),
+                 "[optimark.select.fixed_forbidden]");
+    expect_error(run_cli("evaluate --quiet --counts 6 --methods optimized --stride 25 --forbidden no_such_marker"),
+                 "[optimark.select.unknown_marker]");
+    expect_error(run_cli("evaluate --quiet --counts 6 --methods qr --stride 25 --fixed " + fixed),
+                 "[optimark.cli.constraints]");
   }
 
   TEST_CASE("influence drive and evaluate errors: one line - exit code 2") {
