@@ -18,6 +18,11 @@ else()
   message(STATUS "bench_correlation: OpenBLAS not found, BM_CorrelationOpenBLAS not built")
 endif()
 
+# Layout selection: the conditional-variance optimiser against greedy.
+add_executable(bench_select select.cpp)
+target_link_libraries(bench_select PRIVATE optimark::optimark optimark_dev_flags benchmark::benchmark)
+target_compile_options(bench_select PRIVATE -O3)
+
 # Peak-memory driver for the matrix-free layout: run it under /usr/bin/time -v.
 add_executable(bench_matrix_free_rss bench_matrix_free_rss.cpp)
 target_link_libraries(bench_matrix_free_rss PRIVATE optimark::optimark optimark_dev_flags)
@@ -30,6 +35,8 @@ if(OPTIMARK_BUILD_TESTS)
            COMMAND bench_correlation --benchmark_filter=BM_LayoutMatrixFree/markers:2000/frames:200/
                    --benchmark_min_time=0.01)
   add_test(NAME benchmarks.matrix_free_rss.smoke COMMAND bench_matrix_free_rss 3000 100)
+  add_test(NAME benchmarks.select.smoke
+           COMMAND bench_select --benchmark_filter=markers:41/ --benchmark_min_time=0.01)
   set_tests_properties(benchmarks.correlation.smoke benchmarks.matrix_free.smoke
-                       benchmarks.matrix_free_rss.smoke PROPERTIES LABELS benchmark-smoke TIMEOUT 120)
+                       benchmarks.matrix_free_rss.smoke benchmarks.select.smoke PROPERTIES LABELS benchmark-smoke TIMEOUT 120)
 endif()
