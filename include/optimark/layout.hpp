@@ -104,9 +104,7 @@ struct LayoutResult {
 
 namespace detail {
 inline void validate_parameters(const LayoutParameters& p) {
-  if (p.stride < 1)
-    throw invalid_input("parameters.stride",
-                        "stride must be at least 1 (every frame), got " + std::to_string(p.stride));
+  require_stride(p.stride);
   if (!std::isfinite(p.refinement) || !(p.refinement > 0))
     throw invalid_input("parameters.refinement",
                         "refinement factor must be a positive finite number, got " +
@@ -119,6 +117,34 @@ inline void validate_parameters(const LayoutParameters& p) {
     throw invalid_input("parameters.target_count",
                         "target count must be positive (or 0 for off), got " +
                             std::to_string(p.target_count));
+}
+
+/// A region's outcome before clustering: names, frame counts, t_0 = frames[0], mu, tau = f * mu.
+inline RegionLayout region_layout(const Capture& capture, const std::string& name, const std::vector<Index>& markers,
+                                  Index frames_sampled, const std::vector<Index>& frames, double mean_correlation,
+                                  double f, const Eigen::VectorXd& displacement) {
+  RegionLayout region;
+  region.name = name;
+  region.marker_indices = markers;
+  for (Index m : markers) region.markers.push_back(capture.marker_names[std::size_t(m)]);
+  region.frames_sampled = frames_sampled;
+  region.frames_used = Index(frames.size());
+  region.rest_frame = frames.front();
+  region.mean_correlation = mean_correlation;
+  region.threshold = f * mean_correlation;
+  region.displacement = displacement;
+  return region;
+}
+
+/// Appends a clustered region to `result`, and its representatives to the layout (creation
+/// order, positions at t_0).
+inline void add_region(const Capture& capture, RegionLayout region, LayoutResult& result) {
+  for (std::size_t k = 0; k < region.clustering.clusters.size(); ++k) {
+    const Index m = region.marker_indices[std::size_t(region.clustering.clusters[k].representative)];
+    result.layout.push_back(LayoutMarker{capture.marker_names[std::size_t(m)], region.name, m, Index(k),
+                                         capture.point(region.rest_frame, m)});
+  }
+  result.regions.push_back(std::move(region));
 }
 }  // namespace detail
 
@@ -177,24 +203,10 @@ class LayoutOptimizer {
     result.excluded = regions.excluded;
     for (std::size_t r = 0; r < analyses.size(); ++r) {
       const RegionAnalysis<Scalar>& a = analyses[r];
-      RegionLayout region;
-      region.name = a.sample.region;
-      region.marker_indices = a.sample.markers;
-      for (Index m : a.sample.markers) region.markers.push_back(capture.marker_names[std::size_t(m)]);
-      region.frames_sampled = a.sample.sampled_frames;
-      region.frames_used = a.sample.frame_count();
-      region.rest_frame = a.sample.frames.front();
-      region.mean_correlation = a.mean_correlation;
-      region.threshold = f * a.mean_correlation;
-      region.displacement = a.displacement;
+      RegionLayout region = detail::region_layout(capture, a.sample.region, a.sample.markers, a.sample.sampled_frames,
+                                                  a.sample.frames, a.mean_correlation, f, a.displacement);
       policy_(ClusterProblem<Scalar>{a.similarity, a.displacement, region.threshold}, region.clustering);
-      for (std::size_t k = 0; k < region.clustering.clusters.size(); ++k) {
-        const Index local = region.clustering.clusters[k].representative;
-        const Index m = a.sample.markers[std::size_t(local)];
-        result.layout.push_back(LayoutMarker{capture.marker_names[std::size_t(m)], region.name, m,
-                                             Index(k), capture.point(region.rest_frame, m)});
-      }
-      result.regions.push_back(std::move(region));
+      detail::add_region(capture, std::move(region), result);
     }
     return result;
   }
@@ -241,23 +253,10 @@ class LayoutOptimizer {
       }
       const MatrixFreeCorrelation<Scalar> mf(capture, r, parameters_.stride,
                                              std::is_same<Metric, PearsonMean>::value ? 1.0 / 3.0 : 1.0);
-      RegionLayout region;
-      region.name = r.name;
-      region.marker_indices = r.markers;
-      for (Index m : r.markers) region.markers.push_back(capture.marker_names[std::size_t(m)]);
-      region.frames_sampled = mf.sampled_frames();
-      region.frames_used = mf.frame_count();
-      region.rest_frame = mf.frames().front();
-      region.mean_correlation = mf.mean_correlation();
-      region.threshold = parameters_.refinement * mf.mean_correlation();
-      region.displacement = mf.displacement();
+      RegionLayout region = detail::region_layout(capture, r.name, r.markers, mf.sampled_frames(), mf.frames(),
+                                                  mf.mean_correlation(), parameters_.refinement, mf.displacement());
       region.clustering = cluster_matrix_free(mf, region.threshold);
-      for (std::size_t k = 0; k < region.clustering.clusters.size(); ++k) {
-        const Index m = r.markers[std::size_t(region.clustering.clusters[k].representative)];
-        result.layout.push_back(LayoutMarker{capture.marker_names[std::size_t(m)], region.name, m,
-                                             Index(k), capture.point(region.rest_frame, m)});
-      }
-      result.regions.push_back(std::move(region));
+      detail::add_region(capture, std::move(region), result);
     }
     return result;
   }

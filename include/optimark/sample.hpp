@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -30,27 +31,42 @@ struct RegionSample {
   Index marker_count() const { return Index(markers.size()); }
 };
 
-/// Builds the sample of one region: frames 0, stride, 2*stride, ... of `capture`, minus every
-/// frame where any marker of `region` is missing (listwise deletion, method.md step 1).
-/// With `listwise = false` (pairwise-complete mode, clean/pairwise.hpp) the sampled frames from the
-/// first complete one on are all kept, NaN where a marker is missing; that first complete
-/// frame is the rest pose t_0 (error "region.no_complete_frame" when there is none).
-/// Throws invalid_input "parameters.stride" for stride < 1 and "region.too_few_frames"
-/// when fewer than 2 frames remain.
-template <typename Scalar = double>
-RegionSample<Scalar> sample_region(const Capture& capture, const ResolvedRegion& region,
-                                   Index stride, bool listwise = true) {
+/// The one stride check: every stride-th frame needs stride >= 1. Throws invalid_input
+/// "parameters.stride" (the layout, its matrix-free path, drive and evaluate all use it).
+inline void require_stride(Index stride) {
   if (stride < 1)
     throw invalid_input("parameters.stride",
                         "stride must be at least 1 (every frame), got " + std::to_string(stride));
-  RegionSample<Scalar> s;
-  s.region = region.name;
-  s.markers = region.markers;
+}
+
+/// The frames one region uses (method.md steps 1-2).
+struct FrameSelection {
+  std::vector<Index> frames;  // capture frames kept, ascending (t_0 first)
+  Index sampled = 0;          // every stride-th frame, before listwise deletion
+};
+
+/// Frames 0, stride, 2*stride, ... of `capture`, minus every frame where any marker of `region`
+/// is missing (listwise deletion, method.md step 1). With `listwise = false` (pairwise-complete
+/// mode, clean/pairwise.hpp) the sampled frames from the first complete one on are all kept;
+/// that first complete frame is the rest pose t_0 (error "region.no_complete_frame" when there
+/// is none). Throws invalid_input "parameters.stride" for stride < 1 and
+/// "region.too_few_frames" when fewer than 2 frames remain.
+inline FrameSelection select_frames(const Capture& capture, const ResolvedRegion& region, Index stride,
+                                    bool listwise = true) {
+  require_stride(stride);
+  // Completeness scanned column by column: the capture is column-major, and a matrix-free
+  // region has thousands of markers.
+  std::vector<unsigned char> complete(std::size_t(capture.frames()), 1);
+  for (Index m : region.markers)
+    for (Index a = 0; a < 3; ++a) {
+      const double* x = capture.positions.data() + (3 * m + a) * capture.frames();
+      for (Index t = 0; t < capture.frames(); t += stride)
+        if (!std::isfinite(x[t])) complete[std::size_t(t)] = 0;
+    }
+  FrameSelection s;
   for (Index t = 0; t < capture.frames(); t += stride) {
-    ++s.sampled_frames;
-    bool complete = true;
-    for (Index m : region.markers) complete = complete && capture.present(t, m);
-    if (complete || (!listwise && !s.frames.empty())) s.frames.push_back(t);
+    ++s.sampled;
+    if (complete[std::size_t(t)] || (!listwise && !s.frames.empty())) s.frames.push_back(t);
   }
   if (!listwise && s.frames.empty())
     throw invalid_input("region.no_complete_frame",
@@ -59,11 +75,25 @@ RegionSample<Scalar> sample_region(const Capture& capture, const ResolvedRegion&
   if (s.frames.size() < 2)
     throw invalid_input("region.too_few_frames",
                         "region '" + region.name + "': " + std::to_string(s.frames.size()) +
-                            " usable frame(s) of " + std::to_string(s.sampled_frames) +
+                            " usable frame(s) of " + std::to_string(s.sampled) +
                             " sampled (stride " + std::to_string(stride) + ", " +
                             std::to_string(capture.frames()) +
                             " frames in the capture; frames where any of its markers is "
                             "missing are dropped); at least 2 are needed");
+  return s;
+}
+
+/// Builds the sample of one region over the frames select_frames keeps (same arguments, same
+/// errors), positions rounded to Scalar.
+template <typename Scalar = double>
+RegionSample<Scalar> sample_region(const Capture& capture, const ResolvedRegion& region,
+                                   Index stride, bool listwise = true) {
+  FrameSelection selected = select_frames(capture, region, stride, listwise);
+  RegionSample<Scalar> s;
+  s.region = region.name;
+  s.markers = region.markers;
+  s.frames = std::move(selected.frames);
+  s.sampled_frames = selected.sampled;
   const Index n = s.frame_count(), m = s.marker_count();
   for (int a = 0; a < 3; ++a) {
     s.axis[std::size_t(a)].resize(n, m);

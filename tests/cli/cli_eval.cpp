@@ -210,7 +210,7 @@ TEST_SUITE("cli") {
                  "[optimark.cli.drive_out]");
     expect_error(run_cli("drive --quiet --layout " + q(layout) + " --weights " + q(w) + " --mesh " + q(mesh) +
                          " --out " + q(out) + " --stride 0"),
-                 "[optimark.drive.stride]");
+                 "[optimark.parameters.stride]");
     const auto bad_w = temp_path("bad_w.csv");
     write_text(bad_w, "vertex,marker,weight\n0,nobody,1\n1,nobody,1\n2,nobody,1\n");
     expect_error(run_cli("drive --quiet --layout " + q(layout) + " --weights " + q(bad_w) +

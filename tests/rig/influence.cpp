@@ -247,7 +247,7 @@ TEST_SUITE("eval") {
     CHECK_THROWS_WITH_AS(drive(rest, w, tr, {0}), doctest::Contains("'zz'"), invalid_input);
     CHECK(every_nth_frame(10, 3) == std::vector<Index>{0, 3, 6, 9});
     CHECK(every_nth_frame(10, 3, 2) == std::vector<Index>{0, 3});
-    CHECK_THROWS_WITH_AS(every_nth_frame(10, 0), doctest::Contains("[optimark.drive.stride]"), invalid_input);
+    CHECK_THROWS_WITH_AS(every_nth_frame(10, 0), doctest::Contains("[optimark.parameters.stride]"), invalid_input);
   }
 
   TEST_CASE("weights CSV and JSON round trip - malformed weights name their line") {

@@ -29,6 +29,7 @@
 
 #include "../errors.hpp"
 #include "../types.hpp"
+#include "random.hpp"
 
 namespace optimark {
 
@@ -37,13 +38,6 @@ inline void check_count(Index k, Index m, const char* what) {
   if (k < 1 || k > m)
     throw invalid_input("baselines.count", std::string(what) + ": marker count " + std::to_string(k) +
                                                " outside [1, " + std::to_string(m) + "]");
-}
-/// splitmix64: a tiny generator whose output is fixed by its definition.
-inline std::uint64_t splitmix64(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
 }
 }  // namespace detail
 

@@ -77,8 +77,7 @@ struct EvaluationData {
 /// Protocol steps 1-3 on `capture` with `regions`.
 inline EvaluationData prepare_evaluation(const Capture& capture, const RegionMap& regions,
                                          const EvaluationProtocol& protocol = {}) {
-  if (protocol.stride < 1)
-    throw invalid_input("evaluate.stride", "stride must be at least 1, got " + std::to_string(protocol.stride));
+  require_stride(protocol.stride);
   if (protocol.folds < 2)
     throw invalid_input("evaluate.folds", "cross-validation needs at least 2 blocks, got " + std::to_string(protocol.folds));
   if (!(protocol.ridge >= 0) || !std::isfinite(protocol.ridge))

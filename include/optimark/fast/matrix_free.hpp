@@ -58,28 +58,11 @@ class MatrixFreeCorrelation {
   MatrixFreeCorrelation(const Capture& capture, const ResolvedRegion& region, Index stride,
                         double metric_scale = 1.0)
       : scale_(metric_scale) {
-    if (stride < 1)
-      throw invalid_input("parameters.stride",
-                          "stride must be at least 1 (every frame), got " + std::to_string(stride));
     m_ = Index(region.markers.size());
-    // Listwise deletion, scanning column by column (the capture is column-major).
-    std::vector<unsigned char> complete(std::size_t(capture.frames()), 1);
-    for (Index mk : region.markers)
-      for (Index a = 0; a < 3; ++a) {
-        const double* x = capture.positions.data() + (3 * mk + a) * capture.frames();
-        for (Index t = 0; t < capture.frames(); t += stride)
-          if (!std::isfinite(x[t])) complete[std::size_t(t)] = 0;
-      }
-    for (Index t = 0; t < capture.frames(); t += stride) {
-      ++sampled_;
-      if (complete[std::size_t(t)]) frames_.push_back(t);
-    }
+    FrameSelection selected = select_frames(capture, region, stride);
+    frames_ = std::move(selected.frames);
+    sampled_ = selected.sampled;
     n_ = Index(frames_.size());
-    if (n_ < 2)
-      throw invalid_input("region.too_few_frames",
-                          "region '" + region.name + "': " + std::to_string(n_) + " usable frame(s) of " +
-                              std::to_string(sampled_) + " sampled (stride " + std::to_string(stride) +
-                              "); at least 2 are needed");
     // Columns: capture memory in place when the kept frames are consecutive, else one copy.
     const bool consecutive = frames_.back() - frames_.front() == n_ - 1;
     cols_.resize(std::size_t(3 * m_));

@@ -20,6 +20,7 @@
 #include "../errors.hpp"
 #include "influence.hpp"
 #include "mirror.hpp"
+#include "../sample.hpp"
 #include "../types.hpp"
 #include "sequence.hpp"
 
@@ -134,7 +135,7 @@ inline DrivenSequence drive_naive(const Eigen::MatrixXd& rest, const InfluenceWe
 
 /// Frames 0, stride, 2*stride, ... below `frames` (at most `max_frames` of them when > 0).
 inline std::vector<Index> every_nth_frame(Index frames, Index stride, Index max_frames = 0) {
-  if (stride < 1) throw invalid_input("drive.stride", "stride must be at least 1, got " + std::to_string(stride));
+  require_stride(stride);
   std::vector<Index> out;
   for (Index f = 0; f < frames && (max_frames <= 0 || Index(out.size()) < max_frames); f += stride) out.push_back(f);
   return out;

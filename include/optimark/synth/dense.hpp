@@ -21,20 +21,16 @@
 #include <string>
 
 #include "../errors.hpp"
+#include "../eval/random.hpp"
 #include "../types.hpp"
 
 namespace optimark {
 
 namespace detail {
-/// splitmix64: small, seedable, platform-independent.
+/// Uniform numbers from splitmix64 (eval/random.hpp): small, seedable, platform-independent.
 struct DenseRng {
   std::uint64_t state;
-  std::uint64_t next() {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
+  std::uint64_t next() { return splitmix64(state); }
   double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }  // [0, 1)
 };
 }  // namespace detail

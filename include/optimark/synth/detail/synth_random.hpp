@@ -10,19 +10,12 @@
 #include <cmath>
 #include <cstdint>
 
+#include "../../eval/random.hpp"
 #include "synth_fp_begin.hpp"
 
 namespace optimark {
 namespace detail {
 namespace synth {
-
-/// SplitMix64 (Steele, Lea & Flood 2014): expands one 64-bit seed into well-mixed words.
-inline std::uint64_t splitmix64(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
 
 constexpr double kPi = 3.141592653589793238462643383279502884;
 
