@@ -23,6 +23,14 @@ optimark::LayoutResult run_layout(const optimark::Capture& c, const optimark::Re
   return optimark::LayoutOptimizer<Scalar, Metric>(p).run(c, map);
 }
 
+template <typename Scalar>
+optimark::LayoutResult run_metric(const std::string& metric, const optimark::Capture& c,
+                                  const optimark::RegionMap& map, const optimark::LayoutParameters& p) {
+  if (metric == "pearson-mean") return run_layout<Scalar, optimark::PearsonMean>(c, map, p);
+  if (metric == "rv") return run_layout<Scalar, optimark::RvCoefficient>(c, map, p);
+  return run_layout<Scalar, optimark::PearsonSum>(c, map, p);
+}
+
 /// The symmetry plane for --mirror: from L/R name pairs when there are at least 3, else from
 /// the midline markers (--midline, or the built-in capture's).
 optimark::SymmetryPlane estimate_plane(const LayoutArgs& a, const Input& in, const optimark::SideTokens& tokens,
@@ -49,14 +57,8 @@ int run(const LayoutArgs& a) {
   p.refinement = a.refinement;
   p.target_count = a.target_count;
   p.pairwise_complete = a.pairwise;
-  const bool sum = a.metric == "pearson-sum";
-  optimark::LayoutResult result;
-  if (a.scalar == "float")
-    result = sum ? run_layout<float, optimark::PearsonSum>(in.capture, in.regions, p)
-                 : run_layout<float, optimark::PearsonMean>(in.capture, in.regions, p);
-  else
-    result = sum ? run_layout<double, optimark::PearsonSum>(in.capture, in.regions, p)
-                 : run_layout<double, optimark::PearsonMean>(in.capture, in.regions, p);
+  const optimark::LayoutResult result = a.scalar == "float" ? run_metric<float>(a.metric, in.capture, in.regions, p)
+                                                             : run_metric<double>(a.metric, in.capture, in.regions, p);
 
   std::vector<optimark::MirroredMarker> twins;
   json mirror_report;
@@ -134,8 +136,10 @@ Command add_layout_command(CLI::App& app) {
   auto* target = cmd->add_option("--target-count", args->target_count,
                                  "search the refinement factor giving K markers (or the closest count)");
   refine->excludes(target);
-  cmd->add_option("--metric", args->metric, "pearson-sum (default) or pearson-mean")
-      ->check(CLI::IsMember({"pearson-sum", "pearson-mean"}));
+  cmd->add_option("--metric", args->metric,
+                  "pearson-sum (default, the paper's), pearson-mean (pearson-sum / 3: the same clustering) "
+                  "or rv (RV coefficient of the markers' 3D trajectories)")
+      ->check(CLI::IsMember({"pearson-sum", "pearson-mean", "rv"}));
   cmd->add_option("--scalar", args->scalar, "correlation precision: double (default) or float")
       ->check(CLI::IsMember({"double", "float"}));
   cmd->add_flag("--pairwise", args->pairwise,

@@ -14,6 +14,18 @@
 // mean over axes (diagonal 1), PearsonPerAxis the three matrices themselves. Clustering needs
 // one matrix, so layouts accept metrics whose result_type is Matrix<Scalar>
 // (is_consolidating_metric).
+//
+// A metric that needs more than the per-axis correlations (the cross-axis covariances, say)
+// computes its matrix from the region sample itself instead of consolidate():
+//
+//   struct Metric {
+//     static constexpr const char* name;
+//     template <typename Scalar> using result_type = Matrix<Scalar>;
+//     template <typename Scalar, typename Kernel>
+//     Matrix<Scalar> similarity(const RegionSample<Scalar>& sample, Kernel& kernel) const;
+//   };
+//
+// (is_sample_metric). RvCoefficient is one: Escoufier's RV of two markers' 3D trajectories.
 #pragma once
 
 #include <Eigen/Core>
@@ -95,9 +107,11 @@ struct PearsonSum {
   result_type<Scalar> consolidate(AxisCorrelations<Scalar> r) const { return r[0] + r[1] + r[2]; }
 };
 
-/// Mean over axes: R = (r^x + r^y + r^z) / 3, values in [-1, 1], diagonal 1. Gives the same
-/// clusters as PearsonSum (a positive scaling of R and of its mean; rounding aside, at exact
-/// ties), on the familiar [-1, 1] scale. It exists to keep the metric seam honest.
+/// Mean over axes: R = (r^x + r^y + r^z) / 3, values in [-1, 1], diagonal 1. It is
+/// PearsonSum scaled by 1/3, and tau = f * mu scales with it, so it gives the same clustering
+/// as PearsonSum on every input (rounding aside, at exact ties): it shows the seam's plumbing
+/// (a second consolidating metric), not a different method. RvCoefficient is the metric that
+/// changes the clustering.
 struct PearsonMean {
   static constexpr const char* name = "pearson-mean";
   template <typename Scalar>
@@ -118,12 +132,92 @@ struct is_consolidating_metric<
     : std::is_same<decltype(std::declval<const Metric&>().consolidate(std::declval<AxisCorrelations<Scalar>>())),
                    Matrix<Scalar>> {};
 
-/// A region's consolidated correlation under `metric` (default PearsonSum).
+/// True when Metric computes its matrix from the region sample (see the top of this header).
+template <typename Metric, typename Scalar, typename Kernel = RankUpdateCovariance, typename = void>
+struct is_sample_metric : std::false_type {};
+template <typename Metric, typename Scalar, typename Kernel>
+struct is_sample_metric<Metric, Scalar, Kernel,
+                        std::void_t<decltype(std::declval<const Metric&>().similarity(
+                            std::declval<const RegionSample<Scalar>&>(), std::declval<Kernel&>()))>>
+    : std::is_same<decltype(std::declval<const Metric&>().similarity(std::declval<const RegionSample<Scalar>&>(),
+                                                                      std::declval<Kernel&>())),
+                   Matrix<Scalar>> {};
+
+/// True when a layout can cluster with Metric: one [m, m] matrix, by either route.
+template <typename Metric, typename Scalar, typename Kernel = RankUpdateCovariance>
+struct is_layout_metric
+    : std::bool_constant<is_consolidating_metric<Metric, Scalar>::value ||
+                         is_sample_metric<Metric, Scalar, Kernel>::value> {};
+
+/// Escoufier's RV coefficient of two markers' 3D displacement trajectories over the kept
+/// frames:
+///   RV_ij = tr(C_ij C_ji) / sqrt(tr(C_ii^2) tr(C_jj^2)) = ||C_ij||_F^2 / (||C_ii||_F ||C_jj||_F)
+/// with C_ij the 3x3 cross-covariance of markers i and j (C_ji = C_ij^T). Values in [0, 1],
+/// diagonal 1. Reading: how well one marker's centred 3D motion is a rotation and scaling of
+/// the other's, whatever the directions; two markers moving in step along perpendicular axes
+/// have RV 1 where every per-axis correlation is 0. Unlike PearsonSum it uses the cross-axis
+/// covariances (x of one marker with y of the other), so it changes the clustering.
+/// Zero-variance rule (as method.md step 3): a marker whose three coordinates are each constant
+/// over the kept frames (compared exactly, in Scalar) has RV 0 with every other marker and 1
+/// with itself. Results are clamped to [0, 1]. Cost: the covariance of all 3m coordinates,
+/// O(N (3m)^2) time and (3m)^2 memory; no matrix-free path.
+struct RvCoefficient {
+  static constexpr const char* name = "rv";
+  template <typename Scalar>
+  using result_type = Matrix<Scalar>;
+
+  template <typename Scalar, typename Kernel>
+  Matrix<Scalar> similarity(const RegionSample<Scalar>& sample, Kernel& kernel) const {
+    const Index m = sample.marker_count(), n = sample.frame_count();
+    // All coordinates side by side: column a*m + j = marker j's axis a.
+    Matrix<Scalar> all(n, 3 * m);
+    for (Index a = 0; a < 3; ++a) all.middleCols(a * m, m) = sample.axis[std::size_t(a)];
+    Matrix<Scalar> C;
+    kernel.compute(all, C);
+    // ||C_ij||_F^2 accumulated in double: nine products, but float covariances of mm^2 values.
+    const auto block_sq = [&](Index i, Index j) {
+      double s = 0;
+      for (Index a = 0; a < 3; ++a)
+        for (Index b = 0; b < 3; ++b) {
+          const double c = double(C(a * m + i, b * m + j));
+          s += c * c;
+        }
+      return s;
+    };
+    Eigen::VectorXd norm(m);  // ||C_ii||_F, 0 for a marker that does not move
+    for (Index j = 0; j < m; ++j) {
+      bool constant = n == 0;
+      if (!constant) {
+        constant = true;
+        for (Index a = 0; a < 3; ++a) {
+          const auto col = sample.axis[std::size_t(a)].col(j);
+          constant = constant && col.maxCoeff() == col.minCoeff();
+        }
+      }
+      norm(j) = constant ? 0.0 : std::sqrt(block_sq(j, j));
+    }
+    Matrix<Scalar> R(m, m);
+    for (Index j = 0; j < m; ++j) {
+      R(j, j) = Scalar(1);
+      for (Index i = 0; i < j; ++i) {  // one triangle, mirrored: R is exactly symmetric
+        const double d = norm(i) * norm(j);
+        R(i, j) = R(j, i) = d > 0 ? Scalar(std::clamp(block_sq(i, j) / d, 0.0, 1.0)) : Scalar(0);
+      }
+    }
+    return R;
+  }
+};
+
+/// A region's similarity matrix under `metric` (default PearsonSum): the consolidated per-axis
+/// correlations, or the metric's own matrix for a sample metric.
 template <typename Metric = PearsonSum, typename Scalar, typename Kernel = RankUpdateCovariance>
 typename Metric::template result_type<Scalar> correlation(const RegionSample<Scalar>& sample,
                                                           const Metric& metric = {},
                                                           Kernel&& kernel = {}) {
-  return metric.consolidate(pearson_per_axis(sample, kernel));
+  if constexpr (is_sample_metric<Metric, Scalar, std::remove_reference_t<Kernel>>::value)
+    return metric.similarity(sample, kernel);
+  else
+    return metric.consolidate(pearson_per_axis(sample, kernel));
 }
 
 /// Method step 5: the mean of R_ij over i != j, accumulated in double. 0 when m = 1.

@@ -153,16 +153,24 @@ template <typename Scalar = double, typename Metric = PearsonSum,
 class LayoutOptimizer {
   static_assert(std::is_same<Scalar, float>::value || std::is_same<Scalar, double>::value,
                 "LayoutOptimizer: Scalar must be float or double");
-  static_assert(is_consolidating_metric<Metric, Scalar>::value,
-                "LayoutOptimizer: the metric must consolidate the per-axis correlations into one "
-                "matrix (consolidate() returning Matrix<Scalar>): clustering needs one similarity "
-                "per marker pair. PearsonPerAxis gives three; use PearsonSum or PearsonMean.");
+  static_assert(is_layout_metric<Metric, Scalar, Kernel>::value,
+                "LayoutOptimizer: the metric must give one matrix, by consolidating the per-axis "
+                "correlations (consolidate() returning Matrix<Scalar>) or from the sample "
+                "(similarity(sample, kernel)): clustering needs one similarity per marker pair. "
+                "PearsonPerAxis gives three; use PearsonSum, PearsonMean or RvCoefficient.");
+  static constexpr bool sample_metric = is_sample_metric<Metric, Scalar, Kernel>::value;
 
  public:
   explicit LayoutOptimizer(LayoutParameters parameters = {}, Metric metric = {},
                            ClusterPolicy policy = {})
       : parameters_(parameters), metric_(std::move(metric)), policy_(std::move(policy)) {
     detail::validate_parameters(parameters_);
+    // Pairwise-complete gaps give per-axis correlations only; a sample metric needs the
+    // complete frames.
+    if (sample_metric && parameters_.pairwise_complete)
+      throw invalid_input("parameters.pairwise_metric",
+                          std::string("metric '") + Metric::name +
+                              "' needs complete frames: it cannot run with pairwise-complete gaps");
   }
 
   const LayoutParameters& parameters() const { return parameters_; }
@@ -182,7 +190,7 @@ class LayoutOptimizer {
       if (parameters_.pairwise_complete) {
         AxisCorrelations<Scalar> r;
         for (std::size_t ax = 0; ax < 3; ++ax) r[ax] = pearson_pairwise_complete(a.sample.axis[ax]);
-        a.similarity = metric_.consolidate(std::move(r));
+        if constexpr (!sample_metric) a.similarity = metric_.consolidate(std::move(r));
       } else {
         a.similarity = correlation(a.sample, metric_, kernel);
       }

@@ -1,5 +1,6 @@
 // The optimark command-line tool end to end: a small CSV through `layout`, the built-in
 // capture through `synth` and back, determinism, and every error path's exit code 2.
+#include <cmath>
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
@@ -97,6 +98,8 @@ TEST_SUITE("cli") {
     expect_error(run_cli("layout --quiet --input " + q(csv) + " --stride 1 --target-count 9"), "exceeds the 4 markers");
     expect_error(run_cli("layout --quiet --input " + q(csv) + " --refinement 1 --target-count 2"), "excludes");
     expect_error(run_cli("layout --quiet --input " + q(csv) + " --metric bogus"), "--metric");
+    expect_error(run_cli("layout --quiet --input " + q(csv) + " --stride 1 --metric rv --pairwise"),
+                 "[optimark.parameters.pairwise_metric]");
     expect_error(run_cli("layout --quiet --input " + q(temp_path("x.xyz"))), "[optimark.io.unknown_format]");
     expect_error(run_cli("frobnicate"), "unknown command 'frobnicate'");
 

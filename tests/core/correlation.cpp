@@ -5,6 +5,7 @@
 #include <optimark/sample.hpp>
 
 #include <cmath>
+#include <type_traits>
 #include <doctest/doctest.h>
 
 #include "fixtures.hpp"
@@ -86,5 +87,81 @@ TEST_SUITE("correlation") {
     CHECK(optimark::is_consolidating_metric<optimark::PearsonSum, double>::value);
     CHECK(optimark::is_consolidating_metric<optimark::PearsonMean, float>::value);
     CHECK_FALSE(optimark::is_consolidating_metric<optimark::PearsonPerAxis, double>::value);
+  }
+
+  TEST_CASE("the metric trait tells which metrics compute from the sample") {
+    CHECK(optimark::is_sample_metric<optimark::RvCoefficient, double>::value);
+    CHECK(optimark::is_sample_metric<optimark::RvCoefficient, float>::value);
+    CHECK_FALSE(optimark::is_sample_metric<optimark::PearsonSum, double>::value);
+    CHECK_FALSE(optimark::is_consolidating_metric<optimark::RvCoefficient, double>::value);
+    CHECK(optimark::is_layout_metric<optimark::RvCoefficient, double>::value);
+    CHECK(optimark::is_layout_metric<optimark::PearsonMean, double>::value);
+    CHECK_FALSE(optimark::is_layout_metric<optimark::PearsonPerAxis, double>::value);
+  }
+
+  TEST_CASE("RV coefficient of the hand capture by hand") {
+    // Centred (t' = t - 1.5): a = t'(1, 0, 1), b = t'(2, 1, 1), c = t'(-1, 1, 1), so C_ij = var(t')
+    // u_i u_j^T for those three and RV = |u_i|^2 |u_j|^2 / (|u_i|^2 |u_j|^2) = 1: one signal, three
+    // directions. d = (w, -t', t') with w = -.5 .5 -.5 .5: var t' = 5/4, var w = 1/4, cov(w, t') = 1/4,
+    // ||C_dd||_F^2 = 105/16, ||C_id||_F^2 = |u_i|^2 (1/16 + 25/16 + 25/16) = |u_i|^2 51/16, and
+    // ||C_ii||_F = 5/4 |u_i|^2, so RV_id = (51/16) / (5/4 sqrt(105)/4) = 51 / (5 sqrt(105)).
+    const auto R = optimark::correlation(hand_sample(), optimark::RvCoefficient{});
+    const double rv_d = 51.0 / (5.0 * std::sqrt(105.0));
+    const double expected[4][4] = {{1, 1, 1, rv_d}, {1, 1, 1, rv_d}, {1, 1, 1, rv_d}, {rv_d, rv_d, rv_d, 1}};
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) CHECK(R(i, j) == doctest::Approx(expected[i][j]).epsilon(1e-12));
+    // PearsonSum on the same capture sees a-c as uncorrelated (x: -1, y: a constant, z: +1).
+    CHECK(optimark::correlation(hand_sample())(0, 2) == doctest::Approx(0.0));
+  }
+
+  TEST_CASE_TEMPLATE("RV coefficient equals its naive definition (loops over frames)", Scalar, float, double) {
+    const auto c = fixtures::random_capture(9, 60, 11);
+    const auto sample = optimark::sample_region<Scalar>(
+        c, optimark::resolve_regions(c, optimark::RegionMap::single(c)).regions[0], 2);
+    const auto R = optimark::correlation(sample, optimark::RvCoefficient{});
+    const Index m = sample.marker_count(), n = sample.frame_count();
+    // C_ij(a, b) = 1/N sum_t (x_i^a(t) - mean) (x_j^b(t) - mean), in double from the sample.
+    const auto cross = [&](Index i, Index j) {
+      Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) {
+          double mi = 0, mj = 0;
+          for (Index t = 0; t < n; ++t) {
+            mi += double(sample.axis[std::size_t(a)](t, i));
+            mj += double(sample.axis[std::size_t(b)](t, j));
+          }
+          mi /= double(n);
+          mj /= double(n);
+          for (Index t = 0; t < n; ++t)
+            C(a, b) += (double(sample.axis[std::size_t(a)](t, i)) - mi) * (double(sample.axis[std::size_t(b)](t, j)) - mj);
+          C(a, b) /= double(n);
+        }
+      return C;
+    };
+    const double tol = std::is_same<Scalar, float>::value ? 1e-4 : 1e-12;
+    for (Index i = 0; i < m; ++i)
+      for (Index j = 0; j < m; ++j) {
+        const Eigen::Matrix3d Cij = cross(i, j), Cji = cross(j, i), Cii = cross(i, i), Cjj = cross(j, j);
+        const double naive = (Cij * Cji).trace() / std::sqrt((Cii * Cii).trace() * (Cjj * Cjj).trace());
+        CHECK(double(R(i, j)) == doctest::Approx(naive).epsilon(tol));
+        CHECK(R(i, j) == R(j, i));
+      }
+  }
+
+  TEST_CASE_TEMPLATE("RV zero-variance rule: a marker that does not move", Scalar, float, double) {
+    // b stands still; a and c move (c along y only: one moving axis is enough).
+    const auto c = fixtures::capture_from({"a", "b", "c"}, {{{{0, 1, 3, 2}, {1, 0, 1, 0}, {2, 2, 2, 2}}},
+                                                            {{{7, 7, 7, 7}, {8, 8, 8, 8}, {9, 9, 9, 9}}},
+                                                            {{{4, 4, 4, 4}, {0, 2, 1, 3}, {5, 5, 5, 5}}}});
+    const auto sample = optimark::sample_region<Scalar>(
+        c, optimark::resolve_regions(c, optimark::RegionMap::single(c)).regions[0], 1);
+    const auto R = optimark::correlation(sample, optimark::RvCoefficient{});
+    CHECK(R(1, 1) == Scalar(1));
+    CHECK(R(0, 1) == Scalar(0));
+    CHECK(R(1, 0) == Scalar(0));
+    CHECK(R(2, 1) == Scalar(0));
+    CHECK(R(2, 2) == Scalar(1));
+    CHECK(R(0, 2) > Scalar(0));
+    CHECK(R(0, 2) <= Scalar(1));
   }
 }

@@ -154,6 +154,46 @@ TEST_SUITE("layout") {
     CHECK(cluster_sets(naive) == cluster_sets(sum));
   }
 
+  TEST_CASE("the RV metric changes the clustering where PearsonMean cannot") {
+    // s and u: two orthogonal zero-mean signals. a = 3s along x, b = s along y, c = 2u along x,
+    // d = u along y, e = s along x and y. Per axis, a-b and c-d never move on a shared axis, so
+    // PearsonSum is 1 for e-a and e-b and 0 elsewhere: mu = 2/10, tau = 0.2. Greedy by
+    // displacement (a 6, c 4, e 2.83, b 2, d 2 mm): {a, e}, {c}, {b}, {d}. RV sees one signal
+    // per pair whatever the direction: a-b, a-e, b-e and c-d are 1, the rest 0, mu = 4/10:
+    // {a, b, e}, {c, d}. PearsonMean is PearsonSum / 3 (tau too): PearsonSum's clusters.
+    const std::vector<double> s{1, -1, 1, -1}, u{1, 1, -1, -1};
+    const auto add = [](const std::vector<double>& v, double k, double offset) {
+      std::vector<double> out;
+      for (double x : v) out.push_back(k * x + offset);
+      return out;
+    };
+    const std::vector<double> rest(4, 0.0);
+    const auto capture = fixtures::capture_from(
+        {"a", "b", "c", "d", "e"}, {{{add(s, 3, 10), add(rest, 0, 20), add(rest, 0, 30)}},
+                                    {{add(rest, 0, 40), add(s, 1, 50), add(rest, 0, 60)}},
+                                    {{add(u, 2, 70), add(rest, 0, 80), add(rest, 0, 90)}},
+                                    {{add(rest, 0, 100), add(u, 1, 110), add(rest, 0, 120)}},
+                                    {{add(s, 1, 130), add(s, 1, 140), add(rest, 0, 150)}}});
+    const auto map = optimark::RegionMap::single(capture);
+    using Set = std::set<std::pair<std::string, std::set<std::string>>>;
+    const auto sum = optimark::compute_layout(capture, map, every_frame());
+    CHECK(sum.regions[0].mean_correlation == doctest::Approx(0.2));
+    CHECK(cluster_sets(sum) == Set{{"a", {"a", "e"}}, {"c", {"c"}}, {"b", {"b"}}, {"d", {"d"}}});
+    const auto mean = optimark::LayoutOptimizer<double, optimark::PearsonMean>(every_frame()).run(capture, map);
+    CHECK(cluster_sets(mean) == cluster_sets(sum));
+    const auto rv = optimark::LayoutOptimizer<double, optimark::RvCoefficient>(every_frame()).run(capture, map);
+    CHECK(rv.metric == "rv");
+    CHECK(rv.regions[0].mean_correlation == doctest::Approx(0.4));
+    CHECK(cluster_sets(rv) == Set{{"a", {"a", "b", "e"}}, {"c", {"c", "d"}}});
+    const auto rv_float = optimark::LayoutOptimizer<float, optimark::RvCoefficient>(every_frame()).run(capture, map);
+    CHECK(cluster_sets(rv_float) == cluster_sets(rv));
+    // A sample metric needs complete frames: no pairwise-complete mode.
+    auto pairwise = every_frame();
+    pairwise.pairwise_complete = true;
+    CHECK_THROWS_WITH_AS(optimark::LayoutOptimizer<double, optimark::RvCoefficient>(pairwise),
+                         doctest::Contains("[optimark.parameters.pairwise_metric]"), optimark::invalid_input);
+  }
+
   TEST_CASE("a constant marker stands alone") {
     // The zero-variance rule makes a marker that never moves correlate 0 with everything:
     // with a positive threshold it joins no cluster and no cluster joins it.
