@@ -6,7 +6,7 @@
 
 #include <optimark/clean/gap_fill.hpp>
 #include <optimark/io/capture_file.hpp>
-#include <optimark/io/detail/file_io.hpp>
+#include <optimark/io/files.hpp>
 #include <optimark/io/json.hpp>
 #include <optimark/clean/stabilize.hpp>
 #include <optimark/synth/face.hpp>
@@ -51,7 +51,7 @@ std::vector<std::string> split_names(const std::string& list) {
 }
 
 void write_output(const Log& log, const std::string& path, const std::string& text) {
-  optimark::io::detail::write_file_atomically(path, text);
+  optimark::io::write_file(path, text);
   log("wrote %s", path.c_str());
 }
 
@@ -112,6 +112,7 @@ void Preprocess::apply(Input& in, const Log& log) {
       if (filled.report.filled_per_marker[m] > 0)
         per_marker[in.capture.marker_names[m]] = filled.report.filled_per_marker[m];
     report["gap_filling"]["samples_filled_per_marker"] = per_marker;
+    samples_filled_per_marker = filled.report.filled_per_marker;
     in.capture = std::move(filled.capture);
   }
   if (stabilize != "none") {

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -77,6 +78,8 @@ struct Preprocess {
   optimark::Index fill_gaps = 0;
   bool regions_by_prefix = false;
   json report = json::object();  // what was done, for the JSON outputs
+  /// With --fill-gaps: samples filled, by capture marker index (the layout report's per-region sums).
+  std::optional<std::vector<optimark::Index>> samples_filled_per_marker;
 
   /// Adds --input, --regions, --regions-by-prefix, --stabilize, --fill-gaps, --fill-method.
   void add_options(CLI::App* app);

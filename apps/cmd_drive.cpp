@@ -28,8 +28,8 @@ struct DriveArgs {
 
 int run(const DriveArgs& a) {
   const Log log{a.quiet};
-  const std::string ext = optimark::io::detail::lower_extension(a.out);
-  if (ext != ".gltf" && ext != ".glb" && ext != ".obj")
+  const std::string ext = optimark::io::extension_of(a.out);
+  if (ext != "gltf" && ext != "glb" && ext != "obj")
     throw optimark::invalid_input("cli.drive_out", "--out must end in .gltf, .glb or .obj (an OBJ sequence), got '" +
                                                        a.out + "'");
   refuse_overwrite(a.out, {a.pre.input, a.pre.regions, a.layout, a.mesh, a.weights});
@@ -48,7 +48,7 @@ int run(const DriveArgs& a) {
   const optimark::DrivenSequence seq = optimark::drive(mesh.vertices, w, tracks, frames);
   log("drove %lld vertices by %zu layout markers over %zu frame(s) (stride %lld)",
       static_cast<long long>(mesh.vertex_count()), w.markers.size(), frames.size(), static_cast<long long>(a.stride));
-  if (ext == ".obj") {
+  if (ext == "obj") {
     const std::string stem = a.out.substr(0, a.out.size() - 4);
     std::vector<std::string> paths;
     for (std::size_t i = 0; i < seq.frames.size(); ++i) {

@@ -60,8 +60,8 @@ int run(const LayoutArgs& a) {
   const optimark::LayoutResult result = a.scalar == "float" ? run_metric<float>(a.metric, in.capture, in.regions, p)
                                                              : run_metric<double>(a.metric, in.capture, in.regions, p);
 
+  optimark::io::LayoutReportOptions report;
   std::vector<optimark::MirroredMarker> twins;
-  json mirror_report;
   if (a.mirror) {
     optimark::SideTokens tokens;
     const auto comma = a.side_tokens.find(',');
@@ -73,7 +73,7 @@ int run(const LayoutArgs& a) {
     twins = optimark::mirror_layout(result, in.capture, plane, a.mirror_tolerance, tokens);
     log("mirrored: plane from %s (%lld markers, RMS %.3f mm), %zu twin(s)", plane.method.c_str(),
         static_cast<long long>(plane.markers_used), plane.rms_mm, twins.size());
-    mirror_report = optimark::io::mirror_to_json(plane, twins, a.mirror_tolerance);
+    report.mirror = optimark::io::LayoutReportOptions::Mirror{plane, twins, a.mirror_tolerance};
   }
 
   if (!result.excluded.empty())
@@ -90,28 +90,10 @@ int run(const LayoutArgs& a) {
                 static_cast<long long>(a.target_count), static_cast<long long>(result.target.achieved));
 
   if (!a.json_out.empty()) {
-    json j = optimark::io::layout_to_json(result, in.capture);
-    j["parameters"]["gaps"] = a.pairwise ? "pairwise-complete" : "listwise";
-    for (const auto& item : pre.report.items()) j[item.key()] = item.value();
-    if (pre.report.contains("gap_filling")) {
-      // Per region: how many of its samples the gap filling supplied.
-      const json& per_marker = pre.report["gap_filling"]["samples_filled_per_marker"];
-      for (auto& region : j["regions"]) {
-        long long filled = 0;
-        for (const auto& name : region["markers"])
-          if (per_marker.contains(name.get<std::string>())) filled += per_marker[name.get<std::string>()].get<long long>();
-        region["samples_filled"] = filled;
-      }
-    }
-    if (a.mirror) {
-      j["mirror"] = mirror_report;
-      for (const auto& t : twins)
-        j["layout"].push_back({{"name", t.name},
-                               {"region", t.region},
-                               {"position", {t.position.x(), t.position.y(), t.position.z()}},
-                               {"mirror_of", t.mirror_of}});
-    }
-    write_output(log, a.json_out, j.dump(2) + "\n");
+    report.sections = pre.report;
+    report.samples_filled_per_marker = pre.samples_filled_per_marker;
+    const auto text = optimark::io::format_layout_json(optimark::io::layout_report(result, in.capture, report));
+    write_output(log, a.json_out, text);
   }
   if (!a.svg_out.empty()) {
     optimark::SvgOptions o;

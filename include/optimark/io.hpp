@@ -6,6 +6,7 @@
 #include "io/c3d.hpp"
 #include "io/capture_file.hpp"
 #include "io/csv.hpp"
+#include "io/files.hpp"
 #include "io/maya_ascii.hpp"
 #include "io/obj.hpp"
 #include "io/trc.hpp"

@@ -132,8 +132,9 @@ TEST_SUITE("cli") {
     const auto csv = temp_path("conv.csv"), c3d = temp_path("conv.c3d"), trc = temp_path("conv.trc"),
                back = temp_path("conv_back.csv");
     write_text(csv, kHandCsv);
-    REQUIRE(run_cli("convert -q --input " + q(csv) + " --output " + q(c3d)).exit_code == 0);
-    REQUIRE(run_cli("convert -q --input " + q(c3d) + " --output " + q(trc)).exit_code == 0);
+    REQUIRE(run_cli("convert -q --input " + q(csv) + " --out " + q(c3d)).exit_code == 0);
+    REQUIRE(run_cli("convert -q --input " + q(c3d) + " --out " + q(trc)).exit_code == 0);
+    // --output is --out's alias (its former name).
     const auto r = run_cli("convert -q --input " + q(trc) + " --output " + q(back));
     INFO(r.output);
     REQUIRE(r.exit_code == 0);
@@ -145,9 +146,21 @@ TEST_SUITE("cli") {
     REQUIRE(j.exit_code == 0);
     const auto layout = nlohmann::json::parse(read_text(conv_json));
     CHECK(layout["regions"][0]["clusters"][0]["members"] == nlohmann::json({"a", "b", "c"}));
+    // The RV metric on the hand capture (tests/core/correlation.cpp): a, b, c share one signal
+    // (RV 1), d's RV with each is 51 / (5 sqrt 105) = 0.99542, so mu = (3 + 3 * 0.99542) / 6 =
+    // 0.99771 > 0.99542: b (largest displacement, sqrt 54 mm) takes a and c, d stands alone.
+    const auto rv_json = temp_path("conv_rv.json");
+    REQUIRE(run_cli("layout -q --input " + q(c3d) + " --stride 1 --metric rv --json " + q(rv_json)).exit_code == 0);
+    const auto rv = nlohmann::json::parse(read_text(rv_json));
+    CHECK(rv["parameters"]["metric"] == "rv");
+    CHECK(rv["regions"][0]["mean_correlation"].get<double>() == doctest::Approx((3 + 3 * 51 / (5 * std::sqrt(105.0))) / 6));
+    REQUIRE(rv["regions"][0]["clusters"].size() == 2);
+    CHECK(rv["regions"][0]["clusters"][0]["representative"] == "b");
+    CHECK(rv["regions"][0]["clusters"][0]["members"] == nlohmann::json({"a", "b", "c"}));
+    CHECK(rv["regions"][0]["clusters"][1]["members"] == nlohmann::json({"d"}));
     // The input is never an output.
     const std::string before = read_text(csv);
-    const auto refused = run_cli("convert -q --input " + q(csv) + " --output " + q(csv));
+    const auto refused = run_cli("convert -q --input " + q(csv) + " --out " + q(csv));
     CHECK(refused.exit_code == 2);
     CHECK(refused.output.find("refusing to overwrite") != std::string::npos);
     CHECK(read_text(csv) == before);

@@ -1,6 +1,7 @@
 // Tests of io/json.hpp: the regions file and the layout report's contract shape.
 #include <optimark/io/json.hpp>
 #include <optimark/layout.hpp>
+#include <optimark/rig/mirror.hpp>
 
 #include <doctest/doctest.h>
 
@@ -55,5 +56,67 @@ TEST_SUITE("json") {
     CHECK(j["layout"][0]["region"] == "face");
     CHECK(j["layout"][0]["position"] == nlohmann::ordered_json({0.0, 1.0, 0.0}));
     CHECK(j["excluded"].is_array());
+  }
+
+  TEST_CASE("a layout report read back and written again gives the same bytes (twins, target, sections)") {
+    const auto capture = fixtures::random_capture(12, 40, 7);
+    optimark::LayoutParameters p;
+    p.stride = 2;
+    p.target_count = 5;
+    const auto result = optimark::compute_layout(capture, optimark::RegionMap::single(capture, "face"), p);
+    optimark::SymmetryPlane plane;
+    plane.normal = Eigen::Vector3d(0.6, 0.8, 0.0);  // unit, but normalising it again may move the last bit
+    plane.offset = 1000.25;
+    plane.method = "midline";
+    plane.markers_used = 3;
+    plane.rms_mm = 0.1;
+    const auto twins = optimark::mirror_layout(result, capture, plane, 1.0);
+    REQUIRE(!twins.empty());
+    optimark::io::LayoutReportOptions o;
+    o.mirror = optimark::io::LayoutReportOptions::Mirror{plane, twins, 1.0};
+    o.sections["stabilization"] = {{"markers", {"m0", "m1"}}, {"rms_residual_mm", 0.125}};
+    std::vector<optimark::Index> filled(std::size_t(capture.markers()), 0);
+    filled[0] = 3;
+    filled[11] = 4;
+    o.samples_filled_per_marker = filled;
+    const std::string text = optimark::io::format_layout_json(optimark::io::layout_report(result, capture, o));
+    const auto back = optimark::io::parse_layout_json(text, "l.json");
+    CHECK(optimark::io::format_layout_json(back) == text);
+    // And what was read is what was written.
+    CHECK(back.target_count == 5);
+    CHECK(back.layout.size() == result.layout.size() + twins.size());
+    CHECK(back.layout.back().mirror_of == twins.back().mirror_of);
+    CHECK(back.regions[0].samples_filled == 7);
+    CHECK(back.has_plane);
+    CHECK(back.plane_as_written.normal == plane.normal);
+    CHECK(back.sections.contains("stabilization"));
+    const auto j = nlohmann::ordered_json::parse(text);
+    std::vector<std::string> keys;
+    for (const auto& item : j.items()) keys.push_back(item.key());
+    CHECK(keys == std::vector<std::string>{"optimark_version", "input", "target", "parameters", "regions", "layout",
+                                           "excluded", "stabilization", "mirror"});
+    CHECK(j["mirror"]["twins"].size() == twins.size());
+    CHECK(j["mirror"]["twins"][0]["name"] == twins[0].name);
+    // Unknown "parameters" keys survive the round trip too (a newer writer's option).
+    auto edited = j;
+    edited["parameters"]["threads"] = 4;
+    const std::string text2 = edited.dump(2) + "\n";
+    CHECK(optimark::io::format_layout_json(optimark::io::parse_layout_json(text2)) == text2);
+  }
+
+  TEST_CASE("a layout report refuses extra sections that would replace its own, and mistyped fields") {
+    const auto capture = fixtures::hand_capture();
+    const auto result = optimark::compute_layout(capture, optimark::RegionMap::single(capture, "face"));
+    optimark::io::LayoutReportOptions o;
+    o.sections["regions"] = 1;
+    CHECK_THROWS_WITH_AS(optimark::io::layout_report(result, capture, o),
+                         doctest::Contains("[optimark.layout_json.section]"), optimark::invalid_input);
+    o.sections = nlohmann::ordered_json::object();
+    o.samples_filled_per_marker = std::vector<optimark::Index>{1};
+    CHECK_THROWS_WITH_AS(optimark::io::layout_report(result, capture, o),
+                         doctest::Contains("[optimark.layout_json.samples_filled]"), optimark::invalid_input);
+    CHECK_THROWS_WITH_AS(
+        optimark::io::parse_layout_json(R"({"regions": [], "layout": [], "parameters": {"stride": "5"}})", "l.json"),
+        doctest::Contains("parameters: \"stride\" must be an integer"), optimark::parse_error);
   }
 }

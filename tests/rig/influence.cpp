@@ -294,11 +294,9 @@ TEST_SUITE("eval") {
     plane.offset = -5;
     plane.method = "midline";
     const auto twins = mirror_layout(result, c, plane, 1.0);
-    auto j = io::layout_to_json(result, c);
-    j["mirror"] = io::mirror_to_json(plane, twins, 1.0);
-    for (const auto& t : twins)
-      j["layout"].push_back({{"name", t.name}, {"region", t.region}, {"position", {t.position.x(), t.position.y(), t.position.z()}},
-                             {"mirror_of", t.mirror_of}});
+    io::LayoutReportOptions options;
+    options.mirror = io::LayoutReportOptions::Mirror{plane, twins, 1.0};
+    const auto j = io::layout_to_json(result, c, options);
     const io::LayoutReport r = io::parse_layout_json(j.dump(), "l.json");
     CHECK(r.frames == 4);
     CHECK(r.markers == 4);

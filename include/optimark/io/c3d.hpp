@@ -704,7 +704,7 @@ inline C3DFile parse_c3d(const std::string& bytes, const std::string& name,
 
 /// Reads a C3D file with its header facts and parameter tree. Throws io_error, parse_error.
 inline C3DFile load_c3d(const std::string& path, const C3DReadOptions& options = {}) {
-  return parse_c3d(detail::read_file_bytes(path), path, options);
+  return parse_c3d(read_file(path), path, options);
 }
 
 /// Reads a C3D file as a Capture (positions [T, 3*M] in mm, NaN = missing). See C3DFile.
@@ -984,7 +984,7 @@ inline std::string write_c3d_buffer(const Capture& capture, const C3DWriteOption
 /// Throws invalid_input, io_error.
 inline void write_c3d(const std::string& path, const Capture& capture,
                       const C3DWriteOptions& options = {}) {
-  detail::write_file_atomically(path, write_c3d_buffer(capture, options));
+  write_file(path, write_c3d_buffer(capture, options));
 }
 
 /// Writes `file` back with its own storage, scale, units, first frame and camera masks:

@@ -10,20 +10,13 @@
 #include "../errors.hpp"
 #include "../types.hpp"
 #include "c3d.hpp"
-#include "detail/text.hpp"
 #include "csv.hpp"
+#include "files.hpp"
 #include "maya_ascii.hpp"
 #include "trc.hpp"
 
 namespace optimark {
 namespace io {
-
-/// Lower-case extension of a path, without the dot ("csv"), or "".
-inline std::string extension_of(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  if (!e.empty() && e[0] == '.') e.erase(0, 1);
-  return detail::to_lower(e);
-}
 
 /// A capture read from `path`, with any warnings the reader had.
 struct CaptureReadResult {

@@ -266,7 +266,7 @@ inline CsvReadResult parse_csv(const std::string& text, const std::string& name 
 
 /// Reads a wide-CSV file (see the top of this header).
 inline CsvReadResult read_csv(const std::string& path, double default_frame_rate = 60.0) {
-  return parse_csv(detail::read_file_bytes(path), path, default_frame_rate);
+  return parse_csv(read_file(path), path, default_frame_rate);
 }
 
 /// Wide-CSV text of a capture.
@@ -299,7 +299,7 @@ inline std::string format_csv(const Capture& capture) {
 
 /// Writes a capture as wide CSV (atomically: temporary file, then rename).
 inline void write_csv(const std::string& path, const Capture& capture) {
-  detail::write_file_atomically(path, format_csv(capture));
+  write_file(path, format_csv(capture));
 }
 
 }  // namespace io

@@ -386,7 +386,7 @@ inline GltfMesh gltf_mesh_from_bytes(const std::string& bytes, const std::string
 inline GltfMesh read_gltf_mesh(const std::string& path, double mm_per_unit = gltf_mm_per_unit) {
   detail::check_mm_per_unit(mm_per_unit, "reading '" + path + "'");
   const std::string base = std::filesystem::path(path).parent_path().string();
-  return detail::gltf_mesh_from_bytes(detail::read_file_bytes(path), path, &base, mm_per_unit);
+  return detail::gltf_mesh_from_bytes(read_file(path), path, &base, mm_per_unit);
 }
 
 /// Parses glTF bytes held in memory (.gltf text, or .glb when they start with "glTF"); `name`
@@ -572,7 +572,7 @@ inline Mesh read_gltf(const std::string& path, double mm_per_unit = gltf_mm_per_
 inline void write_gltf_animation(const std::string& path, const Mesh& mesh, const DrivenSequence& sequence,
                                  double mm_per_unit = gltf_mm_per_unit) {
   const bool glb = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
-  detail::write_file_atomically(path, gltf_animation_to_string(mesh, sequence, glb, "optimark_face", mm_per_unit));
+  write_file(path, gltf_animation_to_string(mesh, sequence, glb, "optimark_face", mm_per_unit));
 }
 
 }  // namespace io

@@ -11,10 +11,15 @@
 //   regions file's order, clusters in creation order, members after reallocation including
 //   the representative, in the region's marker order. Positions in mm at the rest frame.
 //   With --mirror, "layout" also holds the twins (with "mirror_of") and "mirror" the plane.
-//   Read back with parse_layout_json / read_layout_json (LayoutReport).
+//   With gap filling, each region also holds "samples_filled". Further top-level sections
+//   (the CLI's pre-processing report) come after "excluded", "mirror" last.
+//   In memory: LayoutReport, built by layout_report(result, capture, options), written by
+//   layout_to_json / format_layout_json / write_layout_json, read back by parse_layout_json /
+//   read_layout_json; read then written, a report gives the same bytes.
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -81,7 +86,7 @@ inline RegionMap parse_regions_json(const std::string& text, const std::string& 
 }
 
 inline RegionMap read_regions_json(const std::string& path) {
-  return parse_regions_json(detail::read_file_bytes(path), path);
+  return parse_regions_json(read_file(path), path);
 }
 
 inline ordered_json regions_to_json(const RegionMap& map) {
@@ -91,104 +96,221 @@ inline ordered_json regions_to_json(const RegionMap& map) {
 }
 
 inline void write_regions_json(const std::string& path, const RegionMap& map) {
-  detail::write_file_atomically(path, regions_to_json(map).dump(2) + "\n");
+  write_file(path, regions_to_json(map).dump(2) + "\n");
 }
 
-/// The layout report (see the top of this header). `capture` is the one the layout was
-/// computed from.
-inline ordered_json layout_to_json(const LayoutResult& result, const Capture& capture) {
-  ordered_json j;
-  j["optimark_version"] = version_string;
-  j["input"] = {{"source", capture.source},
-                {"frames", capture.frames()},
-                {"markers", capture.markers()},
-                {"frame_rate", capture.frame_rate}};
-  ordered_json params = {{"stride", result.parameters.stride},
-                         {"refinement", result.refinement},
-                         {"metric", result.metric}};
-  if (result.parameters.target_count > 0) {
-    params["target_count"] = result.parameters.target_count;
-    j["target"] = {{"requested", result.target.requested},
-                   {"achieved", result.target.achieved},
-                   {"exact", result.target.exact},
-                   {"refinement_candidates_tried", result.target.candidates}};
-  }
-  j["parameters"] = params;
-  ordered_json regions = ordered_json::array();
-  for (const RegionLayout& r : result.regions) {
-    ordered_json clusters = ordered_json::array();
-    for (const Cluster& c : r.clustering.clusters) {
-      ordered_json members = ordered_json::array();
-      for (Index m : c.members) members.push_back(r.markers[std::size_t(m)]);
-      clusters.push_back({{"representative", r.markers[std::size_t(c.representative)]},
-                          {"members", members}});
-    }
-    regions.push_back({{"name", r.name},
-                       {"markers", r.markers},
-                       {"frames_sampled", r.frames_sampled},
-                       {"frames_used", r.frames_used},
-                       {"frames_dropped", r.frames_sampled - r.frames_used},
-                       {"rest_frame", r.rest_frame},
-                       {"mean_correlation", r.mean_correlation},
-                       {"threshold", r.threshold},
-                       {"clusters", clusters}});
-  }
-  j["regions"] = regions;
-  ordered_json layout = ordered_json::array();
-  for (const LayoutMarker& m : result.layout)
-    layout.push_back({{"name", m.name},
-                      {"region", m.region},
-                      {"position", {m.position.x(), m.position.y(), m.position.z()}}});
-  j["layout"] = layout;
-  j["excluded"] = result.excluded;
-  return j;
-}
-
-/// The "mirror" section of the layout report: the plane and its twins.
-inline ordered_json mirror_to_json(const SymmetryPlane& plane, const std::vector<MirroredMarker>& twins,
-                                   double tolerance_mm) {
-  ordered_json t = ordered_json::array();
-  for (const auto& m : twins) t.push_back({{"name", m.name}, {"mirror_of", m.mirror_of}});
-  return {{"plane", {{"normal", {plane.normal.x(), plane.normal.y(), plane.normal.z()}},
-                     {"offset_mm", plane.offset},
-                     {"method", plane.method},
-                     {"markers_used", plane.markers_used},
-                     {"rms_mm", plane.rms_mm}}},
-          {"tolerance_mm", tolerance_mm},
-          {"twins", t}};
-}
-
-inline void write_layout_json(const std::string& path, const LayoutResult& result, const Capture& capture) {
-  detail::write_file_atomically(path, layout_to_json(result, capture).dump(2) + "\n");
-}
-
-/// A layout report read back (parse_layout_json): what influence, drive and evaluate need.
+/// A layout report in memory: everything format_layout_json writes and parse_layout_json
+/// reads. Built from a layout with layout_report(); a report read back and written again gives
+/// the same bytes (for reports optimark wrote).
 struct LayoutReport {
   struct Cluster {
     std::string representative;
-    std::vector<std::string> members;
+    std::vector<std::string> members;  // in the region's marker order, representative included
   };
   struct Region {
     std::string name;
     std::vector<std::string> markers;
-    Index rest_frame = 0;  // "rest_frame" (0 when absent)
+    Index rest_frame = 0;        // "rest_frame" (0 when absent)
+    Index frames_sampled = 0;    // every stride-th frame (0 when absent)
+    Index frames_used = 0;       // after listwise deletion (0 when absent)
+    double mean_correlation = 0; // mu (0 when absent)
+    double threshold = 0;        // tau = f * mu (0 when absent)
     std::vector<Cluster> clusters;
+    Index samples_filled = -1;   // samples the gap filling supplied; -1 = no gap filling (absent)
   };
   struct Marker {
     std::string name, region;
     Eigen::Vector3d position = Eigen::Vector3d::Zero();  // mm
     std::string mirror_of;                               // empty unless a mirrored twin
   };
-  std::string source;            // "input"."source" ("" when absent)
-  Index frames = -1, markers = -1;  // "input"."frames" / "markers" (-1 when absent)
+  std::string version = version_string;  // "optimark_version"
+  std::string source;                    // "input"."source" ("" when absent)
+  Index frames = -1, markers = -1;       // "input"."frames" / "markers" (-1 when absent)
+  double frame_rate = 0;                 // "input"."frame_rate", Hz (0 when absent)
+  Index stride = 0;                      // "parameters"."stride" (0 when absent)
+  double refinement = 0;                 // the factor used (0 when absent)
+  std::string metric, gaps;              // "parameters"."metric" / "gaps" ("" when absent)
+  Index target_count = 0;                // > 0: target-count mode, "target" written
+  TargetSearch target;
+  /// Further "parameters" keys, in order, written after "gaps" (an object).
+  ordered_json extra_parameters = ordered_json::object();
   std::vector<Region> regions;
-  std::vector<Marker> layout;
-  bool has_plane = false;        // "mirror"."plane" present
-  SymmetryPlane plane;
+  std::vector<Marker> layout;            // representatives, then the mirrored twins
+  std::vector<std::string> excluded;     // capture markers in no region
+  /// Further top-level sections, in order, written after "excluded" (the CLI's
+  /// pre-processing report: "gap_filling", "stabilization"); an object.
+  ordered_json sections = ordered_json::object();
+  bool has_plane = false;                // "mirror" present
+  SymmetryPlane plane;                   // its plane, normal normalised on read
+  SymmetryPlane plane_as_written;        // the plane as in the file (what is written back)
+  double mirror_tolerance_mm = 0;        // "mirror"."tolerance_mm"
 };
 
+/// What a layout report holds beyond the layout itself (all optional).
+struct LayoutReportOptions {
+  /// The mirror step: its plane, tolerance (mm) and twins (mirror_layout). Written as the
+  /// "mirror" section and the twins appended to "layout" with "mirror_of".
+  struct Mirror {
+    SymmetryPlane plane;
+    std::vector<MirroredMarker> twins;
+    double tolerance_mm = 0;
+  };
+  std::optional<Mirror> mirror;
+  /// Samples the gap filling supplied, by capture marker index (size = capture.markers()):
+  /// each region then reports their sum as "samples_filled". Absent = no gap filling.
+  std::optional<std::vector<Index>> samples_filled_per_marker;
+  /// Further top-level sections (an object), written after "excluded", e.g. the CLI's
+  /// pre-processing report. Their names must not be the report's own.
+  ordered_json sections = ordered_json::object();
+};
+
+namespace detail {
+inline bool is_layout_report_key(const std::string& key) {
+  for (const char* k : {"optimark_version", "input", "target", "parameters", "regions", "layout", "excluded", "mirror"})
+    if (key == k) return true;
+  return false;
+}
+}  // namespace detail
+
+/// The report of a layout computed from `capture` (see the top of this header).
+inline LayoutReport layout_report(const LayoutResult& result, const Capture& capture,
+                                  const LayoutReportOptions& options = {}) {
+  if (!options.sections.is_object())
+    throw invalid_input("layout_json.section", "the extra sections of a layout report must be a JSON object");
+  for (const auto& item : options.sections.items())
+    if (detail::is_layout_report_key(item.key()))
+      throw invalid_input("layout_json.section", "extra section '" + item.key() + "' would replace the report's own");
+  const auto& filled = options.samples_filled_per_marker;
+  if (filled && Index(filled->size()) != capture.markers())
+    throw invalid_input("layout_json.samples_filled",
+                        "samples_filled_per_marker has " + std::to_string(filled->size()) + " entries for " +
+                            std::to_string(capture.markers()) + " markers");
+  LayoutReport r;
+  r.source = capture.source;
+  r.frames = capture.frames();
+  r.markers = capture.markers();
+  r.frame_rate = capture.frame_rate;
+  r.stride = result.parameters.stride;
+  r.refinement = result.refinement;
+  r.metric = result.metric;
+  r.gaps = result.parameters.pairwise_complete ? "pairwise-complete" : "listwise";
+  r.target_count = result.parameters.target_count;
+  r.target = result.target;
+  for (const RegionLayout& g : result.regions) {
+    LayoutReport::Region region;
+    region.name = g.name;
+    region.markers = g.markers;
+    region.rest_frame = g.rest_frame;
+    region.frames_sampled = g.frames_sampled;
+    region.frames_used = g.frames_used;
+    region.mean_correlation = g.mean_correlation;
+    region.threshold = g.threshold;
+    for (const Cluster& c : g.clustering.clusters) {
+      LayoutReport::Cluster cluster{g.markers[std::size_t(c.representative)], {}};
+      for (Index m : c.members) cluster.members.push_back(g.markers[std::size_t(m)]);
+      region.clusters.push_back(std::move(cluster));
+    }
+    if (filled) {
+      region.samples_filled = 0;
+      for (Index m : g.marker_indices) region.samples_filled += (*filled)[std::size_t(m)];
+    }
+    r.regions.push_back(std::move(region));
+  }
+  for (const LayoutMarker& m : result.layout) r.layout.push_back({m.name, m.region, m.position, ""});
+  r.excluded = result.excluded;
+  r.sections = options.sections;
+  if (options.mirror) {
+    for (const MirroredMarker& t : options.mirror->twins) r.layout.push_back({t.name, t.region, t.position, t.mirror_of});
+    r.has_plane = true;
+    r.plane = r.plane_as_written = options.mirror->plane;
+    r.mirror_tolerance_mm = options.mirror->tolerance_mm;
+  }
+  return r;
+}
+
+/// The report as JSON, in the contract's key order.
+inline ordered_json layout_to_json(const LayoutReport& r) {
+  ordered_json j;
+  j["optimark_version"] = r.version;
+  j["input"] = {{"source", r.source}, {"frames", r.frames}, {"markers", r.markers}, {"frame_rate", r.frame_rate}};
+  ordered_json params = {{"stride", r.stride}, {"refinement", r.refinement}, {"metric", r.metric}};
+  if (r.target_count > 0) {
+    params["target_count"] = r.target_count;
+    j["target"] = {{"requested", r.target.requested},
+                   {"achieved", r.target.achieved},
+                   {"exact", r.target.exact},
+                   {"refinement_candidates_tried", r.target.candidates}};
+  }
+  params["gaps"] = r.gaps;
+  for (const auto& item : r.extra_parameters.items()) params[item.key()] = item.value();
+  j["parameters"] = params;
+  ordered_json regions = ordered_json::array();
+  for (const LayoutReport::Region& g : r.regions) {
+    ordered_json clusters = ordered_json::array();
+    for (const LayoutReport::Cluster& c : g.clusters)
+      clusters.push_back({{"representative", c.representative}, {"members", c.members}});
+    ordered_json region = {{"name", g.name},
+                           {"markers", g.markers},
+                           {"frames_sampled", g.frames_sampled},
+                           {"frames_used", g.frames_used},
+                           {"frames_dropped", g.frames_sampled - g.frames_used},
+                           {"rest_frame", g.rest_frame},
+                           {"mean_correlation", g.mean_correlation},
+                           {"threshold", g.threshold},
+                           {"clusters", clusters}};
+    if (g.samples_filled >= 0) region["samples_filled"] = g.samples_filled;
+    regions.push_back(std::move(region));
+  }
+  j["regions"] = regions;
+  ordered_json layout = ordered_json::array();
+  ordered_json twins = ordered_json::array();
+  for (const LayoutReport::Marker& m : r.layout) {
+    ordered_json marker = {{"name", m.name},
+                           {"region", m.region},
+                           {"position", {m.position.x(), m.position.y(), m.position.z()}}};
+    if (!m.mirror_of.empty()) {
+      marker["mirror_of"] = m.mirror_of;
+      twins.push_back({{"name", m.name}, {"mirror_of", m.mirror_of}});
+    }
+    layout.push_back(std::move(marker));
+  }
+  j["layout"] = layout;
+  j["excluded"] = r.excluded;
+  for (const auto& item : r.sections.items()) j[item.key()] = item.value();
+  if (r.has_plane) {
+    const SymmetryPlane& p = r.plane_as_written;
+    j["mirror"] = {{"plane", {{"normal", {p.normal.x(), p.normal.y(), p.normal.z()}},
+                              {"offset_mm", p.offset},
+                              {"method", p.method},
+                              {"markers_used", p.markers_used},
+                              {"rms_mm", p.rms_mm}}},
+                   {"tolerance_mm", r.mirror_tolerance_mm},
+                   {"twins", twins}};
+  }
+  return j;
+}
+
+inline ordered_json layout_to_json(const LayoutResult& result, const Capture& capture,
+                                   const LayoutReportOptions& options = {}) {
+  return layout_to_json(layout_report(result, capture, options));
+}
+
+/// The report as written to a file: two-space indentation, a final newline.
+inline std::string format_layout_json(const LayoutReport& report) { return layout_to_json(report).dump(2) + "\n"; }
+
+inline void write_layout_json(const std::string& path, const LayoutReport& report) {
+  write_file(path, format_layout_json(report));
+}
+
+inline void write_layout_json(const std::string& path, const LayoutResult& result, const Capture& capture,
+                              const LayoutReportOptions& options = {}) {
+  write_layout_json(path, layout_report(result, capture, options));
+}
+
 /// Parses a layout report (the shape at the top of this header). Throws parse_error
-/// "layout_json.shape" naming the missing or mistyped field.
+/// "layout_json.shape" naming the missing or mistyped field. Only "regions" (name, markers,
+/// clusters) and "layout" (name, region, position) are required; the other fields take the
+/// defaults in LayoutReport when absent, and are refused when mistyped.
 inline LayoutReport parse_layout_json(const std::string& text, const std::string& name = "<layout>") {
   const ordered_json j = parse_json_strict(text, name);
   const auto bad = [&](const std::string& what) { return parse_error("layout_json.shape", name, "", what); };
@@ -206,15 +328,56 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
     }
     return out;
   };
+  // Optional fields: read into `out` when present, refused when mistyped.
+  const auto opt_str = [&](const ordered_json& o, const char* key, const std::string& where, std::string& out) {
+    if (o.contains(key)) out = str(o, key, where);
+  };
+  const auto opt_int = [&](const ordered_json& o, const char* key, const std::string& where, Index& out) {
+    if (!o.contains(key)) return;
+    if (!o[key].is_number_integer()) throw bad(where + ": \"" + key + "\" must be an integer");
+    out = o[key].get<Index>();
+  };
+  const auto opt_num = [&](const ordered_json& o, const char* key, const std::string& where, double& out) {
+    if (!o.contains(key)) return;
+    if (!o[key].is_number()) throw bad(where + ": \"" + key + "\" must be a number");
+    out = o[key].get<double>();
+  };
+  const auto opt_object = [&](const ordered_json& o, const char* key) -> const ordered_json* {
+    if (!o.contains(key)) return nullptr;
+    if (!o[key].is_object()) throw bad(std::string("\"") + key + "\" must be an object");
+    return &o[key];
+  };
   if (!j.is_object() || !j.contains("regions") || !j["regions"].is_array() || !j.contains("layout") ||
       !j["layout"].is_array())
     throw bad("expected a layout report {\"regions\": [...], \"layout\": [...], ...} (optimark layout --json)");
   LayoutReport r;
-  if (j.contains("input") && j["input"].is_object()) {
-    const auto& in = j["input"];
-    if (in.contains("source") && in["source"].is_string()) r.source = in["source"].get<std::string>();
-    if (in.contains("frames") && in["frames"].is_number_integer()) r.frames = in["frames"].get<Index>();
-    if (in.contains("markers") && in["markers"].is_number_integer()) r.markers = in["markers"].get<Index>();
+  r.version = "";
+  opt_str(j, "optimark_version", "report", r.version);
+  if (const ordered_json* in = opt_object(j, "input")) {
+    opt_str(*in, "source", "input", r.source);
+    opt_int(*in, "frames", "input", r.frames);
+    opt_int(*in, "markers", "input", r.markers);
+    opt_num(*in, "frame_rate", "input", r.frame_rate);
+  }
+  if (const ordered_json* p = opt_object(j, "parameters")) {
+    for (const auto& item : p->items()) {
+      const std::string& key = item.key();
+      if (key == "stride") opt_int(*p, "stride", "parameters", r.stride);
+      else if (key == "refinement") opt_num(*p, "refinement", "parameters", r.refinement);
+      else if (key == "metric") opt_str(*p, "metric", "parameters", r.metric);
+      else if (key == "gaps") opt_str(*p, "gaps", "parameters", r.gaps);
+      else if (key == "target_count") opt_int(*p, "target_count", "parameters", r.target_count);
+      else r.extra_parameters[key] = item.value();
+    }
+  }
+  if (const ordered_json* t = opt_object(j, "target")) {
+    opt_int(*t, "requested", "target", r.target.requested);
+    opt_int(*t, "achieved", "target", r.target.achieved);
+    opt_int(*t, "refinement_candidates_tried", "target", r.target.candidates);
+    if (t->contains("exact")) {
+      if (!(*t)["exact"].is_boolean()) throw bad("target: \"exact\" must be true or false");
+      r.target.exact = (*t)["exact"].get<bool>();
+    }
   }
   for (std::size_t i = 0; i < j["regions"].size(); ++i) {
     const auto& g = j["regions"][i];
@@ -227,6 +390,11 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
         throw bad(where + ": \"rest_frame\" must be a frame index");
       region.rest_frame = g["rest_frame"].get<Index>();
     }
+    opt_int(g, "frames_sampled", where, region.frames_sampled);
+    opt_int(g, "frames_used", where, region.frames_used);
+    opt_num(g, "mean_correlation", where, region.mean_correlation);
+    opt_num(g, "threshold", where, region.threshold);
+    opt_int(g, "samples_filled", where, region.samples_filled);
     if (!g.contains("clusters") || !g["clusters"].is_array()) throw bad(where + ": expected an array \"clusters\"");
     for (std::size_t k = 0; k < g["clusters"].size(); ++k) {
       const std::string cw = where + ".clusters[" + std::to_string(k) + "]";
@@ -250,6 +418,9 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
     if (m.contains("mirror_of")) marker.mirror_of = str(m, "mirror_of", where);
     r.layout.push_back(std::move(marker));
   }
+  if (j.contains("excluded")) r.excluded = names(j, "excluded", "report");
+  for (const auto& item : j.items())
+    if (!detail::is_layout_report_key(item.key())) r.sections[item.key()] = item.value();
   if (j.contains("mirror") && j["mirror"].is_object() && j["mirror"].contains("plane")) {
     const auto& p = j["mirror"]["plane"];
     if (!p.is_object() || !p.contains("normal") || !p["normal"].is_array() || p["normal"].size() != 3 ||
@@ -260,16 +431,20 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
       r.plane.normal(a) = p["normal"][std::size_t(a)].get<double>();
     }
     if (!(r.plane.normal.norm() > 0)) throw bad("mirror.plane.normal is zero");
-    r.plane.normal.normalize();
     r.plane.offset = p["offset_mm"].get<double>();
-    if (p.contains("method") && p["method"].is_string()) r.plane.method = p["method"].get<std::string>();
+    opt_str(p, "method", "mirror.plane", r.plane.method);
+    opt_int(p, "markers_used", "mirror.plane", r.plane.markers_used);
+    opt_num(p, "rms_mm", "mirror.plane", r.plane.rms_mm);
+    opt_num(j["mirror"], "tolerance_mm", "mirror", r.mirror_tolerance_mm);
+    r.plane_as_written = r.plane;
+    r.plane.normal.normalize();
     r.has_plane = true;
   }
   return r;
 }
 
 inline LayoutReport read_layout_json(const std::string& path) {
-  return parse_layout_json(detail::read_file_bytes(path), path);
+  return parse_layout_json(read_file(path), path);
 }
 
 }  // namespace io

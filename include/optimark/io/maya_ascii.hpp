@@ -541,7 +541,7 @@ inline MayaAsciiTake parse_maya_ascii(const std::string& text, const std::string
 
 /// Reads a Maya ASCII file with its time mapping. Throws io_error, parse_error.
 inline MayaAsciiTake load_maya_ascii(const std::string& path) {
-  return parse_maya_ascii(detail::read_file_bytes(path), path);
+  return parse_maya_ascii(read_file(path), path);
 }
 
 /// Reads a Maya ASCII file as a Capture (positions [T, 3*M] in mm, NaN = missing key).

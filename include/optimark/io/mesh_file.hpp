@@ -6,30 +6,21 @@
 
 #include "../errors.hpp"
 #include "../rig/mesh.hpp"
-#include "detail/text.hpp"
+#include "files.hpp"
 #include "gltf.hpp"
 #include "obj.hpp"
 
 namespace optimark {
 namespace io {
 
-namespace detail {
-inline std::string lower_extension(const std::string& path) {
-  const std::size_t dot = path.find_last_of('.');
-  const std::size_t slash = path.find_last_of('/');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  return to_lower(path.substr(dot));
-}
-}  // namespace detail
-
 /// Millimetres per unit of a mesh file by its extension: .gltf / .glb 1000 (the glTF
 /// specification's metre), .obj 1 (OBJ has no unit; optimark writes mm). Throws invalid_input
 /// "mesh.unknown_format" for other extensions.
 inline double default_mm_per_unit(const std::string& path) {
-  const std::string e = detail::lower_extension(path);
-  if (e == ".obj") return 1.0;
-  if (e == ".gltf" || e == ".glb") return gltf_mm_per_unit;
-  throw invalid_input("mesh.unknown_format", "mesh '" + path + "': unknown extension '" + e +
+  const std::string e = extension_of(path);
+  if (e == "obj") return 1.0;
+  if (e == "gltf" || e == "glb") return gltf_mm_per_unit;
+  throw invalid_input("mesh.unknown_format", "mesh '" + path + "': unknown extension '." + e +
                                                  "' (expected .obj, .gltf or .glb)");
 }
 
@@ -41,9 +32,9 @@ inline Mesh read_mesh(const std::string& path, double mm_per_unit = 0) {
   if (!std::isfinite(unit) || !(unit > 0))
     throw invalid_input("mesh.units", "mesh '" + path + "': mm_per_unit must be finite and positive, got " +
                                           std::to_string(mm_per_unit));
-  const std::string e = detail::lower_extension(path);
+  const std::string e = extension_of(path);
   Mesh m;
-  if (e == ".obj") {
+  if (e == "obj") {
     m = read_obj(path);
     if (unit != 1.0) m.vertices *= unit;  // normals and texture coordinates have no length
   } else {

@@ -161,7 +161,7 @@ inline Mesh parse_obj(const std::string& text, const std::string& name = "<obj>"
   return mesh;
 }
 
-inline Mesh read_obj(const std::string& path) { return parse_obj(detail::read_file_bytes(path), path); }
+inline Mesh read_obj(const std::string& path) { return parse_obj(read_file(path), path); }
 
 /// OBJ text of `mesh`; with `positions` (size = [V, 3]) those replace the mesh's vertices
 /// (a deformed frame). `comment` lines are written first, each prefixed "# ".
@@ -202,7 +202,7 @@ inline std::string obj_to_string(const Mesh& mesh, const Eigen::MatrixXd* positi
 
 inline void write_obj(const std::string& path, const Mesh& mesh, const Eigen::MatrixXd* positions = nullptr,
                       const std::vector<std::string>& comment = {}) {
-  detail::write_file_atomically(path, obj_to_string(mesh, positions, comment));
+  write_file(path, obj_to_string(mesh, positions, comment));
 }
 
 }  // namespace io

@@ -227,7 +227,7 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
 
 /// Reads a TRC file as a Capture (positions [T, 3*M] in mm, NaN = missing).
 inline Capture read_trc(const std::string& path) {
-  return parse_trc_buffer(detail::read_file_bytes(path), path);
+  return parse_trc_buffer(read_file(path), path);
 }
 
 struct TrcWriteOptions {
@@ -289,7 +289,7 @@ inline std::string write_trc_buffer(const Capture& capture, const std::string& f
 /// Throws invalid_input, io_error.
 inline void write_trc(const std::string& path, const Capture& capture, const TrcWriteOptions& options = {}) {
   const std::string fname = std::filesystem::path(path).filename().string();
-  detail::write_file_atomically(path, write_trc_buffer(capture, fname, options));
+  write_file(path, write_trc_buffer(capture, fname, options));
 }
 
 }  // namespace io

@@ -202,7 +202,7 @@ inline InfluenceWeights parse_weights_json(const std::string& text, const std::s
 
 /// Reads weights by extension: .json, else CSV.
 inline InfluenceWeights read_weights(const std::string& path) {
-  const std::string text = detail::read_file_bytes(path);
+  const std::string text = read_file(path);
   const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
   return json ? parse_weights_json(text, path) : parse_weights_csv(text, path);
 }
@@ -210,7 +210,7 @@ inline InfluenceWeights read_weights(const std::string& path) {
 /// Writes weights by extension: .json, else CSV.
 inline void write_weights(const std::string& path, const InfluenceWeights& w) {
   const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
-  detail::write_file_atomically(path, json ? weights_to_json(w).dump(1) + "\n" : weights_to_csv(w));
+  write_file(path, json ? weights_to_json(w).dump(1) + "\n" : weights_to_csv(w));
 }
 
 }  // namespace io
