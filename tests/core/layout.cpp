@@ -190,7 +190,8 @@ TEST_SUITE("layout") {
     // A sample metric needs complete frames: no pairwise-complete mode.
     auto pairwise = every_frame();
     pairwise.pairwise_complete = true;
-    CHECK_THROWS_WITH_AS(optimark::LayoutOptimizer<double, optimark::RvCoefficient>(pairwise),
+    using Rv = optimark::LayoutOptimizer<double, optimark::RvCoefficient>;
+    CHECK_THROWS_WITH_AS(Rv{pairwise},
                          doctest::Contains("[optimark.parameters.pairwise_metric]"), optimark::invalid_input);
   }
 

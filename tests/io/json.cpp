@@ -106,7 +106,9 @@ TEST_SUITE("json") {
 
   TEST_CASE("a layout report refuses extra sections that would replace its own, and mistyped fields") {
     const auto capture = fixtures::hand_capture();
-    const auto result = optimark::compute_layout(capture, optimark::RegionMap::single(capture, "face"));
+    optimark::LayoutParameters p;
+    p.stride = 1;  // the hand capture has 4 frames
+    const auto result = optimark::compute_layout(capture, optimark::RegionMap::single(capture, "face"), p);
     optimark::io::LayoutReportOptions o;
     o.sections["regions"] = 1;
     CHECK_THROWS_WITH_AS(optimark::io::layout_report(result, capture, o),
