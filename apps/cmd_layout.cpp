@@ -23,6 +23,14 @@ optimark::LayoutResult run_layout(const optimark::Capture& c, const optimark::Re
   return optimark::LayoutOptimizer<Scalar, Metric>(p).run(c, map);
 }
 
+template <typename Scalar>
+optimark::LayoutResult run_metric(const std::string& metric, const optimark::Capture& c,
+                                  const optimark::RegionMap& map, const optimark::LayoutParameters& p) {
+  if (metric == "pearson-mean") return run_layout<Scalar, optimark::PearsonMean>(c, map, p);
+  if (metric == "rv") return run_layout<Scalar, optimark::RvCoefficient>(c, map, p);
+  return run_layout<Scalar, optimark::PearsonSum>(c, map, p);
+}
+
 /// The symmetry plane for --mirror: from L/R name pairs when there are at least 3, else from
 /// the midline markers (--midline, or the built-in capture's).
 optimark::SymmetryPlane estimate_plane(const LayoutArgs& a, const Input& in, const optimark::SideTokens& tokens,
@@ -49,17 +57,11 @@ int run(const LayoutArgs& a) {
   p.refinement = a.refinement;
   p.target_count = a.target_count;
   p.pairwise_complete = a.pairwise;
-  const bool sum = a.metric == "pearson-sum";
-  optimark::LayoutResult result;
-  if (a.scalar == "float")
-    result = sum ? run_layout<float, optimark::PearsonSum>(in.capture, in.regions, p)
-                 : run_layout<float, optimark::PearsonMean>(in.capture, in.regions, p);
-  else
-    result = sum ? run_layout<double, optimark::PearsonSum>(in.capture, in.regions, p)
-                 : run_layout<double, optimark::PearsonMean>(in.capture, in.regions, p);
+  const optimark::LayoutResult result = a.scalar == "float" ? run_metric<float>(a.metric, in.capture, in.regions, p)
+                                                             : run_metric<double>(a.metric, in.capture, in.regions, p);
 
+  optimark::io::LayoutReportOptions report;
   std::vector<optimark::MirroredMarker> twins;
-  json mirror_report;
   if (a.mirror) {
     optimark::SideTokens tokens;
     const auto comma = a.side_tokens.find(',');
@@ -71,7 +73,7 @@ int run(const LayoutArgs& a) {
     twins = optimark::mirror_layout(result, in.capture, plane, a.mirror_tolerance, tokens);
     log("mirrored: plane from %s (%lld markers, RMS %.3f mm), %zu twin(s)", plane.method.c_str(),
         static_cast<long long>(plane.markers_used), plane.rms_mm, twins.size());
-    mirror_report = optimark::io::mirror_to_json(plane, twins, a.mirror_tolerance);
+    report.mirror = optimark::io::LayoutReportOptions::Mirror{plane, twins, a.mirror_tolerance};
   }
 
   if (!result.excluded.empty())
@@ -88,28 +90,10 @@ int run(const LayoutArgs& a) {
                 static_cast<long long>(a.target_count), static_cast<long long>(result.target.achieved));
 
   if (!a.json_out.empty()) {
-    json j = optimark::io::layout_to_json(result, in.capture);
-    j["parameters"]["gaps"] = a.pairwise ? "pairwise-complete" : "listwise";
-    for (const auto& item : pre.report.items()) j[item.key()] = item.value();
-    if (pre.report.contains("gap_filling")) {
-      // Per region: how many of its samples the gap filling supplied.
-      const json& per_marker = pre.report["gap_filling"]["samples_filled_per_marker"];
-      for (auto& region : j["regions"]) {
-        long long filled = 0;
-        for (const auto& name : region["markers"])
-          if (per_marker.contains(name.get<std::string>())) filled += per_marker[name.get<std::string>()].get<long long>();
-        region["samples_filled"] = filled;
-      }
-    }
-    if (a.mirror) {
-      j["mirror"] = mirror_report;
-      for (const auto& t : twins)
-        j["layout"].push_back({{"name", t.name},
-                               {"region", t.region},
-                               {"position", {t.position.x(), t.position.y(), t.position.z()}},
-                               {"mirror_of", t.mirror_of}});
-    }
-    write_output(log, a.json_out, j.dump(2) + "\n");
+    report.sections = pre.report;
+    report.samples_filled_per_marker = pre.samples_filled_per_marker;
+    const auto text = optimark::io::format_layout_json(optimark::io::layout_report(result, in.capture, report));
+    write_output(log, a.json_out, text);
   }
   if (!a.svg_out.empty()) {
     optimark::SvgOptions o;
@@ -134,8 +118,10 @@ Command add_layout_command(CLI::App& app) {
   auto* target = cmd->add_option("--target-count", args->target_count,
                                  "search the refinement factor giving K markers (or the closest count)");
   refine->excludes(target);
-  cmd->add_option("--metric", args->metric, "pearson-sum (default) or pearson-mean")
-      ->check(CLI::IsMember({"pearson-sum", "pearson-mean"}));
+  cmd->add_option("--metric", args->metric,
+                  "pearson-sum (default, the paper's), pearson-mean (pearson-sum / 3: the same clustering) "
+                  "or rv (RV coefficient of the markers' 3D trajectories)")
+      ->check(CLI::IsMember({"pearson-sum", "pearson-mean", "rv"}));
   cmd->add_option("--scalar", args->scalar, "correlation precision: double (default) or float")
       ->check(CLI::IsMember({"double", "float"}));
   cmd->add_flag("--pairwise", args->pairwise,

@@ -247,7 +247,7 @@ TEST_SUITE("eval") {
     CHECK_THROWS_WITH_AS(drive(rest, w, tr, {0}), doctest::Contains("'zz'"), invalid_input);
     CHECK(every_nth_frame(10, 3) == std::vector<Index>{0, 3, 6, 9});
     CHECK(every_nth_frame(10, 3, 2) == std::vector<Index>{0, 3});
-    CHECK_THROWS_WITH_AS(every_nth_frame(10, 0), doctest::Contains("[optimark.drive.stride]"), invalid_input);
+    CHECK_THROWS_WITH_AS(every_nth_frame(10, 0), doctest::Contains("[optimark.parameters.stride]"), invalid_input);
   }
 
   TEST_CASE("weights CSV and JSON round trip - malformed weights name their line") {
@@ -294,11 +294,9 @@ TEST_SUITE("eval") {
     plane.offset = -5;
     plane.method = "midline";
     const auto twins = mirror_layout(result, c, plane, 1.0);
-    auto j = io::layout_to_json(result, c);
-    j["mirror"] = io::mirror_to_json(plane, twins, 1.0);
-    for (const auto& t : twins)
-      j["layout"].push_back({{"name", t.name}, {"region", t.region}, {"position", {t.position.x(), t.position.y(), t.position.z()}},
-                             {"mirror_of", t.mirror_of}});
+    io::LayoutReportOptions options;
+    options.mirror = io::LayoutReportOptions::Mirror{plane, twins, 1.0};
+    const auto j = io::layout_to_json(result, c, options);
     const io::LayoutReport r = io::parse_layout_json(j.dump(), "l.json");
     CHECK(r.frames == 4);
     CHECK(r.markers == 4);
