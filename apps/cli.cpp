@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <sstream>
+#include <thread>
 
 #include <optimark/clean/gap_fill.hpp>
 #include <optimark/io/capture_file.hpp>
@@ -67,6 +68,19 @@ double mesh_mm_per_unit(const std::string& units) {
   if (units == "cm") return 10.0;
   if (units == "m") return 1000.0;
   return 0.0;
+}
+
+void add_threads_option(CLI::App* cmd, int& threads) {
+  threads = int(std::max(1u, std::thread::hardware_concurrency()));
+  cmd->add_option("--threads", threads,
+                  "threads of the covariance kernel (default all cores, here " + std::to_string(threads) +
+                      "); the output is identical for any count");
+}
+
+int checked_threads(int threads) {
+  if (threads < 1)
+    throw optimark::invalid_input("cli.threads", "--threads must be at least 1, got " + std::to_string(threads));
+  return threads;
 }
 
 Input Preprocess::load(const Log& log) {

@@ -58,6 +58,13 @@ void add_mesh_units_option(CLI::App* cmd, std::string& units);
 /// metres, OBJ mm), mm 1, cm 10, m 1000.
 double mesh_mm_per_unit(const std::string& units);
 
+/// Adds --threads N (the covariance kernel's team, >= 1; default = all cores, as
+/// std::thread::hardware_concurrency reports, 1 when it cannot tell) to `cmd`, stored in
+/// `threads`. The output does not depend on N (SimdCovariance sums in a fixed order).
+void add_threads_option(CLI::App* cmd, int& threads);
+/// `threads` checked: throws invalid_input "cli.threads" below 1.
+int checked_threads(int threads);
+
 /// Throws invalid_input "cli.output_is_input" when `output` names one of `inputs`.
 void refuse_overwrite(const std::string& output, const std::vector<std::string>& inputs);
 

@@ -32,6 +32,7 @@ struct EvalArgs {
   Index stride = 5, folds = 5, draws = 20, max_count = 60;
   double ridge = 1e-6, max_rmse = 0;
   std::uint64_t seed = 1;
+  int threads = 1;  // set by add_threads_option: all cores
   bool no_symmetry = false, no_region_minimum = false, nested = false, quiet = false;
 };
 
@@ -128,7 +129,9 @@ int run(const EvalArgs& a) {
   protocol.stride = a.stride;
   protocol.folds = a.folds;
   protocol.ridge = a.ridge;
-  const optimark::EvaluationData d = optimark::prepare_evaluation(in.capture, in.regions, protocol);
+  const int threads = checked_threads(a.threads);
+  const optimark::EvaluationData d =
+      optimark::prepare_evaluation(in.capture, in.regions, protocol, optimark::SimdCovariance(threads));
   const Index m = d.marker_count();
   for (Index k : counts)
     if (k > m)
@@ -198,7 +201,7 @@ int run(const EvalArgs& a) {
     optimark::LayoutParameters p;
     p.stride = stride;
     p.target_count = k;
-    return optimark::compute_layout(c, in.regions, p);
+    return optimark::LayoutOptimizer<>(p, {}, {}, optimark::SimdCovariance(threads)).run(c, in.regions);
   };
   // Fold b's training frames as a capture of their own, for the seed method (they are
   // already every stride-th frame, so its layout runs on them at stride 1).
@@ -476,6 +479,7 @@ Command add_evaluate_command(CLI::App& app) {
   cmd->add_option("--credit", args->credit, "data credit line for the JSON and the picture (e.g. the data's licence)");
   cmd->add_option("--json", args->json_out, "write the evaluation (JSON) here");
   cmd->add_option("--svg", args->svg_out, "write the RMSE-versus-K plot (SVG) here");
+  add_threads_option(cmd, args->threads);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress messages on stderr");
   return {cmd, [args] { return run(*args); }};
 }

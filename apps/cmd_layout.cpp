@@ -14,13 +14,14 @@ struct LayoutArgs {
   std::string json_out, svg_out, metric = "pearson-sum", scalar = "double", midline, side_tokens = "L,R";
   optimark::Index stride = 5, target_count = 0;
   double refinement = 1.0, mirror_tolerance = 3.0;
+  int threads = 1;  // set by add_threads_option: all cores
   bool quiet = false, pairwise = false, mirror = false;
 };
 
 template <typename Scalar, typename Metric>
 optimark::LayoutResult run_layout(const optimark::Capture& c, const optimark::RegionMap& map,
-                                  const optimark::LayoutParameters& p) {
-  return optimark::LayoutOptimizer<Scalar, Metric>(p).run(c, map);
+                                  const optimark::LayoutParameters& p, int threads) {
+  return optimark::LayoutOptimizer<Scalar, Metric>(p, {}, {}, optimark::SimdCovariance(threads)).run(c, map);
 }
 
 /// The symmetry plane for --mirror: from L/R name pairs when there are at least 3, else from
@@ -41,6 +42,7 @@ int run(const LayoutArgs& a) {
   const Log log{a.quiet};
   refuse_overwrite(a.json_out, {a.pre.input, a.pre.regions});
   refuse_overwrite(a.svg_out, {a.pre.input, a.pre.regions});
+  const int threads = checked_threads(a.threads);
   Preprocess pre = a.pre;
   Input in = pre.load(log);
 
@@ -52,11 +54,11 @@ int run(const LayoutArgs& a) {
   const bool sum = a.metric == "pearson-sum";
   optimark::LayoutResult result;
   if (a.scalar == "float")
-    result = sum ? run_layout<float, optimark::PearsonSum>(in.capture, in.regions, p)
-                 : run_layout<float, optimark::PearsonMean>(in.capture, in.regions, p);
+    result = sum ? run_layout<float, optimark::PearsonSum>(in.capture, in.regions, p, threads)
+                 : run_layout<float, optimark::PearsonMean>(in.capture, in.regions, p, threads);
   else
-    result = sum ? run_layout<double, optimark::PearsonSum>(in.capture, in.regions, p)
-                 : run_layout<double, optimark::PearsonMean>(in.capture, in.regions, p);
+    result = sum ? run_layout<double, optimark::PearsonSum>(in.capture, in.regions, p, threads)
+                 : run_layout<double, optimark::PearsonMean>(in.capture, in.regions, p, threads);
 
   std::vector<optimark::MirroredMarker> twins;
   json mirror_report;
@@ -90,6 +92,8 @@ int run(const LayoutArgs& a) {
   if (!a.json_out.empty()) {
     json j = optimark::io::layout_to_json(result, in.capture);
     j["parameters"]["gaps"] = a.pairwise ? "pairwise-complete" : "listwise";
+    j["parameters"]["kernel"] = result.kernel;
+    j["parameters"]["threads"] = threads;
     for (const auto& item : pre.report.items()) j[item.key()] = item.value();
     if (pre.report.contains("gap_filling")) {
       // Per region: how many of its samples the gap filling supplied.
@@ -147,6 +151,7 @@ Command add_layout_command(CLI::App& app) {
   cmd->add_option("--side-tokens", args->side_tokens, "left and right name tokens for pairs (default L,R)");
   cmd->add_option("--json", args->json_out, "write the layout report (JSON) here");
   cmd->add_option("--svg", args->svg_out, "write the layout picture (SVG) here");
+  add_threads_option(cmd, args->threads);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress messages on stderr");
   return {cmd, [args] { return run(*args); }};
 }

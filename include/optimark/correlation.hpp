@@ -65,9 +65,11 @@ struct has_fused_correlation<
     : std::is_same<decltype(std::declval<Kernel&>().fused_correlation(std::declval<const RegionSample<Scalar>&>())),
                    AxisCorrelations<Scalar>> {};
 
-/// The three per-axis correlation matrices of a region sample.
-template <typename Scalar, typename Kernel = RankUpdateCovariance>
-AxisCorrelations<Scalar> pearson_per_axis(const RegionSample<Scalar>& sample, Kernel&& kernel = {}) {
+/// The three per-axis correlation matrices of a region sample, through `kernel` (any kernel of
+/// covariance.hpp or fast/; the form without a kernel, which uses SimdCovariance, is declared
+/// in fast/default_kernel.hpp because the core stage cannot see the fast kernel).
+template <typename Scalar, typename Kernel>
+AxisCorrelations<Scalar> pearson_per_axis(const RegionSample<Scalar>& sample, Kernel&& kernel) {
   if constexpr (has_fused_correlation<std::remove_reference_t<Kernel>, Scalar>::value) {
     return kernel.fused_correlation(sample);
   } else {
@@ -118,11 +120,12 @@ struct is_consolidating_metric<
     : std::is_same<decltype(std::declval<const Metric&>().consolidate(std::declval<AxisCorrelations<Scalar>>())),
                    Matrix<Scalar>> {};
 
-/// A region's consolidated correlation under `metric` (default PearsonSum).
-template <typename Metric = PearsonSum, typename Scalar, typename Kernel = RankUpdateCovariance>
+/// A region's consolidated correlation under `metric`, through `kernel`. The forms
+/// correlation(sample) and correlation(sample, metric), with PearsonSum and the default kernel
+/// (SimdCovariance), are declared in fast/default_kernel.hpp (see there why).
+template <typename Metric, typename Scalar, typename Kernel>
 typename Metric::template result_type<Scalar> correlation(const RegionSample<Scalar>& sample,
-                                                          const Metric& metric = {},
-                                                          Kernel&& kernel = {}) {
+                                                          const Metric& metric, Kernel&& kernel) {
   return metric.consolidate(pearson_per_axis(sample, kernel));
 }
 

@@ -8,7 +8,9 @@
 // LayoutOptimizer<Scalar, Metric, ClusterPolicy, Kernel> is the configurable form: Scalar is
 // the precision of the correlation (float or double), Metric consolidates the per-axis
 // correlations (PearsonSum), ClusterPolicy clusters each region (SeedClustering), Kernel
-// computes covariances (RankUpdateCovariance).
+// computes covariances (SimdCovariance, fast/default_kernel.hpp: the fused AVX-512 / AVX2 /
+// portable kernel, 1 thread unless constructed with more; RankUpdateCovariance and
+// NaiveCovariance give the same clusters, correlations within rounding).
 #pragma once
 
 #include <Eigen/Core>
@@ -25,6 +27,7 @@
 #include "displacement.hpp"
 #include "errors.hpp"
 #include "clean/pairwise.hpp"
+#include "fast/default_kernel.hpp"
 #include "fast/matrix_free.hpp"
 #include "regions.hpp"
 #include "sample.hpp"
@@ -95,6 +98,7 @@ struct TargetSearch {
 struct LayoutResult {
   LayoutParameters parameters;
   std::string metric;             // the metric policy's name
+  std::string kernel;             // the covariance kernel (kernel_description: "simd-avx512", ...)
   double refinement = 1.0;        // the factor used (the searched one in target-count mode)
   TargetSearch target;            // filled in target-count mode
   std::vector<RegionLayout> regions;
@@ -123,7 +127,7 @@ inline void validate_parameters(const LayoutParameters& p) {
 }  // namespace detail
 
 template <typename Scalar = double, typename Metric = PearsonSum,
-          typename ClusterPolicy = SeedClustering, typename Kernel = RankUpdateCovariance>
+          typename ClusterPolicy = SeedClustering, typename Kernel = DefaultKernel>
 class LayoutOptimizer {
   static_assert(std::is_same<Scalar, float>::value || std::is_same<Scalar, double>::value,
                 "LayoutOptimizer: Scalar must be float or double");
@@ -133,9 +137,13 @@ class LayoutOptimizer {
                 "per marker pair. PearsonPerAxis gives three; use PearsonSum or PearsonMean.");
 
  public:
+  /// `kernel`: the covariance kernel and its settings (SimdCovariance(threads) for a team of
+  /// threads per product; results are bitwise identical for any thread count). default =
+  /// Kernel{} (SimdCovariance: 1 thread, the best instruction set of this CPU).
   explicit LayoutOptimizer(LayoutParameters parameters = {}, Metric metric = {},
-                           ClusterPolicy policy = {})
-      : parameters_(parameters), metric_(std::move(metric)), policy_(std::move(policy)) {
+                           ClusterPolicy policy = {}, Kernel kernel = Kernel())
+      : parameters_(parameters), metric_(std::move(metric)), policy_(std::move(policy)),
+        kernel_(std::move(kernel)) {
     detail::validate_parameters(parameters_);
   }
 
@@ -144,12 +152,16 @@ class LayoutOptimizer {
   Metric& metric() { return metric_; }
   const ClusterPolicy& cluster_policy() const { return policy_; }
   ClusterPolicy& cluster_policy() { return policy_; }
+  const Kernel& kernel() const { return kernel_; }
+  Kernel& kernel() { return kernel_; }
 
   /// Steps 1-7 for every region of `regions` (resolved against `capture`).
   std::vector<RegionAnalysis<Scalar>> analyze(const Capture& capture,
                                               const ResolvedRegions& regions) const {
     std::vector<RegionAnalysis<Scalar>> out;
-    Kernel kernel;
+    // A copy per call: kernels keep workspaces (compute() is not const), and analyze() is
+    // const so that one optimizer may serve several threads.
+    Kernel local = kernel_;
     for (const ResolvedRegion& region : regions.regions) {
       RegionAnalysis<Scalar> a;
       a.sample = sample_region<Scalar>(capture, region, parameters_.stride, !parameters_.pairwise_complete);
@@ -158,7 +170,7 @@ class LayoutOptimizer {
         for (std::size_t ax = 0; ax < 3; ++ax) r[ax] = pearson_pairwise_complete(a.sample.axis[ax]);
         a.similarity = metric_.consolidate(std::move(r));
       } else {
-        a.similarity = correlation(a.sample, metric_, kernel);
+        a.similarity = correlation(a.sample, metric_, local);
       }
       a.displacement = max_displacement(a.sample);
       a.mean_correlation = mean_off_diagonal(a.similarity);
@@ -173,6 +185,7 @@ class LayoutOptimizer {
     LayoutResult result;
     result.parameters = parameters_;
     result.metric = Metric::name;
+    result.kernel = kernel_description(kernel_);
     result.refinement = f;
     result.excluded = regions.excluded;
     for (std::size_t r = 0; r < analyses.size(); ++r) {
@@ -228,6 +241,7 @@ class LayoutOptimizer {
     LayoutResult result;
     result.parameters = parameters_;
     result.metric = Metric::name;
+    result.kernel = kernel_description(kernel_);
     result.refinement = parameters_.refinement;
     result.excluded = regions.excluded;
     for (const ResolvedRegion& r : regions.regions) {
@@ -343,9 +357,11 @@ class LayoutOptimizer {
   LayoutParameters parameters_;
   Metric metric_;
   ClusterPolicy policy_;
+  Kernel kernel_;
 };
 
-/// The seed method with default policies (double, PearsonSum, SeedClustering).
+/// The seed method with default policies (double, PearsonSum, SeedClustering, SimdCovariance
+/// with 1 thread).
 inline LayoutResult compute_layout(const Capture& capture, const RegionMap& regions,
                                    const LayoutParameters& parameters = {}) {
   return LayoutOptimizer<>(parameters).run(capture, regions);

@@ -3,6 +3,9 @@
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
+#include <optimark/io/csv.hpp>
+#include <optimark/synth/dense.hpp>
+
 #include "test_support.hpp"
 
 using optimark_test::read_text;
@@ -58,6 +61,44 @@ TEST_SUITE("cli") {
     CHECK(read_text(a) == read_text(b));
     CHECK(read_text(sa) == read_text(sb));
     CHECK(read_text(a).size() > 1000);
+  }
+
+  TEST_CASE("--threads: 1 and 2 threads write identical bytes - the JSON records kernel and threads") {
+    // The JSON's parameters record the thread count itself, so that one line is the only
+    // difference allowed; everything else (clusters, every printed correlation) byte for byte.
+    // Both the built-in capture (141 markers) and a 600-marker synthetic file, large enough
+    // that the kernel's team splits the column tiles. evaluate records no thread count: whole
+    // files compared.
+    const auto dense = temp_path("threads_dense.csv");
+    optimark::io::write_csv(dense.string(), optimark::synthesize_dense(600, 300, 3));
+    for (const std::string input : {std::string(), " --input " + q(dense)}) {
+      const auto a = temp_path("threads1.json"), b = temp_path("threads2.json");
+      REQUIRE(run_cli("layout --quiet --threads 1" + input + " --json " + q(a)).exit_code == 0);
+      REQUIRE(run_cli("layout --quiet --threads 2" + input + " --json " + q(b)).exit_code == 0);
+      const auto ja = nlohmann::ordered_json::parse(read_text(a)), jb = nlohmann::ordered_json::parse(read_text(b));
+      CHECK(ja["parameters"]["threads"] == 1);
+      CHECK(jb["parameters"]["threads"] == 2);
+      const std::string kernel = ja["parameters"]["kernel"].get<std::string>();
+      CHECK(kernel.rfind("simd-", 0) == 0);
+      CHECK(jb["parameters"]["kernel"] == kernel);
+      std::string ta = read_text(a), tb = read_text(b);
+      const auto drop = [](std::string& t, const std::string& line) {
+        const auto at = t.find(line);
+        REQUIRE(at != std::string::npos);
+        t.erase(at, line.size());
+      };
+      drop(ta, "\"threads\": 1");
+      drop(tb, "\"threads\": 2");
+      CHECK(ta == tb);
+    }
+    const auto ea = temp_path("threads1_eval.json"), eb = temp_path("threads2_eval.json");
+    const std::string eval = "evaluate --quiet --counts 6 --methods seed,farthest --stride 25 --json ";
+    REQUIRE(run_cli(eval + q(ea) + " --threads 1").exit_code == 0);
+    REQUIRE(run_cli(eval + q(eb) + " --threads 2").exit_code == 0);
+    CHECK(read_text(ea) == read_text(eb));
+    const auto bad = run_cli("layout --quiet --threads 0");
+    CHECK(bad.exit_code == 2);
+    CHECK(bad.output.find("[optimark.cli.threads]") != std::string::npos);
   }
 
   TEST_CASE("the built-in capture: six regions - synth writes it and layout reads it back to the same layout") {

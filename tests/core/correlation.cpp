@@ -49,12 +49,12 @@ TEST_SUITE("correlation") {
       for (int j = 0; j < 4; ++j) CHECK(R(i, j) == doctest::Approx(e[i][j]).epsilon(1e-14));
     CHECK(optimark::mean_off_diagonal(R) == doctest::Approx((4 + s5) / 6).epsilon(1e-14));
 
-    const auto Rm = optimark::correlation(sample, optimark::PearsonMean{});
+    const auto Rm = optimark::correlation(sample, optimark::PearsonMean{}, optimark::RankUpdateCovariance{});
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) CHECK(Rm(i, j) == doctest::Approx(e[i][j] / 3).epsilon(1e-12));
     CHECK(optimark::mean_off_diagonal(Rm) == doctest::Approx((4 + s5) / 18).epsilon(1e-12));
 
-    const auto per_axis = optimark::correlation(sample, optimark::PearsonPerAxis{});
+    const auto per_axis = optimark::correlation(sample, optimark::PearsonPerAxis{}, optimark::NaiveCovariance{});
     CHECK(per_axis.size() == 3);
     CHECK(per_axis[1](0, 1) == 0.0);
   }

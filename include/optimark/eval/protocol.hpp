@@ -36,6 +36,7 @@
 
 #include "../correlation.hpp"
 #include "../errors.hpp"
+#include "../fast/default_kernel.hpp"
 #include "../regions.hpp"
 #include "../sample.hpp"
 #include "../types.hpp"
@@ -74,9 +75,12 @@ struct EvaluationData {
   }
 };
 
-/// Protocol steps 1-3 on `capture` with `regions`.
-inline EvaluationData prepare_evaluation(const Capture& capture, const RegionMap& regions,
-                                         const EvaluationProtocol& protocol = {}) {
+/// Protocol steps 1-3 on `capture` with `regions`. `kernel` computes the similarity's
+/// covariances; default = DefaultKernel (SimdCovariance, 1 thread; SimdCovariance(threads)
+/// for a team: the result is bitwise identical for any thread count).
+template <typename Kernel = DefaultKernel>
+EvaluationData prepare_evaluation(const Capture& capture, const RegionMap& regions,
+                                  const EvaluationProtocol& protocol = {}, Kernel&& kernel = Kernel()) {
   if (protocol.stride < 1)
     throw invalid_input("evaluate.stride", "stride must be at least 1, got " + std::to_string(protocol.stride));
   if (protocol.folds < 2)
@@ -113,7 +117,7 @@ inline EvaluationData prepare_evaluation(const Capture& capture, const RegionMap
       e.displacement.col(3 * j + a) = s.axis[std::size_t(a)].col(j).array() - s.axis[std::size_t(a)](0, j);
     }
   for (Index b = 0; b <= protocol.folds; ++b) e.fold_begin.push_back(b * n / protocol.folds);
-  e.similarity = correlation(s);
+  e.similarity = correlation(s, PearsonSum{}, kernel);
   return e;
 }
 
