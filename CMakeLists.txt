@@ -31,6 +31,17 @@ target_include_directories(optimark INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(optimark INTERFACE Eigen3::Eigen)
+# Optional: clean/stabilize.hpp's nearest-neighbour search uses nanoflann (Debian
+# libnanoflann-dev, header-only) when <nanoflann.hpp> is found, else a brute-force search that
+# gives the same stable set, slower on very dense captures (see the header).
+find_package(nanoflann 1.4 QUIET)
+set(OPTIMARK_WITH_NANOFLANN ${nanoflann_FOUND})
+if(OPTIMARK_WITH_NANOFLANN)
+  target_link_libraries(optimark INTERFACE nanoflann::nanoflann)
+else()
+  set(OPTIMARK_WITH_NANOFLANN OFF)
+  message(STATUS "optimark: nanoflann not found; automatic stabilisation uses a brute-force neighbour search")
+endif()
 
 # Flags for our own targets only (never put on the INTERFACE target).
 add_library(optimark_dev_flags INTERFACE)

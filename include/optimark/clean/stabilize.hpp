@@ -3,24 +3,52 @@
 // by name, or automatically as the most rigid set. A pre-processing step before sampling;
 // explicit and reported.
 //
-// Automatic choice (the rule): for every pair of markers, the spread (standard deviation) of
-// their 3D distance over the frames where both are present; a marker's non-rigidity is the
-// mean of its `auto_count - 1` smallest spreads (how rigidly it holds to its best partners);
-// the stable set is the `auto_count` markers with the lowest non-rigidity (ties: capture
-// order). A rigid group of that size scores 0 whatever the rest of the face does. Skin over bone (forehead, nose bridge,
-// temples) keeps its distances; skin over the jaw and lips does not.
+// Automatic choice (the rule). A marker's rest position is its position at the first frame
+// where it is present. Its candidate partners are its `neighbours` nearest markers at those
+// rest positions (default 64), together with every marker at exactly the distance of the last
+// of them (so ties never depend on the search order); markers never present have none. For
+// every marker and candidate, the spread (standard deviation) of their 3D distance over the
+// frames where both are present; a marker's non-rigidity is the mean of its `auto_count - 1`
+// smallest spreads (how rigidly it holds to its best nearby partners); the stable set is the
+// `auto_count` markers with the lowest non-rigidity (ties: capture order). A rigid group of
+// that size scores 0 whatever the rest of the face does. Skin over bone (forehead, nose
+// bridge, temples) keeps its distances; skin over the jaw and lips does not.
+// With neighbours = 0, or >= markers - 1, every other marker is a candidate: the all-pairs
+// rule of earlier versions, O(m^2 T) time and O(m^2) memory (6 min 55 s and 13 GB at 35,709
+// markers x 67 frames); it is kept as the reference the neighbour rule is tested against
+// (tests/clean/stabilize.cpp). The neighbour rule costs O(m log m) for the search plus
+// O(m k T) for the spreads, O(m k) memory. A non-rigidity under the neighbour rule is never
+// lower than under the all-pairs rule (fewer candidates); the two choose the same set when
+// each chosen marker's best partners lie among its nearest neighbours, as rigid skin over
+// bone does (measured on the built-in capture and the AnimFace takes: docs/limits.md).
+//
+// The nearest-neighbour search uses nanoflann (Debian libnanoflann-dev, header-only) when
+// <nanoflann.hpp> is on the include path; without it, a brute-force search over the rest
+// positions gives the same candidate sets (O(m^2) distance evaluations at one pose, O(m)
+// memory per query: about 2 s at 35,000 markers), so nanoflann is an optional dependency that
+// makes the search fast, never one that changes a result. Define OPTIMARK_NO_NANOFLANN to
+// force the fallback.
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/LU>   // determinant() in rigid_fit
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <string>
 #include <vector>
 
 #include "../errors.hpp"
 #include "../types.hpp"
+
+#if !defined(OPTIMARK_NO_NANOFLANN) && __has_include(<nanoflann.hpp>)
+#include <nanoflann.hpp>
+#define OPTIMARK_HAS_NANOFLANN 1
+#else
+#define OPTIMARK_HAS_NANOFLANN 0
+#endif
 
 namespace optimark {
 
@@ -30,6 +58,11 @@ struct StabilizeOptions {
   /// Automatic choice: how many markers (>= 3). default = 0: a quarter of the markers, at
   /// least 4 and at most 12.
   Index auto_count = 0;
+  /// Automatic choice: candidate partners per marker, its nearest markers at the rest pose
+  /// (>= 0; see the rule above). 0 = all markers (the all-pairs rule: O(m^2) memory).
+  /// default = 64 (the smallest power of two that chooses the all-pairs set on the built-in
+  /// capture: 48 does, 32 does not; docs/limits.md).
+  Index neighbours = 64;
 };
 
 struct StabilizeReport {
@@ -48,39 +81,159 @@ struct StabilizeResult {
 
 namespace detail {
 
-/// Non-rigidity score per marker (see the rule at the top): mean of its `partners` smallest
-/// distance spreads.
-inline std::vector<double> non_rigidity(const Capture& c, Index partners) {
-  const Index m = c.markers(), t = c.frames();
+/// The spread (population standard deviation, mm) of the 3D distance between markers i and j
+/// over the frames where both are present; infinity when fewer than 2 such frames.
+inline double distance_spread(const Capture& c, Index i, Index j) {
+  double s = 0, s2 = 0;
+  Index n = 0;
+  for (Index f = 0; f < c.frames(); ++f) {
+    if (!c.present(f, i) || !c.present(f, j)) continue;
+    const double d = (c.point(f, i) - c.point(f, j)).norm();
+    s += d;
+    s2 += d * d;
+    ++n;
+  }
+  return n > 1 ? std::sqrt(std::max(0.0, s2 / double(n) - (s / double(n)) * (s / double(n))))
+               : std::numeric_limits<double>::infinity();
+}
+
+/// Mean of the `partners` smallest of `v` (reordered); infinity when `v` is empty.
+inline double mean_of_smallest(std::vector<double>& v, Index partners) {
+  if (v.empty()) return std::numeric_limits<double>::infinity();
+  const std::size_t k = std::min(v.size(), std::size_t(std::max<Index>(partners, 1)));
+  std::partial_sort(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  double sum = 0;
+  for (std::size_t q = 0; q < k; ++q) sum += v[q];
+  return sum / double(k);
+}
+
+/// Non-rigidity per marker under the all-pairs rule (neighbours = 0): every other marker a
+/// candidate. The reference; O(m^2) memory.
+inline std::vector<double> non_rigidity_all_pairs(const Capture& c, Index partners) {
+  const Index m = c.markers();
   std::vector<std::vector<double>> spread(static_cast<std::size_t>(m));
   for (Index i = 0; i < m; ++i)
     for (Index j = i + 1; j < m; ++j) {
-      double s = 0, s2 = 0;
-      Index n = 0;
-      for (Index f = 0; f < t; ++f) {
-        if (!c.present(f, i) || !c.present(f, j)) continue;
-        const double d = (c.point(f, i) - c.point(f, j)).norm();
-        s += d;
-        s2 += d * d;
-        ++n;
-      }
-      const double sd = n > 1 ? std::sqrt(std::max(0.0, s2 / double(n) - (s / double(n)) * (s / double(n))))
-                              : std::numeric_limits<double>::infinity();
+      const double sd = distance_spread(c, i, j);
       spread[std::size_t(i)].push_back(sd);
       spread[std::size_t(j)].push_back(sd);
     }
   std::vector<double> score(static_cast<std::size_t>(m));
+  for (Index i = 0; i < m; ++i) score[std::size_t(i)] = mean_of_smallest(spread[std::size_t(i)], partners);
+  return score;
+}
+
+/// Rest positions (the rule above): column i = marker i at its first present frame, size =
+/// [3, m], mm; `present` lists the markers present in some frame, ascending.
+inline Eigen::Matrix3Xd rest_positions(const Capture& c, std::vector<Index>& present) {
+  Eigen::Matrix3Xd rest = Eigen::Matrix3Xd::Zero(3, c.markers());
+  present.clear();
+  for (Index i = 0; i < c.markers(); ++i)
+    for (Index f = 0; f < c.frames(); ++f)
+      if (c.present(f, i)) {
+        rest.col(i) = c.point(f, i);
+        present.push_back(i);
+        break;
+      }
+  return rest;
+}
+
+/// Squared rest distance, written out so that both searches round it the same way.
+inline double rest_distance2(const Eigen::Matrix3Xd& rest, Index i, Index j) {
+  const double dx = rest(0, i) - rest(0, j), dy = rest(1, i) - rest(1, j), dz = rest(2, i) - rest(2, j);
+  return dx * dx + dy * dy + dz * dz;
+}
+
+/// From candidates (a superset of marker i's k nearest others), the exact neighbour set of
+/// the rule: the others whose squared rest distance is at most the k-th smallest; ascending.
+inline std::vector<Index> nearest_from_candidates(const Eigen::Matrix3Xd& rest, Index i, std::vector<Index> candidates,
+                                                  Index k) {
+  candidates.erase(std::remove(candidates.begin(), candidates.end(), i), candidates.end());
+  if (Index(candidates.size()) > k) {
+    std::vector<double> d2;
+    d2.reserve(candidates.size());
+    for (Index j : candidates) d2.push_back(rest_distance2(rest, i, j));
+    std::nth_element(d2.begin(), d2.begin() + std::ptrdiff_t(k - 1), d2.end());
+    const double limit = d2[std::size_t(k - 1)];
+    candidates.erase(std::remove_if(candidates.begin(), candidates.end(),
+                                    [&](Index j) { return rest_distance2(rest, i, j) > limit; }),
+                     candidates.end());
+  }
+  std::sort(candidates.begin(), candidates.end());
+  return candidates;
+}
+
+/// Each present marker's neighbour set (the rule above) by brute force: the definition, and
+/// the search without nanoflann. O(m^2) distance evaluations, O(m) memory per query.
+inline std::vector<std::vector<Index>> rest_neighbours_brute_force(const Capture& c, Index k) {
+  std::vector<Index> present;
+  const Eigen::Matrix3Xd rest = rest_positions(c, present);
+  std::vector<std::vector<Index>> out(static_cast<std::size_t>(c.markers()));
+  for (Index i : present) out[std::size_t(i)] = nearest_from_candidates(rest, i, present, k);
+  return out;
+}
+
+#if OPTIMARK_HAS_NANOFLANN
+/// nanoflann's view of the present markers' rest positions.
+struct RestCloud {
+  const Eigen::Matrix3Xd* rest;
+  const std::vector<Index>* present;
+  std::size_t kdtree_get_point_count() const { return present->size(); }
+  double kdtree_get_pt(std::size_t p, std::size_t dim) const { return (*rest)(Index(dim), (*present)[p]); }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const { return false; }
+};
+#endif
+
+/// Each present marker's neighbour set (the rule above), through a k-d tree (nanoflann) when
+/// available, else rest_neighbours_brute_force. The tree only proposes candidates: the k + 1
+/// nearest (self included) give a radius, every marker within it (widened by a relative 1e-9
+/// against the tree's own rounding) is a candidate, and nearest_from_candidates applies the
+/// rule's exact arithmetic, so the sets equal the brute-force ones, ties included.
+inline std::vector<std::vector<Index>> rest_neighbours(const Capture& c, Index k) {
+#if OPTIMARK_HAS_NANOFLANN
+  std::vector<Index> present;
+  const Eigen::Matrix3Xd rest = rest_positions(c, present);
+  std::vector<std::vector<Index>> out(static_cast<std::size_t>(c.markers()));
+  if (present.empty()) return out;
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, RestCloud>, RestCloud, 3,
+                                                   std::size_t>;
+  const RestCloud cloud{&rest, &present};
+  const Tree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  const std::size_t want = std::min(present.size(), std::size_t(k) + 1);
+  std::vector<std::size_t> idx(want);
+  std::vector<double> d2(want);
+  std::vector<std::pair<std::size_t, double>> within;
+  std::vector<Index> candidates;
+  for (Index i : present) {
+    const double q[3] = {rest(0, i), rest(1, i), rest(2, i)};
+    const std::size_t found = tree.knnSearch(q, want, idx.data(), d2.data());
+    const double radius = d2[found - 1] * (1 + 1e-9) + 1e-300;
+    within.clear();
+    tree.radiusSearch(q, radius, within, nanoflann::SearchParams(32, 0, false));
+    candidates.clear();
+    for (const auto& w : within) candidates.push_back(present[w.first]);
+    out[std::size_t(i)] = nearest_from_candidates(rest, i, candidates, k);
+  }
+  return out;
+#else
+  return rest_neighbours_brute_force(c, k);
+#endif
+}
+
+/// Non-rigidity per marker (the rule at the top) with `neighbours` candidate partners
+/// (0 = all: non_rigidity_all_pairs). Each spread is computed with the smaller index first,
+/// as the all-pairs rule does, so equal candidate sets give bitwise equal scores.
+inline std::vector<double> non_rigidity(const Capture& c, Index partners, Index neighbours) {
+  const Index m = c.markers();
+  if (neighbours == 0 || neighbours >= m - 1) return non_rigidity_all_pairs(c, partners);
+  const std::vector<std::vector<Index>> near = rest_neighbours(c, neighbours);
+  std::vector<double> score(static_cast<std::size_t>(m));
+  std::vector<double> v;
   for (Index i = 0; i < m; ++i) {
-    auto& v = spread[std::size_t(i)];
-    if (v.empty()) {
-      score[std::size_t(i)] = std::numeric_limits<double>::infinity();
-      continue;
-    }
-    const std::size_t k = std::min(v.size(), std::size_t(std::max<Index>(partners, 1)));
-    std::partial_sort(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
-    double sum = 0;
-    for (std::size_t q = 0; q < k; ++q) sum += v[q];
-    score[std::size_t(i)] = sum / double(k);
+    v.clear();
+    for (Index j : near[std::size_t(i)]) v.push_back(distance_spread(c, std::min(i, j), std::max(i, j)));
+    score[std::size_t(i)] = mean_of_smallest(v, partners);
   }
   return score;
 }
@@ -98,14 +251,19 @@ inline void rigid_fit(const Eigen::Matrix3Xd& p, const Eigen::Matrix3Xd& q, Eige
 
 }  // namespace detail
 
-/// The automatic stable set (names), by the rule at the top of this header.
-inline std::vector<std::string> most_rigid_markers(const Capture& capture, Index count = 0) {
+/// The automatic stable set (names), by the rule at the top of this header. `count`: the
+/// set's size (0 = a quarter of the markers, at least 4 and at most 12); `neighbours`:
+/// candidate partners per marker (0 = all pairs). defaults as in StabilizeOptions.
+inline std::vector<std::string> most_rigid_markers(const Capture& capture, Index count = 0, Index neighbours = 64) {
   const Index m = capture.markers();
   if (count == 0) count = std::clamp<Index>(m / 4, 4, 12);
   if (count < 3 || count > m)
     throw invalid_input("stabilize.count", "automatic stabilisation needs 3 to " + std::to_string(m) +
                                                " markers, asked for " + std::to_string(count));
-  const std::vector<double> score = detail::non_rigidity(capture, count - 1);
+  if (neighbours < 0)
+    throw invalid_input("stabilize.neighbours", "automatic stabilisation: neighbours must be 0 (all pairs) or a "
+                                                "marker count, got " + std::to_string(neighbours));
+  const std::vector<double> score = detail::non_rigidity(capture, count - 1, neighbours);
   std::vector<Index> order(static_cast<std::size_t>(m));
   std::iota(order.begin(), order.end(), Index(0));
   std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return score[std::size_t(a)] < score[std::size_t(b)]; });
@@ -122,7 +280,7 @@ inline StabilizeResult stabilize(const Capture& capture, const StabilizeOptions&
   StabilizeResult out;
   StabilizeReport& rep = out.report;
   rep.automatic = options.markers.empty();
-  rep.markers = rep.automatic ? most_rigid_markers(capture, options.auto_count) : options.markers;
+  rep.markers = rep.automatic ? most_rigid_markers(capture, options.auto_count, options.neighbours) : options.markers;
   if (rep.markers.size() < 3)
     throw invalid_input("stabilize.too_few_markers",
                         "stabilisation needs at least 3 markers, got " + std::to_string(rep.markers.size()));

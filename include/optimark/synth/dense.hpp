@@ -94,4 +94,28 @@ inline Capture synthesize_dense(Index markers, Index frames, std::uint64_t seed)
   return c;
 }
 
+/// Moves every frame of `c` rigidly, as a head moves on the neck: frame t is rotated about a
+/// pivot 100 mm behind the sheet's centre (70, 90, -100) mm by `degrees` * (sin(0.7 t / 60 s),
+/// 0.6 sin(0.45 t / 60 s), 0.3 sin(0.25 t / 60 s)) about x, y, z, then shifted by `mm` *
+/// (sin(0.3 t / 60 s), 0.5 sin(0.2 t / 60 s), 0.2 sin(0.1 t / 60 s)); zero at frame 0. For
+/// the stabilisation benchmarks and tests: stabilising must undo it. degrees default = 8,
+/// mm default = 10. Missing samples stay missing.
+inline void add_rigid_head_motion(Capture& c, double degrees = 8.0, double mm = 10.0) {
+  constexpr double pi = 3.14159265358979323846;
+  const Eigen::Vector3d pivot(70, 90, -100);
+  for (Index t = 0; t < c.frames(); ++t) {
+    const double s = double(t) / 60.0, rad = degrees * pi / 180.0;
+    const double ax = rad * std::sin(0.7 * s), ay = 0.6 * rad * std::sin(0.45 * s), az = 0.3 * rad * std::sin(0.25 * s);
+    const Eigen::Matrix3d rx = (Eigen::Matrix3d() << 1, 0, 0, 0, std::cos(ax), -std::sin(ax), 0, std::sin(ax), std::cos(ax)).finished();
+    const Eigen::Matrix3d ry = (Eigen::Matrix3d() << std::cos(ay), 0, std::sin(ay), 0, 1, 0, -std::sin(ay), 0, std::cos(ay)).finished();
+    const Eigen::Matrix3d rz = (Eigen::Matrix3d() << std::cos(az), -std::sin(az), 0, std::sin(az), std::cos(az), 0, 0, 0, 1).finished();
+    const Eigen::Matrix3d R = rz * ry * rx;
+    const Eigen::Vector3d shift = mm * Eigen::Vector3d(std::sin(0.3 * s), 0.5 * std::sin(0.2 * s), 0.2 * std::sin(0.1 * s));
+    for (Index m = 0; m < c.markers(); ++m) {
+      if (!c.present(t, m)) continue;
+      c.positions.block<1, 3>(t, 3 * m) = (R * (c.point(t, m) - pivot) + pivot + shift).transpose();
+    }
+  }
+}
+
 }  // namespace optimark
