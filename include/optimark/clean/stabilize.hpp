@@ -82,13 +82,22 @@ struct StabilizeResult {
 namespace detail {
 
 /// The spread (population standard deviation, mm) of the 3D distance between markers i and j
-/// over the frames where both are present; infinity when fewer than 2 such frames.
+/// over the frames where both are present; infinity when fewer than 2 such frames. Reads the
+/// six coordinate columns directly (the capture is column-major: each is contiguous over the
+/// frames); the distance is sqrt((dx^2 + dy^2) + dz^2), the order of Eigen's norm().
 inline double distance_spread(const Capture& c, Index i, Index j) {
+  const Index frames = c.frames();
+  const double* xi = c.positions.data() + 3 * i * frames;
+  const double* xj = c.positions.data() + 3 * j * frames;
+  const double *yi = xi + frames, *zi = yi + frames, *yj = xj + frames, *zj = yj + frames;
   double s = 0, s2 = 0;
   Index n = 0;
-  for (Index f = 0; f < c.frames(); ++f) {
-    if (!c.present(f, i) || !c.present(f, j)) continue;
-    const double d = (c.point(f, i) - c.point(f, j)).norm();
+  for (Index f = 0; f < frames; ++f) {
+    if (!(std::isfinite(xi[f]) && std::isfinite(yi[f]) && std::isfinite(zi[f]) && std::isfinite(xj[f]) &&
+          std::isfinite(yj[f]) && std::isfinite(zj[f])))
+      continue;
+    const double dx = xi[f] - xj[f], dy = yi[f] - yj[f], dz = zi[f] - zj[f];
+    const double d = std::sqrt((dx * dx + dy * dy) + dz * dz);
     s += d;
     s2 += d * d;
     ++n;
@@ -188,8 +197,9 @@ struct RestCloud {
 /// Each present marker's neighbour set (the rule above), through a k-d tree (nanoflann) when
 /// available, else rest_neighbours_brute_force. The tree only proposes candidates: the k + 1
 /// nearest (self included) give a radius, every marker within it (widened by a relative 1e-9
-/// against the tree's own rounding) is a candidate, and nearest_from_candidates applies the
-/// rule's exact arithmetic, so the sets equal the brute-force ones, ties included.
+/// against the tree's own rounding) is a candidate (a radius search, unless the k + 9 nearest
+/// already reach beyond it), and nearest_from_candidates applies the rule's exact arithmetic,
+/// so the sets equal the brute-force ones, ties included.
 inline std::vector<std::vector<Index>> rest_neighbours(const Capture& c, Index k) {
 #if OPTIMARK_HAS_NANOFLANN
   std::vector<Index> present;
@@ -200,7 +210,10 @@ inline std::vector<std::vector<Index>> rest_neighbours(const Capture& c, Index k
                                                    std::size_t>;
   const RestCloud cloud{&rest, &present};
   const Tree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  const std::size_t want = std::min(present.size(), std::size_t(k) + 1);
+  // k + 1 nearest (self included) and a few more: when the last of them lies beyond the
+  // radius, they already hold every candidate and the radius search is skipped.
+  const std::size_t need = std::min(present.size(), std::size_t(k) + 1);
+  const std::size_t want = std::min(present.size(), std::size_t(k) + 9);
   std::vector<std::size_t> idx(want);
   std::vector<double> d2(want);
   std::vector<std::pair<std::size_t, double>> within;
@@ -208,11 +221,15 @@ inline std::vector<std::vector<Index>> rest_neighbours(const Capture& c, Index k
   for (Index i : present) {
     const double q[3] = {rest(0, i), rest(1, i), rest(2, i)};
     const std::size_t found = tree.knnSearch(q, want, idx.data(), d2.data());
-    const double radius = d2[found - 1] * (1 + 1e-9) + 1e-300;
-    within.clear();
-    tree.radiusSearch(q, radius, within, nanoflann::SearchParams(32, 0, false));
+    const double radius = d2[std::min(found, need) - 1] * (1 + 1e-9) + 1e-300;
     candidates.clear();
-    for (const auto& w : within) candidates.push_back(present[w.first]);
+    if (found == present.size() || d2[found - 1] >= radius) {
+      for (std::size_t r = 0; r < found; ++r) candidates.push_back(present[idx[r]]);
+    } else {
+      within.clear();
+      tree.radiusSearch(q, radius, within, nanoflann::SearchParams(32, 0, false));
+      for (const auto& w : within) candidates.push_back(present[w.first]);
+    }
     out[std::size_t(i)] = nearest_from_candidates(rest, i, candidates, k);
   }
   return out;
@@ -228,13 +245,28 @@ inline std::vector<double> non_rigidity(const Capture& c, Index partners, Index 
   const Index m = c.markers();
   if (neighbours == 0 || neighbours >= m - 1) return non_rigidity_all_pairs(c, partners);
   const std::vector<std::vector<Index>> near = rest_neighbours(c, neighbours);
-  std::vector<double> score(static_cast<std::size_t>(m));
-  std::vector<double> v;
+  // spread[i][q] = the spread of i and near[i][q]. A pair that is a neighbour both ways is
+  // computed once: for j < i, i's list looks it up in j's (sorted) list.
+  std::vector<std::vector<double>> spread(static_cast<std::size_t>(m));
   for (Index i = 0; i < m; ++i) {
-    v.clear();
-    for (Index j : near[std::size_t(i)]) v.push_back(distance_spread(c, std::min(i, j), std::max(i, j)));
-    score[std::size_t(i)] = mean_of_smallest(v, partners);
+    const auto& ni = near[std::size_t(i)];
+    auto& si = spread[std::size_t(i)];
+    si.resize(ni.size());
+    for (std::size_t q = 0; q < ni.size(); ++q) {
+      const Index j = ni[q];
+      if (j < i) {
+        const auto& nj = near[std::size_t(j)];
+        const auto at = std::lower_bound(nj.begin(), nj.end(), i);
+        if (at != nj.end() && *at == i) {
+          si[q] = spread[std::size_t(j)][std::size_t(at - nj.begin())];
+          continue;
+        }
+      }
+      si[q] = distance_spread(c, std::min(i, j), std::max(i, j));
+    }
   }
+  std::vector<double> score(static_cast<std::size_t>(m));
+  for (Index i = 0; i < m; ++i) score[std::size_t(i)] = mean_of_smallest(spread[std::size_t(i)], partners);
   return score;
 }
 
