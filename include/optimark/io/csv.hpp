@@ -32,6 +32,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <vector>
 
@@ -106,21 +107,51 @@ inline int split_axis_suffix(const std::string& column, std::string& name) {
 }
 
 /// Parses a cell as a double (locale-independent). Empty, NaN, NA -> NaN. false = not a number.
-inline bool parse_cell(const std::string& raw, double& value) {
-  const std::string cell = detail::trim(raw);
-  if (cell.empty()) {
+/// Works on a view of the cell: no allocation (the data rows of a capture are millions of cells).
+inline bool parse_cell(std::string_view raw, double& value) {
+  const std::size_t a = raw.find_first_not_of(detail::line_blanks);
+  if (a == std::string_view::npos) {
     value = std::numeric_limits<double>::quiet_NaN();
     return true;
   }
-  const std::string l = detail::to_lower(cell);
-  if (l == "nan" || l == "na" || l == "-nan" || l == "+nan") {
+  const std::string_view cell = raw.substr(a, raw.find_last_not_of(detail::line_blanks) - a + 1);
+  const auto is = [&](std::string_view word) {  // ASCII case-insensitive equality
+    if (cell.size() != word.size()) return false;
+    for (std::size_t i = 0; i < cell.size(); ++i) {
+      char c = cell[i];
+      if (c >= 'A' && c <= 'Z') c = char(c - 'A' + 'a');
+      if (c != word[i]) return false;
+    }
+    return true;
+  };
+  if (is("nan") || is("na") || is("-nan") || is("+nan")) {
     value = std::numeric_limits<double>::quiet_NaN();
     return true;
   }
   const char* first = cell.data();
+  const char* last = cell.data() + cell.size();
   if (*first == '+') ++first;
-  const auto res = std::from_chars(first, cell.data() + cell.size(), value);
-  return res.ec == std::errc() && res.ptr == cell.data() + cell.size();
+  const auto res = std::from_chars(first, last, value);
+  return res.ec == std::errc() && res.ptr == last;
+}
+
+/// Splits one data line on `sep` into views of `line` when it has no quote and no carriage
+/// return but a final one (the common case: then the cells are plain substrings), reusing
+/// `cells`; false = the line needs split_csv_line.
+inline bool split_plain_line(std::string_view line, char sep, std::vector<std::string_view>& cells) {
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  if (line.find_first_of("\"\r") != std::string_view::npos) return false;
+  cells.clear();
+  std::size_t begin = 0;
+  for (;;) {
+    const std::size_t end = line.find(sep, begin);
+    if (end == std::string_view::npos) {
+      cells.push_back(line.substr(begin));
+      return true;
+    }
+    cells.push_back(line.substr(begin, end - begin));
+    begin = end + 1;
+  }
 }
 
 /// Shortest decimal text that reads back as exactly `v`.
@@ -135,16 +166,27 @@ inline std::string format_number(double v) {
 /// Parses wide-CSV `text`; `name` is used in messages (a path, usually).
 inline CsvReadResult parse_csv(const std::string& text, const std::string& name = "<csv>",
                                double default_frame_rate = 60.0) {
-  std::istringstream in(text);
+  // Lines are views of `text`, split on '\n' as std::getline would: no copy per line.
+  std::size_t pos = 0;
+  const auto next_line = [&](std::string_view& out) {
+    if (pos >= text.size()) return false;
+    const std::size_t end = std::min(text.find('\n', pos), text.size());
+    out = std::string_view(text).substr(pos, end - pos);
+    pos = end + 1;
+    return true;
+  };
+  const auto blank = [](std::string_view l) { return l.find_first_not_of(detail::line_blanks) == std::string_view::npos; };
   std::string line;
+  std::string_view view;
   std::size_t line_no = 0;
   auto fail = [&](const std::string& id, std::size_t at, const std::string& what) {
     throw parse_error("csv." + id, name, "line " + std::to_string(at), what);
   };
   // Header: the first non-empty line.
-  while (std::getline(in, line)) {
+  while (next_line(view)) {
     ++line_no;
-    if (!detail::trim(line).empty()) break;
+    line = std::string(view);
+    if (!blank(view)) break;
   }
   if (detail::trim(line).empty()) fail("empty", line_no, "expected a header row, found no text");
   if (line.size() >= 3 && line.compare(0, 3, "\xEF\xBB\xBF") == 0) line.erase(0, 3);  // UTF-8 BOM
@@ -204,44 +246,55 @@ inline CsvReadResult parse_csv(const std::string& text, const std::string& name 
     result.warnings.push_back(w);
   }
 
-  std::vector<std::vector<double>> rows;
+  // Data rows: the capture column of every CSV column (-1 = not read), found once.
+  std::vector<int> target(header.size(), -1);
+  for (std::size_t m = 0; m < markers.size(); ++m)
+    for (int a = 0; a < 3; ++a) target[std::size_t(cols[markers[m]][std::size_t(a)])] = int(3 * m) + a;
+  const std::size_t width = 3 * markers.size();
+  std::vector<double> values;  // row-major, width per row
   std::vector<double> times;
-  while (std::getline(in, line)) {
+  std::vector<std::string_view> cells;
+  std::vector<std::string> quoted;  // a line with quotes: split_csv_line's cells
+  std::size_t rows = 0;
+  while (next_line(view)) {
     ++line_no;
-    if (detail::trim(line).empty()) continue;
-    const std::vector<std::string> cells = csv_detail::split_csv_line(line, sep);
+    if (blank(view)) continue;
+    if (!csv_detail::split_plain_line(view, sep, cells)) {
+      quoted = csv_detail::split_csv_line(std::string(view), sep);
+      cells.assign(quoted.begin(), quoted.end());
+    }
     if (cells.size() > header.size())
       fail("too_many_cells", line_no,
            "expected at most " + std::to_string(header.size()) + " cells (as in the header), found " +
                std::to_string(cells.size()));
-    std::vector<double> row(3 * markers.size());
-    for (std::size_t m = 0; m < markers.size(); ++m)
-      for (int a = 0; a < 3; ++a) {
-        const std::size_t c = std::size_t(cols[markers[m]][std::size_t(a)]);
-        double v = std::numeric_limits<double>::quiet_NaN();
-        if (c < cells.size() && !csv_detail::parse_cell(cells[c], v))
-          fail("not_a_number", line_no,
-               "column " + std::to_string(c + 1) + " ('" + detail::trim(header[c]) +
-                   "'): expected a number, empty, NaN or NA, found '" + detail::trim(cells[c]) + "'");
-        if (std::isinf(v))
-          fail("infinite", line_no, "column " + std::to_string(c + 1) + ": infinite coordinate");
-        row[3 * m + std::size_t(a)] = v;
-      }
+    values.resize(values.size() + width, std::numeric_limits<double>::quiet_NaN());  // short rows: missing
+    double* row = values.data() + rows * width;
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      if (target[c] < 0) continue;
+      double v = 0;
+      if (!csv_detail::parse_cell(cells[c], v))
+        fail("not_a_number", line_no,
+             "column " + std::to_string(c + 1) + " ('" + detail::trim(header[c]) +
+                 "'): expected a number, empty, NaN or NA, found '" + detail::trim(std::string(cells[c])) + "'");
+      if (std::isinf(v)) fail("infinite", line_no, "column " + std::to_string(c + 1) + ": infinite coordinate");
+      row[target[c]] = v;
+    }
     if (time_col >= 0) {
       double t = std::numeric_limits<double>::quiet_NaN();
       if (std::size_t(time_col) < cells.size() && !csv_detail::parse_cell(cells[std::size_t(time_col)], t))
-        fail("not_a_number", line_no, "time column: expected a number, found '" + cells[std::size_t(time_col)] + "'");
+        fail("not_a_number", line_no,
+             "time column: expected a number, found '" + std::string(cells[std::size_t(time_col)]) + "'");
       times.push_back(t);
     }
-    rows.push_back(std::move(row));
+    ++rows;
   }
 
   Capture& cap = result.capture;
   cap.source = name;
   cap.marker_names = markers;
-  cap.positions.resize(Index(rows.size()), Index(3 * markers.size()));
-  for (std::size_t t = 0; t < rows.size(); ++t)
-    for (std::size_t k = 0; k < rows[t].size(); ++k) cap.positions(Index(t), Index(k)) = rows[t][k];
+  cap.positions.resize(Index(rows), Index(width));
+  for (std::size_t t = 0; t < rows; ++t)
+    for (std::size_t k = 0; k < width; ++k) cap.positions(Index(t), Index(k)) = values[t * width + k];
   cap.frame_rate = default_frame_rate;
   if (time_col >= 0 && times.size() >= 2) {
     std::vector<double> steps;
