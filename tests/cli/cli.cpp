@@ -71,7 +71,7 @@ TEST_SUITE("cli") {
     // files compared.
     const auto dense = temp_path("threads_dense.csv");
     optimark::io::write_csv(dense.string(), optimark::synthesize_dense(600, 300, 3));
-    for (const std::string input : {std::string(), " --input " + q(dense)}) {
+    for (const std::string& input : {std::string(), " --input " + q(dense)}) {
       const auto a = temp_path("threads1.json"), b = temp_path("threads2.json");
       REQUIRE(run_cli("layout --quiet --threads 1" + input + " --json " + q(a)).exit_code == 0);
       REQUIRE(run_cli("layout --quiet --threads 2" + input + " --json " + q(b)).exit_code == 0);
