@@ -18,6 +18,17 @@ else()
   message(STATUS "bench_correlation: OpenBLAS not found, BM_CorrelationOpenBLAS not built")
 endif()
 
+# The product's path end to end, beside its parts; automatic stabilisation on dense captures.
+add_executable(bench_pipeline pipeline.cpp)
+target_link_libraries(bench_pipeline PRIVATE optimark::optimark optimark_dev_flags benchmark::benchmark
+                      nlohmann_json::nlohmann_json)
+target_compile_options(bench_pipeline PRIVATE -O3)
+
+# Peak-memory driver for automatic stabilisation: run it under /usr/bin/time -v.
+add_executable(bench_stabilize_rss bench_stabilize_rss.cpp)
+target_link_libraries(bench_stabilize_rss PRIVATE optimark::optimark optimark_dev_flags)
+target_compile_options(bench_stabilize_rss PRIVATE -O3)
+
 # Peak-memory driver for the matrix-free layout: run it under /usr/bin/time -v.
 add_executable(bench_matrix_free_rss bench_matrix_free_rss.cpp)
 target_link_libraries(bench_matrix_free_rss PRIVATE optimark::optimark optimark_dev_flags)
@@ -30,6 +41,11 @@ if(OPTIMARK_BUILD_TESTS)
            COMMAND bench_correlation --benchmark_filter=BM_LayoutMatrixFree/markers:2000/frames:200/
                    --benchmark_min_time=0.01)
   add_test(NAME benchmarks.matrix_free_rss.smoke COMMAND bench_matrix_free_rss 3000 100)
+  add_test(NAME benchmarks.pipeline.smoke
+           COMMAND bench_pipeline "--benchmark_filter=builtin-c3d|BM_StabilizeAuto/markers:141/"
+                   --benchmark_min_time=0.01)
+  add_test(NAME benchmarks.stabilize_rss.smoke COMMAND bench_stabilize_rss 2000 30 auto)
   set_tests_properties(benchmarks.correlation.smoke benchmarks.matrix_free.smoke
-                       benchmarks.matrix_free_rss.smoke PROPERTIES LABELS benchmark-smoke TIMEOUT 120)
+                       benchmarks.matrix_free_rss.smoke benchmarks.pipeline.smoke
+                       benchmarks.stabilize_rss.smoke PROPERTIES LABELS benchmark-smoke TIMEOUT 120)
 endif()

@@ -12,7 +12,9 @@
 // (NaiveCovariance, the test reference: one triangle, half the work), BM_CorrelationEigenGemm (Xc^T Xc), BM_CorrelationEigenSyrk
 // (RankUpdateCovariance), BM_CorrelationOpenBLAS (cblas_?syrk, one thread, when OpenBLAS was
 // found), BM_CorrelationOptimized (SimdCovariance, fused three-axis path), each <double> and
-// <float>; BM_LayoutMatrixFree (synthesize_dense + matrix-free layout, double, stride 1).
+// <float>; BM_LayoutOptimizer<RankUpdateCovariance> and <SimdCovariance> (the whole
+// LayoutOptimizer run with each kernel, synthesize_dense, one region, double, stride 1);
+// BM_LayoutMatrixFree (synthesize_dense + matrix-free layout, double, stride 1).
 //
 // Counters: GFLOPs = 6 * M^2 * N per call (three axes, full M x M products, two flops per
 // multiply-add) as a rate; bytes = the input read once per call.
@@ -166,6 +168,27 @@ void BM_CorrelationOptimized(benchmark::State& state) {
   run<Scalar, optimark::SimdCovariance>(state);
 }
 
+/// LayoutOptimizer's whole run (sample, correlate, cluster) with kernel `Kernel`, on one region
+/// of synthesize_dense(m, n) at stride 1 (N = n): what the product's default kernel buys in
+/// the layout, not only in the product. The capture is generated once, outside the timing.
+template <typename Kernel>
+void BM_LayoutOptimizer(benchmark::State& state) {
+  const optimark::Index m = state.range(0), n = state.range(1);
+  const optimark::Capture capture = optimark::synthesize_dense(m, n, 7);
+  const optimark::RegionMap regions = optimark::RegionMap::single(capture);
+  optimark::LayoutParameters params;
+  params.stride = 1;
+  const optimark::LayoutOptimizer<double, optimark::PearsonSum, optimark::SeedClustering, Kernel> optimizer(params);
+  std::size_t count = 0;
+  for (auto _ : state) {
+    const optimark::LayoutResult result = optimizer.run(capture, regions);
+    count = result.layout.size();
+    benchmark::DoNotOptimize(result.layout.data());
+  }
+  state.counters["layout_markers"] = double(count);
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(3 * m * n) * int64_t(sizeof(double)));
+}
+
 /// The matrix-free layout of a dense synthetic capture (stride 1: N = frames), one region of
 /// all markers. The capture is generated once, outside the timing.
 void BM_LayoutMatrixFree(benchmark::State& state) {
@@ -208,6 +231,16 @@ BENCHMARK_TEMPLATE(BM_CorrelationOpenBLAS, float)->Apply(shapes);
 #endif
 BENCHMARK_TEMPLATE(BM_CorrelationOptimized, double)->Apply(shapes);
 BENCHMARK_TEMPLATE(BM_CorrelationOptimized, float)->Apply(shapes);
+BENCHMARK_TEMPLATE(BM_LayoutOptimizer, optimark::RankUpdateCovariance)
+    ->ArgNames({"markers", "frames"})
+    ->Args({25, 600})  // smoke size
+    ->Args({141, 6000})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_TEMPLATE(BM_LayoutOptimizer, optimark::SimdCovariance)
+    ->ArgNames({"markers", "frames"})
+    ->Args({25, 600})
+    ->Args({141, 6000})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LayoutMatrixFree)
     ->ArgNames({"markers", "frames"})
     ->Args({2000, 200})      // smoke size
