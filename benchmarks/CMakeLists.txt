@@ -1,6 +1,7 @@
 # Google Benchmark suites (Debian libbenchmark-dev). Timings are not tests: the test suite
 # only smoke-runs each binary once on its smallest shape (label "benchmark-smoke").
 find_package(benchmark REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)  # bench_pipeline writes the layout report
 add_executable(bench_correlation correlation.cpp)
 target_link_libraries(bench_correlation PRIVATE optimark::optimark optimark_dev_flags benchmark::benchmark)
 target_compile_options(bench_correlation PRIVATE -O3)
