@@ -14,21 +14,22 @@ struct LayoutArgs {
   std::string json_out, svg_out, metric = "pearson-sum", scalar = "double", midline, side_tokens = "L,R";
   optimark::Index stride = 5, target_count = 0;
   double refinement = 1.0, mirror_tolerance = 3.0;
+  int threads = 1;  // set by add_threads_option: all cores
   bool quiet = false, pairwise = false, mirror = false;
 };
 
 template <typename Scalar, typename Metric>
 optimark::LayoutResult run_layout(const optimark::Capture& c, const optimark::RegionMap& map,
-                                  const optimark::LayoutParameters& p) {
-  return optimark::LayoutOptimizer<Scalar, Metric>(p).run(c, map);
+                                  const optimark::LayoutParameters& p, int threads) {
+  return optimark::LayoutOptimizer<Scalar, Metric>(p, {}, {}, optimark::SimdCovariance(threads)).run(c, map);
 }
 
 template <typename Scalar>
 optimark::LayoutResult run_metric(const std::string& metric, const optimark::Capture& c,
-                                  const optimark::RegionMap& map, const optimark::LayoutParameters& p) {
-  if (metric == "pearson-mean") return run_layout<Scalar, optimark::PearsonMean>(c, map, p);
-  if (metric == "rv") return run_layout<Scalar, optimark::RvCoefficient>(c, map, p);
-  return run_layout<Scalar, optimark::PearsonSum>(c, map, p);
+                                  const optimark::RegionMap& map, const optimark::LayoutParameters& p, int threads) {
+  if (metric == "pearson-mean") return run_layout<Scalar, optimark::PearsonMean>(c, map, p, threads);
+  if (metric == "rv") return run_layout<Scalar, optimark::RvCoefficient>(c, map, p, threads);
+  return run_layout<Scalar, optimark::PearsonSum>(c, map, p, threads);
 }
 
 /// The symmetry plane for --mirror: from L/R name pairs when there are at least 3, else from
@@ -49,6 +50,7 @@ int run(const LayoutArgs& a) {
   const Log log{a.quiet};
   refuse_overwrite(a.json_out, {a.pre.input, a.pre.regions});
   refuse_overwrite(a.svg_out, {a.pre.input, a.pre.regions});
+  const int threads = checked_threads(a.threads);
   Preprocess pre = a.pre;
   Input in = pre.load(log);
 
@@ -57,8 +59,8 @@ int run(const LayoutArgs& a) {
   p.refinement = a.refinement;
   p.target_count = a.target_count;
   p.pairwise_complete = a.pairwise;
-  const optimark::LayoutResult result = a.scalar == "float" ? run_metric<float>(a.metric, in.capture, in.regions, p)
-                                                             : run_metric<double>(a.metric, in.capture, in.regions, p);
+  const optimark::LayoutResult result = a.scalar == "float" ? run_metric<float>(a.metric, in.capture, in.regions, p, threads)
+                                                             : run_metric<double>(a.metric, in.capture, in.regions, p, threads);
 
   optimark::io::LayoutReportOptions report;
   std::vector<optimark::MirroredMarker> twins;
@@ -92,7 +94,9 @@ int run(const LayoutArgs& a) {
   if (!a.json_out.empty()) {
     report.sections = pre.report;
     report.samples_filled_per_marker = pre.samples_filled_per_marker;
-    const auto text = optimark::io::format_layout_json(optimark::io::layout_report(result, in.capture, report));
+    optimark::io::LayoutReport full = optimark::io::layout_report(result, in.capture, report);
+    full.extra_parameters["threads"] = threads;  // the kernel's team; the output is the same for any
+    const auto text = optimark::io::format_layout_json(full);
     write_output(log, a.json_out, text);
   }
   if (!a.svg_out.empty()) {
@@ -133,6 +137,7 @@ Command add_layout_command(CLI::App& app) {
   cmd->add_option("--side-tokens", args->side_tokens, "left and right name tokens for pairs (default L,R)");
   cmd->add_option("--json", args->json_out, "write the layout report (JSON) here");
   cmd->add_option("--svg", args->svg_out, "write the layout picture (SVG) here");
+  add_threads_option(cmd, args->threads);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress messages on stderr");
   return {cmd, [args] { return run(*args); }};
 }

@@ -1,6 +1,7 @@
 # Google Benchmark suites (Debian libbenchmark-dev). Timings are not tests: the test suite
 # only smoke-runs each binary once on its smallest shape (label "benchmark-smoke").
 find_package(benchmark REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)  # bench_pipeline writes the layout report
 add_executable(bench_correlation correlation.cpp)
 target_link_libraries(bench_correlation PRIVATE optimark::optimark optimark_dev_flags benchmark::benchmark)
 target_compile_options(bench_correlation PRIVATE -O3)
@@ -23,6 +24,17 @@ add_executable(bench_select select.cpp)
 target_link_libraries(bench_select PRIVATE optimark::optimark optimark_dev_flags benchmark::benchmark)
 target_compile_options(bench_select PRIVATE -O3)
 
+# The product's path end to end, beside its parts; automatic stabilisation on dense captures.
+add_executable(bench_pipeline pipeline.cpp)
+target_link_libraries(bench_pipeline PRIVATE optimark::optimark optimark_dev_flags benchmark::benchmark
+                      nlohmann_json::nlohmann_json)
+target_compile_options(bench_pipeline PRIVATE -O3)
+
+# Peak-memory driver for automatic stabilisation: run it under /usr/bin/time -v.
+add_executable(bench_stabilize_rss bench_stabilize_rss.cpp)
+target_link_libraries(bench_stabilize_rss PRIVATE optimark::optimark optimark_dev_flags)
+target_compile_options(bench_stabilize_rss PRIVATE -O3)
+
 # Peak-memory driver for the matrix-free layout: run it under /usr/bin/time -v.
 add_executable(bench_matrix_free_rss bench_matrix_free_rss.cpp)
 target_link_libraries(bench_matrix_free_rss PRIVATE optimark::optimark optimark_dev_flags)
@@ -37,6 +49,11 @@ if(OPTIMARK_BUILD_TESTS)
   add_test(NAME benchmarks.matrix_free_rss.smoke COMMAND bench_matrix_free_rss 3000 100)
   add_test(NAME benchmarks.select.smoke
            COMMAND bench_select --benchmark_filter=markers:41/ --benchmark_min_time=0.01)
+  add_test(NAME benchmarks.pipeline.smoke
+           COMMAND bench_pipeline "--benchmark_filter=builtin-c3d|BM_StabilizeAuto/markers:141/"
+                   --benchmark_min_time=0.01)
+  add_test(NAME benchmarks.stabilize_rss.smoke COMMAND bench_stabilize_rss 2000 30 auto)
   set_tests_properties(benchmarks.correlation.smoke benchmarks.matrix_free.smoke
-                       benchmarks.matrix_free_rss.smoke benchmarks.select.smoke PROPERTIES LABELS benchmark-smoke TIMEOUT 120)
+                       benchmarks.matrix_free_rss.smoke benchmarks.pipeline.smoke
+                       benchmarks.stabilize_rss.smoke benchmarks.select.smoke PROPERTIES LABELS benchmark-smoke TIMEOUT 120)
 endif()

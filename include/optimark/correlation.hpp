@@ -77,9 +77,11 @@ struct has_fused_correlation<
     : std::is_same<decltype(std::declval<Kernel&>().fused_correlation(std::declval<const RegionSample<Scalar>&>())),
                    AxisCorrelations<Scalar>> {};
 
-/// The three per-axis correlation matrices of a region sample.
-template <typename Scalar, typename Kernel = RankUpdateCovariance>
-AxisCorrelations<Scalar> pearson_per_axis(const RegionSample<Scalar>& sample, Kernel&& kernel = {}) {
+/// The three per-axis correlation matrices of a region sample, through `kernel` (any kernel of
+/// covariance.hpp or fast/; the form without a kernel, which uses SimdCovariance, is declared
+/// in fast/default_kernel.hpp because the core stage cannot see the fast kernel).
+template <typename Scalar, typename Kernel>
+AxisCorrelations<Scalar> pearson_per_axis(const RegionSample<Scalar>& sample, Kernel&& kernel) {
   if constexpr (has_fused_correlation<std::remove_reference_t<Kernel>, Scalar>::value) {
     return kernel.fused_correlation(sample);
   } else {
@@ -208,12 +210,13 @@ struct RvCoefficient {
   }
 };
 
-/// A region's similarity matrix under `metric` (default PearsonSum): the consolidated per-axis
-/// correlations, or the metric's own matrix for a sample metric.
-template <typename Metric = PearsonSum, typename Scalar, typename Kernel = RankUpdateCovariance>
+/// A region's similarity matrix under `metric`, through `kernel`: the consolidated per-axis
+/// correlations, or the metric's own matrix for a sample metric. The forms correlation(sample)
+/// and correlation(sample, metric), with PearsonSum and the default kernel (SimdCovariance),
+/// are declared in fast/default_kernel.hpp (see there why).
+template <typename Metric, typename Scalar, typename Kernel>
 typename Metric::template result_type<Scalar> correlation(const RegionSample<Scalar>& sample,
-                                                          const Metric& metric = {},
-                                                          Kernel&& kernel = {}) {
+                                                          const Metric& metric, Kernel&& kernel) {
   if constexpr (is_sample_metric<Metric, Scalar, std::remove_reference_t<Kernel>>::value)
     return metric.similarity(sample, kernel);
   else

@@ -194,6 +194,9 @@ inline LayoutReport layout_report(const LayoutResult& result, const Capture& cap
   r.refinement = result.refinement;
   r.metric = result.metric;
   r.gaps = result.parameters.pairwise_complete ? "pairwise-complete" : "listwise";
+  // The covariance kernel that ran (e.g. "simd-avx512"): the numbers do not depend on it
+  // beyond rounding, but a reader comparing reports across machines wants to know.
+  if (!result.kernel.empty()) r.extra_parameters["kernel"] = result.kernel;
   r.target_count = result.parameters.target_count;
   r.target = result.target;
   for (const RegionLayout& g : result.regions) {
