@@ -25,6 +25,7 @@
 #include <optimark/io/c3d.hpp>
 #include <optimark/io/capture_file.hpp>
 #include <optimark/io/csv.hpp>
+#include <optimark/io/files.hpp>
 #include <optimark/io/json.hpp>
 #include <optimark/layout.hpp>
 #include <optimark/synth/dense.hpp>
@@ -98,7 +99,7 @@ void BM_LayoutEndToEnd(benchmark::State& state, const std::string& name) {
     const optimark::StabilizeResult stable = optimark::stabilize(read.capture);
     const optimark::LayoutResult result = optimizer().run(stable.capture, in.regions);
     const std::string text = optimark::io::layout_to_json(result, stable.capture).dump(2) + "\n";
-    optimark::io::detail::write_file_atomically(out, text);
+    optimark::io::write_file(out, text);
     markers = result.layout.size();
   }
   state.counters["layout_markers"] = double(markers);

@@ -1,6 +1,7 @@
 // Tests of correlation.hpp: per-axis Pearson, consolidation, mean correlation, the
 // zero-variance rule; all against values derived by hand or from the definition.
 #include <optimark/correlation.hpp>
+#include <optimark/fast/default_kernel.hpp>
 #include <optimark/regions.hpp>
 #include <optimark/sample.hpp>
 
