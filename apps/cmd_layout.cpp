@@ -32,8 +32,8 @@ optimark::LayoutResult run_metric(const std::string& metric, const optimark::Cap
   return run_layout<Scalar, optimark::PearsonSum>(c, map, p, threads);
 }
 
-/// The symmetry plane for --mirror: from L/R name pairs when there are at least 3, else from
-/// the midline markers (--midline, or the built-in capture's).
+/// The symmetry plane for --mirror: from the midline markers (--midline, or the built-in
+/// capture's) when there are any, else from L/R name pairs when there are at least 3.
 optimark::SymmetryPlane estimate_plane(const LayoutArgs& a, const Input& in, const optimark::SideTokens& tokens,
                                        optimark::Index frame) {
   const auto pairs = optimark::find_side_pairs(in.capture, tokens);
