@@ -8,6 +8,7 @@
 //   eval/nested.hpp           every layout chosen again without its test block
 //   eval/baselines.hpp        random, farthest-point, k-medoids, QR-pivoting layouts
 //   eval/greedy.hpp           greedy forward selection on the held-out error
+//   eval/units.hpp            selection units: a marker, or a left/right pair
 //   eval/optimizer.hpp        the layout optimiser: conditional-variance greedy + exchange, constraints
 #pragma once
 
@@ -20,3 +21,4 @@
 #include "eval/optimizer.hpp"
 #include "eval/protocol.hpp"
 #include "eval/statistics.hpp"
+#include "eval/units.hpp"

@@ -42,6 +42,7 @@
 #include "gram_cv.hpp"
 #include "nested.hpp"
 #include "protocol.hpp"
+#include "units.hpp"
 #include "../types.hpp"
 
 namespace optimark {
@@ -138,18 +139,7 @@ class GreedySelector {
   GreedySelector(const EvaluationData& data, FoldGrams grams, GreedyOptions options)
       : data_(data), options_(std::move(options)), grams_(std::move(grams)), criterion_(grams_) {
     const Index m = data.marker_count();
-    std::vector<bool> paired(std::size_t(m), false);
-    if (options_.symmetric)
-      for (const auto& p : options_.pairs) {
-        if (p.first < 0 || p.first >= m || p.second < 0 || p.second >= m || p.first == p.second ||
-            paired[std::size_t(p.first)] || paired[std::size_t(p.second)])
-          throw invalid_input("select.pairs", "pair (" + std::to_string(p.first) + ", " + std::to_string(p.second) +
-                                                  ") is not two distinct unpaired markers of the " + std::to_string(m));
-        paired[std::size_t(p.first)] = paired[std::size_t(p.second)] = true;
-        units_.push_back({p.first, p.second});
-      }
-    for (Index j = 0; j < m; ++j)
-      if (!paired[std::size_t(j)]) units_.push_back({j});
+    units_ = selection_units(m, options_.pairs, options_.symmetric);
     cheapest_.assign(data.regions.size(), std::numeric_limits<Index>::max());
     for (const auto& u : units_)
       for (Index j : u) {

@@ -60,6 +60,7 @@
 #include "../errors.hpp"
 #include "../types.hpp"
 #include "protocol.hpp"
+#include "units.hpp"
 
 namespace optimark {
 
@@ -144,19 +145,7 @@ class ConditionalVarianceSelector {
       state[std::size_t(j)] = 2;
     }
     // Units (greedy.hpp's order).
-    std::vector<bool> paired(std::size_t(m), false);
-    std::vector<std::vector<Index>> units;
-    if (constraints.symmetric)
-      for (const auto& p : constraints.pairs) {
-        if (p.first < 0 || p.first >= m || p.second < 0 || p.second >= m || p.first == p.second ||
-            paired[std::size_t(p.first)] || paired[std::size_t(p.second)])
-          throw invalid_input("select.pairs", "pair (" + std::to_string(p.first) + ", " + std::to_string(p.second) +
-                                                  ") is not two distinct unpaired markers of the " + std::to_string(m));
-        paired[std::size_t(p.first)] = paired[std::size_t(p.second)] = true;
-        units.push_back({p.first, p.second});
-      }
-    for (Index j = 0; j < m; ++j)
-      if (!paired[std::size_t(j)]) units.push_back({j});
+    std::vector<std::vector<Index>> units = selection_units(m, constraints.pairs, constraints.symmetric);
     for (auto& u : units) {
       bool fixed = false, forbidden = false;
       for (Index j : u) {
