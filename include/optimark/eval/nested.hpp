@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "../correlation.hpp"
@@ -93,6 +94,11 @@ NestedEvaluation nested_linear(const EvaluationData& d, Choose&& choose, const F
 struct ClusteredLayout {
   std::vector<Index> selected;
   std::vector<Index> owner;
+  /// What the method reports of its choice, in its order (e.g. the seed method's refinement,
+  /// the optimiser's objective): name, value. default = none.
+  std::vector<std::pair<std::string, double>> details;
+  /// A line of text about the choice (e.g. which candidate inner cross-validation took).
+  std::string note;
 };
 
 /// The nested influence RMSE (protocol 4a): `choose(b)` returns fold b's ClusteredLayout,

@@ -59,30 +59,11 @@
 
 #include "../errors.hpp"
 #include "../types.hpp"
+#include "constraints.hpp"
 #include "protocol.hpp"
 #include "units.hpp"
 
 namespace optimark {
-
-/// What a layout must respect. Markers are named as in EvaluationData::markers or given by
-/// index into it (both lists are used together).
-struct SelectionConstraints {
-  /// Markers that must be in the layout (e.g. the stabilisation markers). default = none.
-  std::vector<std::string> fixed_names;
-  std::vector<Index> fixed;
-  /// Markers that may not be chosen (e.g. eyelid rims, the lip line). default = none.
-  std::vector<std::string> forbidden_names;
-  std::vector<Index> forbidden;
-  /// Per region (EvaluationData::regions order): the least number of markers it must hold;
-  /// size = [regions], or empty for the rule below. default = empty.
-  std::vector<Index> region_minimum;
-  /// With region_minimum empty: at least one marker per region when K allows. default = true.
-  bool one_per_region = true;
-  /// Left/right pairs as indices into EvaluationData::markers (rig/mirror.hpp's name pairs);
-  /// with `symmetric` a pair is chosen whole or not at all. default = none, false.
-  std::vector<std::pair<Index, Index>> pairs;
-  bool symmetric = false;
-};
 
 struct ConditionalVarianceOptions {
   /// Ridge of the conditioning, relative to the mean coordinate variance:

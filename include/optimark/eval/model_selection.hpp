@@ -1,0 +1,148 @@
+// The recommendation: choose among candidate methods by inner cross-validation.
+//
+// No single criterion wins on every capture (docs/evaluation.md: QR on the concatenated
+// AnimFace takes, k-medoids on the built-in capture, the conditional-variance optimiser on
+// others), and a user cannot know in advance which to trust. InnerCvSelection asks the data:
+// given training frames T with blocks 1..F and a K,
+//   1. for every candidate method c and every block b of T, c chooses K markers on T without
+//      b (training_data(T, b)), the linear map is fitted on T's other blocks and tested on b
+//      (linear_fold_sse): the inner nested RMSE of c, e_c = sqrt(sum_b SSE_cb / (N_T M));
+//   2. the candidate of least e_c (ties: the earlier candidate) chooses the layout on all of T.
+// Inside an outer nested evaluation T is the outer fold's training frames, so the outer test
+// block takes no part in either step: the selection is as honest as any single method's.
+// The result is therefore the best candidate as far as the training frames can tell, not a
+// guaranteed minimum: the outer error can still exceed the best candidate's when the inner
+// ranking of two close candidates turns over on the test block.
+//
+// Cost: for every K, (F + 1) choices per candidate (F inner, 1 on all of T); choose_all()
+// runs each candidate's inner chooser for every K of a request before building the next,
+// so the memory held is one candidate's on one inner training set at a time.
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "../errors.hpp"
+#include "../types.hpp"
+#include "gram_cv.hpp"
+#include "method.hpp"
+#include "nested.hpp"
+#include "protocol.hpp"
+#include "statistics.hpp"
+
+namespace optimark {
+
+class InnerCvSelection : public LayoutMethod {
+ public:
+  /// `inner_folds`: the contiguous blocks the training frames are cut into for the inner
+  /// cross-validation (>= 3). default = 5.
+  explicit InnerCvSelection(std::vector<std::shared_ptr<const LayoutMethod>> candidates,
+                            std::string name = "optimized", Index inner_folds = 5)
+      : candidates_(std::move(candidates)), name_(std::move(name)), inner_folds_(inner_folds) {
+    if (inner_folds_ < 3)
+      throw invalid_input("select.inner_folds", "inner cross-validation needs at least 3 blocks, got " +
+                                                    std::to_string(inner_folds_));
+    if (candidates_.empty()) throw invalid_input("select.candidates", "inner cross-validation needs a candidate method");
+    for (const auto& c : candidates_)
+      if (!c) throw invalid_input("select.candidates", "a candidate method is null");
+  }
+
+  std::string name() const override { return name_; }
+  bool honours_constraints() const override {
+    for (const auto& c : candidates_)
+      if (c->honours_constraints()) return true;
+    return false;
+  }
+  const std::vector<std::shared_ptr<const LayoutMethod>>& candidates() const { return candidates_; }
+
+  ClusteredLayout choose(const EvaluationData& training, Index k, const SelectionConstraints& c) const override {
+    return prepare(training, c)->choose(k);
+  }
+
+  std::unique_ptr<LayoutChooser> prepare(const EvaluationData& training,
+                                         const SelectionConstraints& constraints) const override {
+    if (training.frame_count() < 2 * inner_folds_)
+      throw invalid_input("select.inner_folds",
+                          "method '" + name_ + "' cuts its training frames into " + std::to_string(inner_folds_) +
+                              " blocks for its inner cross-validation and needs at least 2 frames per block, got " +
+                              std::to_string(training.frame_count()) + " frames");
+    std::vector<const LayoutMethod*> eligible;
+    for (const auto& c : candidates_)
+      if (!constraints.restricts() || c->honours_constraints()) eligible.push_back(c.get());
+    if (eligible.empty()) check_constraints(*this, constraints);  // no candidate honours them
+    return std::make_unique<Chooser>(training, constraints, std::move(eligible), inner_folds_);
+  }
+
+ private:
+  struct Chooser : LayoutChooser {
+    const EvaluationData& data;
+    SelectionConstraints constraints;
+    std::vector<const LayoutMethod*> eligible;
+    Index inner_folds;
+    Chooser(const EvaluationData& d, SelectionConstraints c, std::vector<const LayoutMethod*> e, Index f)
+        : data(d), constraints(std::move(c)), eligible(std::move(e)), inner_folds(f) {}
+
+    ClusteredLayout choose(Index k) override { return choose_all({k}).front(); }
+
+    std::vector<ClusteredLayout> choose_all(const std::vector<Index>& counts) override {
+      // The inner blocks: the training frames cut again into inner_folds contiguous blocks.
+      EvaluationData cut = data;
+      cut.protocol.folds = inner_folds;
+      cut.fold_begin.clear();
+      for (Index b = 0; b <= inner_folds; ++b) cut.fold_begin.push_back(b * data.frame_count() / inner_folds);
+      const FoldGrams grams = fold_grams(cut);
+      const double samples = double(grams.total_count * data.marker_count());
+      // sse[c][i]: candidate c's inner nested squared error at counts[i].
+      std::vector<std::vector<double>> sse(eligible.size(), std::vector<double>(counts.size(), 0.0));
+      for (Index b = 0; b < inner_folds; ++b) {
+        const EvaluationData inner = training_data(cut, b);
+        for (std::size_t c = 0; c < eligible.size(); ++c) {
+          const std::vector<ClusteredLayout> layouts = eligible[c]->prepare(inner, constraints)->choose_all(counts);
+          for (std::size_t i = 0; i < counts.size(); ++i) {
+            check_layout(*eligible[c], inner, counts[i], layouts[i]);
+            sse[c][i] += linear_fold_sse(grams, layouts[i].selected, std::size_t(b));
+          }
+        }
+      }
+      // Per K, the best candidate; then each chosen candidate once on all the training frames.
+      std::vector<std::size_t> best(counts.size(), 0);
+      for (std::size_t i = 0; i < counts.size(); ++i)
+        for (std::size_t c = 1; c < eligible.size(); ++c)
+          if (sse[c][i] < sse[best[i]][i]) best[i] = c;
+      std::vector<ClusteredLayout> out(counts.size());
+      for (std::size_t c = 0; c < eligible.size(); ++c) {
+        std::vector<Index> ks;
+        for (std::size_t i = 0; i < counts.size(); ++i)
+          if (best[i] == c) ks.push_back(counts[i]);
+        if (ks.empty()) continue;
+        std::vector<ClusteredLayout> chosen = eligible[c]->prepare(data, constraints)->choose_all(ks);
+        for (std::size_t i = 0, j = 0; i < counts.size(); ++i)
+          if (best[i] == c) out[i] = std::move(chosen[j++]);
+      }
+      for (std::size_t i = 0; i < counts.size(); ++i) {
+        ClusteredLayout& l = out[i];
+        std::string note = "inner cross-validation chose " + eligible[best[i]]->name() + " (";
+        for (std::size_t c = 0; c < eligible.size(); ++c) {
+          const double rmse = std::sqrt(sse[c][i] / samples);
+          l.details.emplace_back("inner_rmse_mm_" + eligible[c]->name(), rmse);
+          char buf[64];
+          std::snprintf(buf, sizeof buf, "%s%s %.3f", c ? ", " : "", eligible[c]->name().c_str(), rmse);
+          note += buf;
+        }
+        l.note = note + " mm)";
+        l.details.emplace_back("chosen_candidate", double(best[i]));
+      }
+      return out;
+    }
+  };
+
+  std::vector<std::shared_ptr<const LayoutMethod>> candidates_;
+  std::string name_;
+  Index inner_folds_;
+};
+
+}  // namespace optimark

@@ -1,0 +1,77 @@
+// The built-in layout methods by name, for the CLI, the Python module and the evaluation:
+//   seed, random, farthest, kmedoids, qr, greedy, variance (eval/methods.hpp) and
+//   optimized: InnerCvSelection (eval/model_selection.hpp) over default_candidates().
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../errors.hpp"
+#include "../layout.hpp"
+#include "../regions.hpp"
+#include "../types.hpp"
+#include "greedy.hpp"
+#include "method.hpp"
+#include "methods.hpp"
+#include "model_selection.hpp"
+#include "optimizer.hpp"
+
+namespace optimark {
+
+/// What the registry's methods are built with.
+struct MethodSettings {
+  /// seed: the capture the evaluation data comes from (must outlive the method), its region
+  /// map, the layout parameters (stride and target count are set per call) and threads.
+  const Capture* capture = nullptr;
+  RegionMap regions;
+  LayoutParameters seed;
+  int threads = 1;
+  /// random: the draw's seed. default = 1.
+  std::uint64_t random_seed = 1;
+  /// greedy: its pairs and region rule.
+  GreedyOptions greedy;
+  /// variance: the conditioning ridge and the exchange passes.
+  ConditionalVarianceOptions variance;
+};
+
+/// The candidates of `optimized`, in tie-break order: the conditional-variance optimiser, QR
+/// pivoting, k-medoids and farthest-point sampling, each the best of the baselines somewhere in
+/// docs/evaluation.md (together they hold the lowest nested error of every cell measured there).
+/// Not candidates: greedy (O(M) refits per step: minutes at 468 markers, nested, and never the
+/// best nested), the seed method (never the best), random (an average, not a layout), a ten
+/// times stronger shrinkage of the optimiser (ridge_relative 0.1: on the built-in capture its
+/// inner error was below the default ridge's at 1 of 4 counts, K = 6, 1.163 against 1.184 mm,
+/// for a third more time).
+inline std::vector<std::shared_ptr<const LayoutMethod>> default_candidates(const MethodSettings& s = {}) {
+  return {std::make_shared<VarianceMethod>(s.variance), std::make_shared<QrMethod>(),
+          std::make_shared<KMedoidsMethod>(), std::make_shared<FarthestMethod>()};
+}
+
+/// The built-in methods, in the order reports list them.
+inline const std::vector<std::string>& method_names() {
+  static const std::vector<std::string> names = {"seed",   "random", "farthest", "kmedoids",
+                                                 "qr",     "greedy", "variance", "optimized"};
+  return names;
+}
+
+/// The built-in method `name` (method_names()); invalid_input "select.unknown_method" otherwise.
+inline std::unique_ptr<LayoutMethod> make_method(const std::string& name, const MethodSettings& s = {}) {
+  if (name == "seed") {
+    if (!s.capture) throw invalid_input("select.seed", "the seed method needs the capture (MethodSettings::capture)");
+    return std::make_unique<SeedMethod>(*s.capture, s.regions, s.seed, s.threads);
+  }
+  if (name == "random") return std::make_unique<RandomMethod>(s.random_seed);
+  if (name == "farthest") return std::make_unique<FarthestMethod>();
+  if (name == "kmedoids") return std::make_unique<KMedoidsMethod>();
+  if (name == "qr") return std::make_unique<QrMethod>();
+  if (name == "greedy") return std::make_unique<GreedyMethod>(s.greedy);
+  if (name == "variance") return std::make_unique<VarianceMethod>(s.variance);
+  if (name == "optimized") return std::make_unique<InnerCvSelection>(default_candidates(s));
+  std::string known;
+  for (const auto& n : method_names()) known += (known.empty() ? "" : ", ") + n;
+  throw invalid_input("select.unknown_method", "unknown method '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace optimark
