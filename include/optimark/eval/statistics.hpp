@@ -29,14 +29,17 @@ inline ErrorStats error_stats(std::vector<double> errors) {
     sum += e;
     sum2 += e * e;
   }
-  std::sort(errors.begin(), errors.end());
+  // The order statistics p95 needs, without sorting (a sort was 44 % of `evaluate`'s time):
+  // the lo-th smallest by nth_element, the next one the least of those above it.
   const double pos = 0.95 * double(errors.size() - 1);
   const std::size_t lo = std::size_t(pos);
-  const std::size_t hi = std::min(lo + 1, errors.size() - 1);
-  s.p95_mm = errors[lo] + (pos - double(lo)) * (errors[hi] - errors[lo]);
+  std::nth_element(errors.begin(), errors.begin() + std::ptrdiff_t(lo), errors.end());
+  const double at_lo = errors[lo];
+  const double at_hi = lo + 1 < errors.size() ? *std::min_element(errors.begin() + std::ptrdiff_t(lo + 1), errors.end()) : at_lo;
+  s.p95_mm = at_lo + (pos - double(lo)) * (at_hi - at_lo);
   s.rmse_mm = std::sqrt(sum2 / double(errors.size()));
   s.mean_mm = sum / double(errors.size());
-  s.max_mm = errors.back();
+  s.max_mm = lo + 1 < errors.size() ? *std::max_element(errors.begin() + std::ptrdiff_t(lo + 1), errors.end()) : at_lo;
   return s;
 }
 
