@@ -1,5 +1,10 @@
-// optimark layout: the seed method (docs/method.md) on a capture, with optional
-// pre-processing and mirroring; a summary on stdout, the report (JSON) and picture (SVG).
+// optimark layout: the seed method (docs/method.md), or any method of the seam with --method
+// (eval/registry.hpp; its layout made a LayoutResult by eval/method_layout.hpp), on a capture,
+// with optional pre-processing and mirroring; a summary on stdout, the report (JSON) and
+// picture (SVG).
+#include <optimark/eval/comparison.hpp>
+#include <optimark/eval/method_layout.hpp>
+#include <optimark/eval/registry.hpp>
 #include <optimark/io/json.hpp>
 #include <optimark/rig/mirror.hpp>
 #include <optimark/svg/layout_svg.hpp>
@@ -12,8 +17,10 @@ namespace {
 struct LayoutArgs {
   Preprocess pre;
   std::string json_out, svg_out, metric = "pearson-sum", scalar = "double", midline, side_tokens = "L,R";
-  optimark::Index stride = 5, target_count = 0;
-  double refinement = 1.0, mirror_tolerance = 3.0;
+  std::string method = "seed", fixed, forbidden;
+  optimark::Index stride = 5, target_count = 0, max_count = 60;
+  double refinement = 1.0, mirror_tolerance = 3.0, max_rmse = 0;
+  bool refinement_given = false;
   int threads = 1;  // set by add_threads_option: all cores
   bool quiet = false, pairwise = false, mirror = false;
 };
@@ -46,6 +53,69 @@ optimark::SymmetryPlane estimate_plane(const LayoutArgs& a, const Input& in, con
                                     " left/right name pair(s) (3 needed) and no midline markers (give --midline NAMES)");
 }
 
+/// --method NAME other than seed: K markers chosen through the seam on the evaluation
+/// protocol's frames (every stride-th, 5 blocks for the methods that cross-validate), or with
+/// --max-rmse-mm the smallest layout whose nested error meets the target; then clusters per
+/// region (eval/method_layout.hpp).
+optimark::LayoutResult chosen_layout(const LayoutArgs& a, const Input& in, int threads, const Log& log,
+                                     std::string& note) {
+  const auto refuse = [&](const std::string& what) {
+    return optimark::invalid_input("cli.method_options", what + " applies to --method seed only");
+  };
+  if (a.refinement_given) throw refuse("--refinement");
+  if (a.pairwise) throw refuse("--pairwise");
+  if (a.metric != "pearson-sum") throw refuse("--metric");
+  if (a.scalar != "double") throw refuse("--scalar");
+  if ((a.target_count > 0) == (a.max_rmse > 0))
+    throw optimark::invalid_input("cli.method_count", "--method " + a.method +
+                                                          " needs the marker count: --target-count K, or --max-rmse-mm R");
+  if (a.max_rmse < 0 || !std::isfinite(a.max_rmse))
+    throw optimark::invalid_input("cli.max_rmse", "--max-rmse-mm must be a positive number of mm");
+  optimark::EvaluationProtocol protocol;
+  protocol.stride = a.stride;
+  const optimark::EvaluationData d =
+      optimark::prepare_evaluation(in.capture, in.regions, protocol, optimark::SimdCovariance(threads));
+  if (a.target_count > d.marker_count())
+    throw optimark::invalid_input("cli.target_count", "--target-count " + std::to_string(a.target_count) +
+                                                          " exceeds the " + std::to_string(d.marker_count()) +
+                                                          " markers of the regions");
+  optimark::MethodSettings settings;
+  settings.capture = &in.capture;
+  settings.regions = in.regions;
+  settings.threads = threads;
+  const auto method = optimark::make_method(a.method, settings);
+  optimark::SelectionConstraints constraints;  // one marker per region when K allows
+  constraints.fixed_names = split_names(a.fixed);
+  constraints.forbidden_names = split_names(a.forbidden);
+  optimark::check_constraints(*method, constraints);
+  optimark::ClusteredLayout chosen;
+  optimark::Index requested = a.target_count;
+  if (a.max_rmse > 0) {
+    log("%s: the smallest layout whose nested RMSE is at most %.3f mm (at most %lld markers)", a.method.c_str(),
+        a.max_rmse, static_cast<long long>(a.max_count));
+    optimark::MethodComparison cmp(d, true);
+    const optimark::TargetedLayout t = optimark::smallest_layout(cmp, *method, a.max_rmse, a.max_count, constraints);
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s %lld markers, nested RMSE %.3f mm (target %.3f mm)",
+                  t.met ? "target met with" : "target NOT met; the largest layout tried:",
+                  static_cast<long long>(t.row.layout.selected.size()), t.row.nested_rmse, a.max_rmse);
+    note = buf;
+    log("%s", note.c_str());
+    chosen = t.row.layout;
+    requested = optimark::Index(chosen.selected.size());
+  } else {
+    log("%s: choosing %lld markers on %lld frames", a.method.c_str(), static_cast<long long>(a.target_count),
+        static_cast<long long>(d.frame_count()));
+    chosen = method->choose(d, a.target_count, constraints);
+    optimark::check_layout(*method, d, a.target_count, chosen);
+  }
+  if (!chosen.note.empty()) {
+    log("%s", chosen.note.c_str());
+    note += (note.empty() ? "" : "; ") + chosen.note;
+  }
+  return optimark::method_layout(in.capture, in.regions, d, chosen, requested);
+}
+
 int run(const LayoutArgs& a) {
   const Log log{a.quiet};
   refuse_overwrite(a.json_out, {a.pre.input, a.pre.regions});
@@ -59,8 +129,11 @@ int run(const LayoutArgs& a) {
   p.refinement = a.refinement;
   p.target_count = a.target_count;
   p.pairwise_complete = a.pairwise;
-  const optimark::LayoutResult result = a.scalar == "float" ? run_metric<float>(a.metric, in.capture, in.regions, p, threads)
-                                                             : run_metric<double>(a.metric, in.capture, in.regions, p, threads);
+  std::string note;
+  const optimark::LayoutResult result =
+      a.method != "seed" ? chosen_layout(a, in, threads, log, note)
+      : a.scalar == "float" ? run_metric<float>(a.metric, in.capture, in.regions, p, threads)
+                            : run_metric<double>(a.metric, in.capture, in.regions, p, threads);
 
   optimark::io::LayoutReportOptions report;
   std::vector<optimark::MirroredMarker> twins;
@@ -84,10 +157,13 @@ int run(const LayoutArgs& a) {
   for (const auto& r : result.regions)
     std::printf("%-20s %8zu %8lld %8zu %10.4f %10.4f\n", r.name.c_str(), r.markers.size(),
                 static_cast<long long>(r.frames_used), r.clustering.clusters.size(), r.mean_correlation, r.threshold);
-  std::printf("layout: %zu markers (refinement %.6g, %s, stride %lld)%s\n", result.layout.size(), result.refinement,
-              result.metric.c_str(), static_cast<long long>(result.parameters.stride),
+  char how[128];
+  if (a.method == "seed") std::snprintf(how, sizeof how, "refinement %.6g, %s", result.refinement, result.metric.c_str());
+  else std::snprintf(how, sizeof how, "method %s", a.method.c_str());
+  std::printf("layout: %zu markers (%s, stride %lld)%s\n", result.layout.size(), how,
+              static_cast<long long>(result.parameters.stride),
               twins.empty() ? "" : (" + " + std::to_string(twins.size()) + " mirrored twins").c_str());
-  if (a.target_count > 0 && !result.target.exact)
+  if (a.method == "seed" && a.target_count > 0 && !result.target.exact)
     std::printf("note: no refinement factor gives exactly %lld markers; the closest reachable count is %lld\n",
                 static_cast<long long>(a.target_count), static_cast<long long>(result.target.achieved));
 
@@ -96,6 +172,9 @@ int run(const LayoutArgs& a) {
     report.samples_filled_per_marker = pre.samples_filled_per_marker;
     optimark::io::LayoutReport full = optimark::io::layout_report(result, in.capture, report);
     full.extra_parameters["threads"] = threads;  // the kernel's team; the output is the same for any
+    full.extra_parameters["method"] = a.method;
+    if (a.max_rmse > 0) full.extra_parameters["max_rmse_mm"] = a.max_rmse;
+    if (!note.empty()) full.extra_parameters["method_note"] = note;
     const auto text = optimark::io::format_layout_json(full);
     write_output(log, a.json_out, text);
   }
@@ -122,6 +201,17 @@ Command add_layout_command(CLI::App& app) {
   auto* target = cmd->add_option("--target-count", args->target_count,
                                  "search the refinement factor giving K markers (or the closest count)");
   refine->excludes(target);
+  refine->each([args](const std::string&) { args->refinement_given = true; });
+  cmd->add_option("--method", args->method,
+                  "seed (default, the paper's method) or a method of `optimark evaluate`: random, farthest, kmedoids, "
+                  "qr, greedy, variance, optimized (the evaluation's recommendation; needs --target-count or "
+                  "--max-rmse-mm)")
+      ->check(CLI::IsMember(optimark::method_names()));
+  cmd->add_option("--fixed", args->fixed, "optimized, variance: markers NAME,NAME,... that must be in the layout");
+  cmd->add_option("--forbidden", args->forbidden, "optimized, variance: markers NAME,NAME,... that may not be chosen");
+  cmd->add_option("--max-rmse-mm", args->max_rmse,
+                  "with --method: the smallest layout whose nested held-out RMSE is at most this (mm)");
+  cmd->add_option("--max-count", args->max_count, "at most this many markers for --max-rmse-mm (default 60)");
   cmd->add_option("--metric", args->metric,
                   "pearson-sum (default, the paper's), pearson-mean (pearson-sum / 3: the same clustering) "
                   "or rv (RV coefficient of the markers' 3D trajectories)")

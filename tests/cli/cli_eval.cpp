@@ -118,7 +118,7 @@ TEST_SUITE("cli") {
     const auto ej = nlohmann::json::parse(read_text(eval));
     CHECK(ej["protocol"]["folds"] == 5);
     CHECK(ej["protocol"]["ridge_relative"].get<double>() == doctest::Approx(1e-6));
-    CHECK(ej["results"].size() == 15);  // 7 methods x 2 counts + the error target
+    CHECK(ej["results"].size() == 17);  // 8 methods x 2 counts + the error target
     for (const auto& row : ej["results"]) {
       CHECK(row.contains("method"));
       CHECK(row["markers"].size() == row["count"]);
@@ -126,7 +126,11 @@ TEST_SUITE("cli") {
       CHECK(row["rmse_mm_influence"].get<double>() > 0);
       CHECK(row["p95_mm"].get<double>() <= row["max_mm"].get<double>());
     }
-    CHECK(ej["results"][14]["target_met"] == true);
+    const auto& target = ej["results"][16];
+    CHECK(target["method"] == "optimized");
+    CHECK(target["target_met"] == true);
+    CHECK(target["rmse_mm_nested"].get<double>() <= 2.5);  // judged on the nested error
+    CHECK(target["requested"] == 0);
     CHECK(read_text(curve).find(">greedy</text>") != std::string::npos);
     // Deterministic.
     const auto eval2 = temp_path("eval2.json");
@@ -179,28 +183,42 @@ TEST_SUITE("cli") {
 
   TEST_CASE("evaluate --methods optimized: plain and nested - the recommendation - fixed and forbidden") {
     const auto ej = temp_path("opt.json");
-    const auto r = run_cli("evaluate --quiet --counts 6,10 --methods qr,optimized --stride 25 --nested --json " + q(ej));
+    const auto r = run_cli("evaluate --quiet --counts 6,10 --methods qr,variance,optimized --stride 25 --nested --json " + q(ej));
     INFO(r.output);
     REQUIRE(r.exit_code == 0);
     CHECK(r.output.find("| optimized | 6 |") != std::string::npos);
     const auto j = nlohmann::json::parse(read_text(ej));
-    REQUIRE(j["results"].size() == 4);
+    REQUIRE(j["results"].size() == 6);
     std::vector<std::string> opt6, qr10;
     for (const auto& row : j["results"]) {
       INFO(row["method"]);
       REQUIRE(row.contains("rmse_mm_nested"));
       REQUIRE(row["nested_layouts"].size() == 5);
-      if (row["method"] != "optimized") {
+      if (row["method"] == "qr") {
         if (row["count"] == 10) qr10 = row["markers"].get<std::vector<std::string>>();
         continue;
       }
-      // No constraint by default: exactly K; the exchange never raises the objective.
+      // No constraint by default: exactly K.
       CHECK(row["count"] == row["requested"]);
       CHECK(row["symmetric"] == false);
       CHECK(row["one_per_region"] == false);
-      CHECK(row["objective_mm2"].get<double>() <= row["greedy_objective_mm2"].get<double>());
-      CHECK(row["objective_mm2"].get<double>() < row["total_variance_mm2"].get<double>());
       for (const auto& l : row["nested_layouts"]) CHECK(l.size() == row["requested"].get<std::size_t>());
+      if (row["method"] == "variance") {
+        // The exchange never raises the objective.
+        CHECK(row["objective_mm2"].get<double>() <= row["greedy_objective_mm2"].get<double>());
+        CHECK(row["objective_mm2"].get<double>() < row["total_variance_mm2"].get<double>());
+        continue;
+      }
+      // optimized: the candidate of least inner cross-validated error, which the row names.
+      REQUIRE(row.contains("chosen_candidate"));
+      double least = 1e300;
+      for (const char* c : {"variance", "qr", "kmedoids", "farthest"}) {
+        REQUIRE(row.contains(std::string("inner_rmse_mm_") + c));
+        least = std::min(least, row[std::string("inner_rmse_mm_") + c].get<double>());
+      }
+      const char* names[] = {"variance", "qr", "kmedoids", "farthest"};
+      CHECK(row[std::string("inner_rmse_mm_") + names[row["chosen_candidate"].get<int>()]].get<double>() == least);
+      CHECK(row["note"].get<std::string>().find("inner cross-validation chose") != std::string::npos);
       if (row["requested"] == 6) opt6 = row["markers"].get<std::vector<std::string>>();
     }
     // The recommendation: per K, the method of lowest nested RMSE, by the rows above.
@@ -215,7 +233,7 @@ TEST_SUITE("cli") {
     }
     // Deterministic.
     const auto ej2 = temp_path("opt2.json");
-    REQUIRE(run_cli("evaluate --quiet --counts 6,10 --methods qr,optimized --stride 25 --nested --json " + q(ej2))
+    REQUIRE(run_cli("evaluate --quiet --counts 6,10 --methods qr,variance,optimized --stride 25 --nested --json " + q(ej2))
                 .exit_code == 0);
     CHECK(read_text(ej2) == read_text(ej));
 
@@ -270,6 +288,34 @@ TEST_SUITE("cli") {
                  "[optimark.select.unknown_marker]");
     expect_error(run_cli("evaluate --quiet --counts 6 --methods qr --stride 25 --fixed " + fixed),
                  "[optimark.cli.constraints]");
+    // layout --method optimized: the same seam, a layout with clusters per region.
+    const auto lj = temp_path("opt_layout.json");
+    const auto rl = run_cli("layout --quiet --method optimized --target-count 10 --stride 25 --forbidden " + opt6[0] +
+                            " --json " + q(lj));
+    INFO(rl.output);
+    REQUIRE(rl.exit_code == 0);
+    CHECK(rl.output.find("layout: 10 markers (method optimized, stride 25)") != std::string::npos);
+    const auto lay = nlohmann::json::parse(read_text(lj));
+    CHECK(lay["parameters"]["method"] == "optimized");
+    CHECK(lay["layout"].size() == 10);
+    for (const auto& lm : lay["layout"]) CHECK(lm["name"] != opt6[0]);
+    std::size_t members = 0;
+    for (const auto& reg : lay["regions"]) {
+      CHECK(reg["clusters"].size() >= 1);  // one marker per region at least
+      for (const auto& cl : reg["clusters"]) members += cl["members"].size();
+    }
+    CHECK(members == 141);  // every marker in a cluster
+    // Downstream of the layout, as on the seed's: mirrored twins, influence weights.
+    const auto lm = temp_path("opt_layout_mirror.json"), lw = temp_path("opt_weights.csv");
+    REQUIRE(run_cli("layout --quiet --method optimized --target-count 10 --stride 25 --mirror --json " + q(lm))
+                .exit_code == 0);
+    const auto ri = run_cli("influence --layout " + q(lm) + " --out " + q(lw));
+    INFO(ri.output);
+    REQUIRE(ri.exit_code == 0);
+    CHECK(ri.output.find("influence: 141 vertices") != std::string::npos);
+    expect_error(run_cli("layout --quiet --method qr --stride 25"), "[optimark.cli.method_count]");
+    expect_error(run_cli("layout --quiet --method qr --target-count 6 --refinement 1.2"), "[optimark.cli.method_options]");
+    expect_error(run_cli("layout --quiet --method qr --target-count 6 --fixed " + opt6[0]), "[optimark.select.unsupported]");
   }
 
   TEST_CASE("influence drive and evaluate errors: one line - exit code 2") {

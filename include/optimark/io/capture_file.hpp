@@ -42,6 +42,43 @@ inline CaptureReadResult read_capture(const std::string& path) {
                                                "' (known: .c3d, .trc, .ma, .csv, .tsv, .txt)");
 }
 
+/// Several takes of the same markers read and put back to back (frames of the first take,
+/// then the second's, ...): the marker names and their order, and the frame rate, must agree
+/// (invalid_input "io.takes" naming the take that differs). Residuals are dropped (they are
+/// optional and a take may lack them); `source` joins the file names with '+'; the warnings
+/// are every take's, each prefixed with its file.
+inline CaptureReadResult read_takes(const std::vector<std::string>& paths) {
+  if (paths.empty()) throw invalid_input("io.takes", "no take to read");
+  CaptureReadResult out;
+  std::vector<Eigen::MatrixXd> parts;
+  std::string names;
+  Index frames = 0;
+  for (const auto& path : paths) {
+    CaptureReadResult r = read_capture(path);
+    for (const auto& w : r.warnings) out.warnings.push_back(path + ": " + w);
+    if (parts.empty()) {
+      out.capture = r.capture;
+      out.capture.residuals.resize(0, 0);
+    } else if (r.capture.marker_names != out.capture.marker_names) {
+      throw invalid_input("io.takes", "take '" + path + "' does not have the markers of the first take, in its order");
+    } else if (r.capture.frame_rate != out.capture.frame_rate) {
+      throw invalid_input("io.takes", "take '" + path + "' is at " + std::to_string(r.capture.frame_rate) +
+                                          " Hz, the first at " + std::to_string(out.capture.frame_rate));
+    }
+    frames += r.capture.frames();
+    parts.push_back(std::move(r.capture.positions));
+    names += (names.empty() ? "" : "+") + std::filesystem::path(path).filename().string();
+  }
+  out.capture.positions.resize(frames, out.capture.positions.cols());
+  Index at = 0;
+  for (const auto& p : parts) {
+    out.capture.positions.middleRows(at, p.rows()) = p;
+    at += p.rows();
+  }
+  out.capture.source = names;
+  return out;
+}
+
 /// Writes a capture, choosing the writer by extension.
 inline void write_capture(const std::string& path, const Capture& capture) {
   const std::string ext = extension_of(path);
