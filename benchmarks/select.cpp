@@ -1,6 +1,8 @@
-// Layout selection time: the conditional-variance optimiser (eval/optimizer.hpp) against the
-// greedy held-out selector (eval/greedy.hpp) it is the alternative to, in one binary so that
-// one run compares them. Input: synthesize_dense(M, N) prepared for evaluation at stride 1, one
+// Layout selection time: the conditional-variance optimiser (eval/optimizer.hpp, "variance"),
+// the recommendation (eval/model_selection.hpp, "optimized": inner cross-validation over its
+// candidates) and the greedy held-out selector (eval/greedy.hpp), in one binary so that one run
+// compares them; and BM_EvaluateNested, what `optimark evaluate --nested` spends choosing and
+// scoring every method (eval/comparison.hpp) at the counts. Input: synthesize_dense(M, N) prepared for evaluation at stride 1, one
 // region, 5 blocks (outside the timing). Timed: building the selector (covariance, resp. the
 // per-block Gram matrices) and one select(K), i.e. what `evaluate` spends per method and fold.
 //
@@ -15,14 +17,17 @@
 // (468 markers, 232 frames; greedy only at K = 10 there: it takes minutes beyond).
 #include <benchmark/benchmark.h>
 
+#include <optimark/eval/comparison.hpp>
 #include <optimark/eval/gram_cv.hpp>
 #include <optimark/eval/greedy.hpp>
 #include <optimark/eval/optimizer.hpp>
 #include <optimark/eval/protocol.hpp>
+#include <optimark/eval/registry.hpp>
 #include <optimark/regions.hpp>
 #include <optimark/synth/dense.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 namespace {
@@ -34,13 +39,49 @@ optimark::EvaluationData prepared(int64_t markers, int64_t frames) {
   return optimark::prepare_evaluation(c, optimark::RegionMap::single(c), p);
 }
 
-void BM_SelectOptimized(benchmark::State& state) {
+void BM_SelectVariance(benchmark::State& state) {
   const optimark::EvaluationData d = prepared(state.range(0), state.range(1));
   for (auto _ : state) {
     const optimark::ConditionalVarianceSelector s(d);
     benchmark::DoNotOptimize(s.select(state.range(2)).markers.data());
   }
 }
+
+void BM_SelectOptimized(benchmark::State& state) {
+  const optimark::EvaluationData d = prepared(state.range(0), state.range(1));
+  const auto method = optimark::make_method("optimized");
+  for (auto _ : state) benchmark::DoNotOptimize(method->choose(d, state.range(2), {}).selected.data());
+}
+
+/// Every method of the registry but `skip` (greedy where it takes minutes), nested, at `counts`
+/// on synthesize_dense(M, N) prepared at stride 1 (the preparation untimed).
+void evaluate_nested(benchmark::State& state, const std::vector<optimark::Index>& counts, bool with_greedy) {
+  const optimark::Capture c = optimark::synthesize_dense(state.range(0), state.range(1), 7);
+  optimark::EvaluationProtocol p;
+  p.stride = 1;
+  const optimark::EvaluationData d = optimark::prepare_evaluation(c, optimark::RegionMap::single(c), p);
+  optimark::MethodSettings settings;
+  settings.capture = &c;
+  settings.regions = optimark::RegionMap::single(c);
+  for (auto _ : state) {
+    const optimark::MethodComparison cmp(d, true);
+    std::size_t rows = 0;
+    for (const auto& name : optimark::method_names()) {
+      if (name == "greedy" && !with_greedy) continue;
+      if (name == "random") {
+        std::vector<std::unique_ptr<optimark::LayoutMethod>> draws;
+        for (int i = 0; i < 20; ++i) draws.push_back(std::make_unique<optimark::RandomMethod>(1 + i));
+        rows += cmp.run_draws(draws, counts).size();
+      } else {
+        rows += cmp.run(*optimark::make_method(name, settings), counts).size();
+      }
+    }
+    benchmark::DoNotOptimize(rows);
+  }
+}
+
+void BM_EvaluateNested(benchmark::State& state) { evaluate_nested(state, {6, 10, 15, 20}, true); }
+void BM_EvaluateNestedLarge(benchmark::State& state) { evaluate_nested(state, {10, 20, 40}, state.range(2) != 0); }
 
 void BM_SelectGreedy(benchmark::State& state) {
   const optimark::EvaluationData d = prepared(state.range(0), state.range(1));
@@ -84,6 +125,15 @@ BENCHMARK(BM_CvCriterionFast)
     ->Args({141, 600, 6})
     ->Args({141, 600, 20})
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SelectVariance)
+    ->ArgNames({"markers", "frames", "K"})
+    ->Args({41, 200, 6})  // smoke size
+    ->Args({141, 600, 6})
+    ->Args({141, 600, 20})
+    ->Args({468, 232, 10})
+    ->Args({468, 232, 20})
+    ->Args({468, 232, 40})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SelectOptimized)
     ->ArgNames({"markers", "frames", "K"})
     ->Args({41, 200, 6})  // smoke size
@@ -100,5 +150,20 @@ BENCHMARK(BM_SelectGreedy)
     ->Args({141, 600, 20})
     ->Args({468, 232, 10})
     ->Unit(benchmark::kMillisecond);
+
+// All methods, nested, at K = 6, 10, 15, 20 (the built-in capture's shape) ...
+BENCHMARK(BM_EvaluateNested)
+    ->ArgNames({"markers", "frames"})
+    ->Args({41, 200})  // smoke size
+    ->Args({141, 600})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
+// ... and at K = 10, 20, 40 on the face tracker's shape, without greedy (greedy:0) and with it.
+BENCHMARK(BM_EvaluateNestedLarge)
+    ->ArgNames({"markers", "frames", "greedy"})
+    ->Args({468, 232, 0})
+    ->Args({468, 232, 1})
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1);
 
 BENCHMARK_MAIN();
