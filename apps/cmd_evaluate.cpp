@@ -275,6 +275,7 @@ int run(const EvalArgs& a) {
                   {"per_region", per_region}};
       // What the method reports of its choice, then what the comparison adds.
       for (const auto& [key, value] : r.layout.details) row[key] = value;
+      for (const auto& [key, value] : r.layout.flags) row[key] = value;
       if (!r.layout.note.empty()) row["note"] = r.layout.note;
       if (r.method == "random")
         row.update({{"draws", r.draws},

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <vector>
 
 class MotionFarthest : public optimark::LayoutMethod {
  public:
@@ -50,7 +51,9 @@ class MotionFarthest : public optimark::LayoutMethod {
 
 int main() {
   const optimark::SynthCapture face = optimark::synthesize_face();
-  const optimark::EvaluationData data = optimark::prepare_evaluation(face.capture, face.regions);
+  optimark::EvaluationProtocol protocol;
+  protocol.stride = 20;  // every 20th frame: enough for an example, quick under the sanitizers
+  const optimark::EvaluationData data = optimark::prepare_evaluation(face.capture, face.regions, protocol);
   const optimark::MethodComparison comparison(data, /*nested=*/true);
   const std::vector<optimark::Index> counts = {6, 10};
 
@@ -63,8 +66,8 @@ int main() {
               static_cast<long long>(data.marker_count()), static_cast<long long>(data.frame_count()));
   int failures = 0;
   const auto qr = optimark::make_method("qr");
-  for (const optimark::LayoutMethod* method : {static_cast<const optimark::LayoutMethod*>(&mine), qr.get(),
-                                               static_cast<const optimark::LayoutMethod*>(&extended)}) {
+  const std::vector<const optimark::LayoutMethod*> methods = {&mine, qr.get(), &extended};
+  for (const optimark::LayoutMethod* method : methods) {
     for (const optimark::MethodRow& row : comparison.run(*method, counts)) {
       std::printf("  %-16s K = %2lld: %.3f mm%s%s\n", row.method.c_str(), static_cast<long long>(row.requested),
                   row.nested_rmse, row.layout.note.empty() ? "" : "  -- ", row.layout.note.c_str());

@@ -314,7 +314,7 @@ TEST_SUITE("cli") {
     REQUIRE(ri.exit_code == 0);
     CHECK(ri.output.find("influence: 141 vertices") != std::string::npos);
     expect_error(run_cli("layout --quiet --method qr --stride 25"), "[optimark.cli.method_count]");
-    expect_error(run_cli("layout --quiet --method qr --target-count 6 --refinement 1.2"), "[optimark.cli.method_options]");
+    expect_error(run_cli("layout --quiet --method qr --target-count 6 --pairwise"), "[optimark.cli.method_options]");
     expect_error(run_cli("layout --quiet --method qr --target-count 6 --fixed " + opt6[0]), "[optimark.select.unsupported]");
   }
 

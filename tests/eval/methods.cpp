@@ -53,6 +53,15 @@ class FirstK : public LayoutMethod {
   }
 };
 
+/// Markers 0 and 4 (one in each region of the two-region test), or marker 0 alone at K = 1.
+class Alternate : public LayoutMethod {
+ public:
+  std::string name() const override { return "alternate"; }
+  ClusteredLayout choose(const EvaluationData& t, Index k, const SelectionConstraints&) const override {
+    return with_clusters(t, k == 1 ? std::vector<Index>{0} : std::vector<Index>{0, 4});
+  }
+};
+
 /// A method that breaks the contract.
 class Twice : public LayoutMethod {
  public:
@@ -151,6 +160,25 @@ TEST_SUITE("eval") {
     CHECK_THROWS_WITH_AS(InnerCvSelection(candidates, "x", 2), doctest::Contains("[optimark.select.inner_folds]"),
                          invalid_input);
     CHECK_THROWS_WITH_AS(InnerCvSelection({}), doctest::Contains("[optimark.select.candidates]"), invalid_input);
+  }
+
+  TEST_CASE("optimized keeps a marker per region when asked: the best-ranked candidate that covers them") {
+    const Capture c = combination_capture(300, 6, 11, 0.5);
+    RegionMap regions;
+    regions.regions = {{"a", {"m0", "m1", "m2", "m3"}}, {"b", {"m4", "m5", "m6", "m7", "m8"}}};
+    const EvaluationData d = prepare_evaluation(c, regions, {2, 5, 1e-3});
+    const InnerCvSelection selection({std::make_shared<FirstK>(), std::make_shared<Alternate>()});
+    SelectionConstraints any;
+    any.one_per_region = false;
+    const ClusteredLayout free = selection.choose(d, 2, any);
+    const bool first_wins = detail_of(free, "inner_rmse_mm_first") <= detail_of(free, "inner_rmse_mm_alternate");
+    CHECK(free.selected == (first_wins ? std::vector<Index>{0, 1} : std::vector<Index>{0, 4}));
+    const ClusteredLayout covered = selection.choose(d, 2, SelectionConstraints{});  // one_per_region by default
+    CHECK(covered.selected == std::vector<Index>{0, 4});  // FirstK's {0, 1} leaves region b empty
+    CHECK(detail_of(covered, "chosen_candidate") == 1);
+    if (first_wins) CHECK(covered.note.find("passed over for leaving a region without a marker: first") != std::string::npos);
+    // A layout of one marker cannot cover two regions: the rule is dropped, the best is taken.
+    CHECK(selection.choose(d, 1, SelectionConstraints{}).selected.size() == 1);
   }
 
   TEST_CASE("constraints: honoured by optimized through its honouring candidates, refused by the others") {

@@ -70,7 +70,8 @@ class SeedMethod : public LayoutMethod {
         const Index pos = Index(std::find(l.selected.begin(), l.selected.end(), rep) - l.selected.begin());
         for (Index member : c.members) l.owner[std::size_t(find(r.markers[std::size_t(member)]))] = pos;
       }
-    l.details = {{"refinement", layout.refinement}, {"exact_count", layout.target.exact ? 1.0 : 0.0}};
+    l.details = {{"refinement", layout.refinement}};
+    l.flags = {{"exact_count", layout.target.exact}};
     return l;
   }
 
@@ -152,8 +153,8 @@ class GreedyMethod : public LayoutMethod {
       ClusteredLayout choose(Index k) override {
         const GreedyResult g = selector.select(k);
         ClusteredLayout l = with_clusters(data, g.markers);
-        l.details = {{"cv_rmse_mm", g.cv_rmse.empty() ? 0.0 : g.cv_rmse.back()},
-                     {"region_minimum_met", g.region_minimum_met ? 1.0 : 0.0}};
+        l.details = {{"cv_rmse_mm", g.cv_rmse.empty() ? 0.0 : g.cv_rmse.back()}};
+        l.flags = {{"region_minimum_met", g.region_minimum_met}};
         return l;
       }
     };
@@ -188,8 +189,8 @@ class VarianceMethod : public LayoutMethod {
         l.details = {{"objective_mm2", o.objective_mm2},
                      {"greedy_objective_mm2", o.greedy_objective_mm2},
                      {"total_variance_mm2", o.total_variance_mm2},
-                     {"exchanges", double(o.exchanges)},
-                     {"region_minimum_met", o.region_minimum_met ? 1.0 : 0.0}};
+                     {"exchanges", double(o.exchanges)}};
+        l.flags = {{"region_minimum_met", o.region_minimum_met}};
         return l;
       }
     };

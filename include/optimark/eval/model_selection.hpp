@@ -7,7 +7,9 @@
 //   1. for every candidate method c and every block b of T, c chooses K markers on T without
 //      b (training_data(T, b)), the linear map is fitted on T's other blocks and tested on b
 //      (linear_fold_sse): the inner nested RMSE of c, e_c = sqrt(sum_b SSE_cb / (N_T M));
-//   2. the candidate of least e_c (ties: the earlier candidate) chooses the layout on all of T.
+//   2. the candidate of least e_c (ties: the earlier candidate) chooses the layout on all of T;
+//      with SelectionConstraints::one_per_region, the best-ranked candidate whose layout has a
+//      marker in every region (when K allows; the first ranked if none has).
 // Inside an outer nested evaluation T is the outer fold's training frames, so the outer test
 // block takes no part in either step: the selection is as honest as any single method's.
 // The result is therefore the best candidate as far as the training frames can tell, not a
@@ -19,6 +21,7 @@
 // so the memory held is one candidate's on one inner training set at a time.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -88,6 +91,19 @@ class InnerCvSelection : public LayoutMethod {
 
     ClusteredLayout choose(Index k) override { return choose_all({k}).front(); }
 
+    /// Whether `selected` has a marker in every region that has markers, or K is too small for that.
+    bool covers_regions(const std::vector<Index>& selected, Index k) const {
+      std::vector<bool> has(data.regions.size(), false), any(data.regions.size(), false);
+      for (Index r : data.region) any[std::size_t(r)] = true;
+      for (Index j : selected) has[std::size_t(data.region[std::size_t(j)])] = true;
+      Index needed = 0;
+      for (bool a : any) needed += a ? 1 : 0;
+      if (k < needed) return true;
+      for (std::size_t r = 0; r < has.size(); ++r)
+        if (any[r] && !has[r]) return false;
+      return true;
+    }
+
     std::vector<ClusteredLayout> choose_all(const std::vector<Index>& counts) override {
       // The inner blocks: the training frames cut again into inner_folds contiguous blocks.
       EvaluationData cut = data;
@@ -108,20 +124,27 @@ class InnerCvSelection : public LayoutMethod {
           }
         }
       }
-      // Per K, the best candidate; then each chosen candidate once on all the training frames.
-      std::vector<std::size_t> best(counts.size(), 0);
-      for (std::size_t i = 0; i < counts.size(); ++i)
-        for (std::size_t c = 1; c < eligible.size(); ++c)
-          if (sse[c][i] < sse[best[i]][i]) best[i] = c;
+      // Every candidate once on all the training frames; per K the best-ranked one whose layout
+      // meets the region rule (one_per_region: a marker in every region when K allows; the
+      // candidates that honour constraints meet it themselves).
+      std::vector<std::vector<ClusteredLayout>> full;
+      for (const LayoutMethod* m : eligible) full.push_back(m->prepare(data, constraints)->choose_all(counts));
+      std::vector<std::size_t> best(counts.size(), eligible.size());
       std::vector<ClusteredLayout> out(counts.size());
-      for (std::size_t c = 0; c < eligible.size(); ++c) {
-        std::vector<Index> ks;
-        for (std::size_t i = 0; i < counts.size(); ++i)
-          if (best[i] == c) ks.push_back(counts[i]);
-        if (ks.empty()) continue;
-        std::vector<ClusteredLayout> chosen = eligible[c]->prepare(data, constraints)->choose_all(ks);
-        for (std::size_t i = 0, j = 0; i < counts.size(); ++i)
-          if (best[i] == c) out[i] = std::move(chosen[j++]);
+      std::vector<std::string> skipped(counts.size());  // better ranked, but a region left empty
+      for (std::size_t i = 0; i < counts.size(); ++i) {
+        std::vector<std::size_t> rank(eligible.size());
+        for (std::size_t c = 0; c < rank.size(); ++c) rank[c] = c;
+        std::stable_sort(rank.begin(), rank.end(), [&](std::size_t x, std::size_t y) { return sse[x][i] < sse[y][i]; });
+        for (std::size_t c : rank) {
+          if (!constraints.one_per_region || covers_regions(full[c][i].selected, counts[i])) {
+            best[i] = c;
+            break;
+          }
+          skipped[i] += (skipped[i].empty() ? "" : ", ") + eligible[c]->name();
+        }
+        if (best[i] == eligible.size()) best[i] = rank.front();  // none can: the best, as the others do
+        out[i] = full[best[i]][i];
       }
       for (std::size_t i = 0; i < counts.size(); ++i) {
         ClusteredLayout& l = out[i];
@@ -134,6 +157,7 @@ class InnerCvSelection : public LayoutMethod {
           note += buf;
         }
         l.note = note + " mm)";
+        if (!skipped[i].empty()) l.note += "; passed over for leaving a region without a marker: " + skipped[i];
         l.details.emplace_back("chosen_candidate", double(best[i]));
       }
       return out;

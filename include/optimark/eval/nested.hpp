@@ -97,6 +97,8 @@ struct ClusteredLayout {
   /// What the method reports of its choice, in its order (e.g. the seed method's refinement,
   /// the optimiser's objective): name, value. default = none.
   std::vector<std::pair<std::string, double>> details;
+  /// Yes/no facts of the choice (e.g. "region_minimum_met"), in its order. default = none.
+  std::vector<std::pair<std::string, bool>> flags;
   /// A line of text about the choice (e.g. which candidate inner cross-validation took).
   std::string note;
 };

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -61,7 +62,8 @@ inline CaptureReadResult read_takes(const std::vector<std::string>& paths) {
       out.capture.residuals.resize(0, 0);
     } else if (r.capture.marker_names != out.capture.marker_names) {
       throw invalid_input("io.takes", "take '" + path + "' does not have the markers of the first take, in its order");
-    } else if (r.capture.frame_rate != out.capture.frame_rate) {
+    } else if (std::abs(r.capture.frame_rate - out.capture.frame_rate) >
+               1e-6 * std::max(1.0, std::abs(out.capture.frame_rate))) {  // C3D stores the rate as a float
       throw invalid_input("io.takes", "take '" + path + "' is at " + std::to_string(r.capture.frame_rate) +
                                           " Hz, the first at " + std::to_string(out.capture.frame_rate));
     }
