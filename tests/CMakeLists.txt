@@ -13,7 +13,9 @@ target_link_libraries(optimark_doctest_main PUBLIC doctest::doctest)
 # it print "SKIPPED: ..." and return when it is absent; ctest then reports them as skipped.
 get_filename_component(OPTIMARK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
 
-function(optimark_add_test_binary target name)
+# `timeout`: seconds per test case; the CLI suite runs the tool end to end, and under the
+# sanitizers (scripts/test stage 2) its longest cases take several times their Release time.
+function(optimark_add_test_binary target name timeout)
   add_executable(${target} ${ARGN} $<TARGET_OBJECTS:optimark_doctest_main>)
   target_link_libraries(${target} PRIVATE optimark::optimark optimark_dev_flags
                         doctest::doctest nlohmann_json::nlohmann_json)
@@ -27,7 +29,7 @@ function(optimark_add_test_binary target name)
                             <string> <vector> <filesystem>)
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp_${name})
   doctest_discover_tests(${target} ADD_LABELS 1
-    PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+    PROPERTIES TIMEOUT ${timeout} SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endfunction()
 
 set(_library_sources)
@@ -35,10 +37,10 @@ foreach(suite core fast clean rig eval io svg synth hardening)
   file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*.cpp)
   list(APPEND _library_sources ${_sources})
 endforeach()
-optimark_add_test_binary(optimark_tests library ${_library_sources})
+optimark_add_test_binary(optimark_tests library 300 ${_library_sources})
 
 file(GLOB _cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-optimark_add_test_binary(optimark_tests_cli cli ${_cli_sources})
+optimark_add_test_binary(optimark_tests_cli cli 900 ${_cli_sources})
 add_dependencies(optimark_tests_cli optimark_cli)  # the CLI suite runs the built tool
 
 # Skipped is not passed: with the shared data made absent, a test that needs it is reported

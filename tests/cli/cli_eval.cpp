@@ -110,7 +110,7 @@ TEST_SUITE("cli") {
     CHECK(moved > 0.05);  // frame 15000 moves the vertex (else the check above is empty)
     CHECK(read_text(objcm.parent_path() / "cm_015000.obj").find("(cm)") != std::string::npos);
 
-    const auto re = run_cli("evaluate --quiet --counts 6,8 --draws 3 --stride 25 --max-rmse-mm 2.5 --json " + q(eval) +
+    const auto re = run_cli("evaluate --quiet --counts 6,8 --draws 3 --stride 25 --max-rmse-mm 2.5 --max-count 8 --json " + q(eval) +
                             " --svg " + q(curve));
     INFO(re.output);
     REQUIRE(re.exit_code == 0);
@@ -134,7 +134,7 @@ TEST_SUITE("cli") {
     CHECK(read_text(curve).find(">greedy</text>") != std::string::npos);
     // Deterministic.
     const auto eval2 = temp_path("eval2.json");
-    REQUIRE(run_cli("evaluate --quiet --counts 6,8 --draws 3 --stride 25 --max-rmse-mm 2.5 --json " + q(eval2)).exit_code == 0);
+    REQUIRE(run_cli("evaluate --quiet --counts 6,8 --draws 3 --stride 25 --max-rmse-mm 2.5 --max-count 8 --json " + q(eval2)).exit_code == 0);
     CHECK(read_text(eval2) == read_text(eval));
 
     // --nested: every method's layout chosen again inside each fold, beside the plain number.
@@ -288,17 +288,25 @@ TEST_SUITE("cli") {
                  "[optimark.select.unknown_marker]");
     expect_error(run_cli("evaluate --quiet --counts 6 --methods qr --stride 25 --fixed " + fixed),
                  "[optimark.cli.constraints]");
-    // layout --method optimized: the same seam, a layout with clusters per region.
-    const auto lj = temp_path("opt_layout.json");
-    const auto rl = run_cli("layout --quiet --method optimized --target-count 10 --stride 25 --forbidden " + opt6[0] +
-                            " --json " + q(lj));
+  }
+
+  TEST_CASE("layout --method optimized: clusters per region - mirror and influence downstream - refusals") {
+    // The same seam as evaluate's, a layout with clusters per region (mouth09: a built-in marker).
+    const auto lj = temp_path("opt_layout.json"), lw = temp_path("opt_weights.csv");
+    const auto rl = run_cli("layout --quiet --method optimized --target-count 10 --stride 25 --forbidden mouth09 "
+                            "--mirror --json " + q(lj));
     INFO(rl.output);
     REQUIRE(rl.exit_code == 0);
     CHECK(rl.output.find("layout: 10 markers (method optimized, stride 25)") != std::string::npos);
     const auto lay = nlohmann::json::parse(read_text(lj));
     CHECK(lay["parameters"]["method"] == "optimized");
-    CHECK(lay["layout"].size() == 10);
-    for (const auto& lm : lay["layout"]) CHECK(lm["name"] != opt6[0]);
+    CHECK(lay["parameters"]["method_note"].get<std::string>().find("inner cross-validation chose") != std::string::npos);
+    std::size_t own = 0;
+    for (const auto& lm : lay["layout"]) {
+      CHECK(lm["name"] != "mouth09");
+      own += lm.contains("mirror_of") ? 0 : 1;
+    }
+    CHECK(own == 10);
     std::size_t members = 0;
     for (const auto& reg : lay["regions"]) {
       CHECK(reg["clusters"].size() >= 1);  // one marker per region at least
@@ -306,16 +314,13 @@ TEST_SUITE("cli") {
     }
     CHECK(members == 141);  // every marker in a cluster
     // Downstream of the layout, as on the seed's: mirrored twins, influence weights.
-    const auto lm = temp_path("opt_layout_mirror.json"), lw = temp_path("opt_weights.csv");
-    REQUIRE(run_cli("layout --quiet --method optimized --target-count 10 --stride 25 --mirror --json " + q(lm))
-                .exit_code == 0);
-    const auto ri = run_cli("influence --layout " + q(lm) + " --out " + q(lw));
+    const auto ri = run_cli("influence --layout " + q(lj) + " --out " + q(lw));
     INFO(ri.output);
     REQUIRE(ri.exit_code == 0);
     CHECK(ri.output.find("influence: 141 vertices") != std::string::npos);
     expect_error(run_cli("layout --quiet --method qr --stride 25"), "[optimark.cli.method_count]");
     expect_error(run_cli("layout --quiet --method qr --target-count 6 --pairwise"), "[optimark.cli.method_options]");
-    expect_error(run_cli("layout --quiet --method qr --target-count 6 --fixed " + opt6[0]), "[optimark.select.unsupported]");
+    expect_error(run_cli("layout --quiet --method qr --target-count 6 --fixed mouth09"), "[optimark.select.unsupported]");
   }
 
   TEST_CASE("influence drive and evaluate errors: one line - exit code 2") {
