@@ -11,31 +11,94 @@
 // GreedyMaxDisplacement builds clusters from scratch (step 8), Reallocation moves members to
 // their best representative (step 9), Compose<A, B, ...> runs policies in order. The seed
 // method is SeedClustering = Compose<GreedyMaxDisplacement, Reallocation>.
+//
+// A policy reads the similarity R through the problem, never as a matrix: row(i) (R[i, :]) or
+// similarity(i, j). R is either stored (the matrix path) or computed row by row on demand
+// (SimilarityRows, e.g. fast/matrix_free.hpp for regions too large for an m x m matrix), and
+// the same policy runs on both. A row costs a pass over the region's data on the matrix-free
+// path, so a policy should read the rows of the few markers it compares against
+// (representatives), as the built-in ones do: they read one row per cluster.
 #pragma once
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <string>
 #include <tuple>
 #include <utility>
 #include <vector>
 
 #include "errors.hpp"
-#include "sample.hpp"
+#include "types.hpp"
 
 namespace optimark {
+
+/// Rows of a region's similarity R, for a ClusterProblem whose R is not stored as a matrix.
+/// An implementation computes R[i, :] on demand and may keep what it computed
+/// (MatrixFreeCorrelation in fast/matrix_free.hpp keeps every row it was asked for).
+template <typename Scalar>
+class SimilarityRows {
+ public:
+  /// Row i of R, size = [m]: entry j is R_ij. A view into the provider's memory (or a
+  /// matrix's, with a stride), valid as long as the provider.
+  using Row = Eigen::Map<const Eigen::Matrix<Scalar, 1, Eigen::Dynamic>, 0, Eigen::InnerStride<>>;
+
+  virtual ~SimilarityRows() = default;
+  /// m, the number of markers.
+  virtual Index size() const = 0;
+  virtual Row row(Index i) const = 0;
+  /// R_ij. default = row(i)(j); R is symmetric, so a provider may answer from row j when it
+  /// holds row j and not row i (MatrixFreeCorrelation does).
+  virtual Scalar similarity(Index i, Index j) const { return row(i)(j); }
+
+ protected:
+  SimilarityRows() = default;
+  SimilarityRows(const SimilarityRows&) = default;
+  SimilarityRows& operator=(const SimilarityRows&) = default;
+};
 
 /// What a cluster policy sees of one region. Indices are region-local (0..m-1, the region's
 /// marker order).
 template <typename Scalar>
-struct ClusterProblem {
-  /// R, size = [m, m], symmetric: the consolidated correlation (similarity) of the markers.
-  const Matrix<Scalar>& similarity;
+class ClusterProblem {
+ public:
+  using Row = typename SimilarityRows<Scalar>::Row;
+
+  /// R stored: `similarity` size = [m, m]. Throws invalid_input "cluster.size" unless it is
+  /// square with one row per displacement.
+  ClusterProblem(const Matrix<Scalar>& similarity, const Eigen::VectorXd& displacement, double threshold)
+      : displacement(displacement), threshold(threshold), matrix_(&similarity) {
+    if (similarity.rows() != similarity.cols() || similarity.rows() != displacement.size())
+      throw invalid_input("cluster.size", "ClusterProblem: similarity is " + std::to_string(similarity.rows()) +
+                                              "x" + std::to_string(similarity.cols()) + " but displacement has " +
+                                              std::to_string(displacement.size()) + " entries");
+  }
+  /// R computed on demand by `rows` (which must outlive the problem). Throws invalid_input
+  /// "cluster.size" unless it has one row per displacement.
+  ClusterProblem(const SimilarityRows<Scalar>& rows, const Eigen::VectorXd& displacement, double threshold)
+      : displacement(displacement), threshold(threshold), rows_(&rows) {
+    if (rows.size() != displacement.size())
+      throw invalid_input("cluster.size", "ClusterProblem: " + std::to_string(rows.size()) +
+                                              " similarity rows but displacement has " +
+                                              std::to_string(displacement.size()) + " entries");
+  }
+
+  Index size() const { return displacement.size(); }
+  /// R[i, :], size = [m] (a strided view of the matrix on the matrix path).
+  Row row(Index i) const {
+    if (rows_) return rows_->row(i);
+    return Row(matrix_->data() + i, matrix_->cols(), Eigen::InnerStride<>(matrix_->outerStride()));
+  }
+  /// R_ij: the consolidated correlation (similarity) of markers i and j; R is symmetric.
+  Scalar similarity(Index i, Index j) const { return rows_ ? rows_->similarity(i, j) : (*matrix_)(i, j); }
+
   /// d, size = [m], mm: each marker's largest displacement from the rest frame.
   const Eigen::VectorXd& displacement;
   /// tau = refinement * mean off-diagonal similarity: "similar enough" means R >= tau.
   double threshold;
 
-  Index size() const { return similarity.rows(); }
+ private:
+  const Matrix<Scalar>* matrix_ = nullptr;      // the matrix path: R stored
+  const SimilarityRows<Scalar>* rows_ = nullptr;  // else: rows on demand
 };
 
 /// One cluster: its representative and its members (the representative included), both as
@@ -60,14 +123,13 @@ struct Clustering {
 
 /// Step 8. Repeat while a marker is unclustered: the unclustered marker with the largest
 /// displacement (ties: lowest index) founds a cluster, which takes every unclustered marker j
-/// with R[rep, j] >= tau.
+/// with R[rep, j] >= tau. Reads one row of R per cluster.
 struct GreedyMaxDisplacement {
   static constexpr const char* name = "greedy-max-displacement";
 
   template <typename Scalar>
   void operator()(const ClusterProblem<Scalar>& p, Clustering& out) const {
     const Index m = p.size();
-    OPTIMARK_ASSERT(p.displacement.size() == m);
     out.clusters.clear();
     out.assignment.assign(std::size_t(m), -1);
     for (Index left = m; left > 0;) {
@@ -77,8 +139,9 @@ struct GreedyMaxDisplacement {
           rep = j;
       const Index k = Index(out.clusters.size());
       out.clusters.push_back(Cluster{rep, {}});
+      const auto row = p.row(rep);
       for (Index j = 0; j < m; ++j)
-        if (out.assignment[std::size_t(j)] < 0 && (j == rep || double(p.similarity(rep, j)) >= p.threshold)) {
+        if (out.assignment[std::size_t(j)] < 0 && (j == rep || double(row(j)) >= p.threshold)) {
           out.assignment[std::size_t(j)] = k;
           --left;
         }
@@ -88,30 +151,37 @@ struct GreedyMaxDisplacement {
 };
 
 /// Step 9. Representatives stay; every other marker joins the cluster whose representative
-/// it correlates with most, argmax_k R[j, rep_k] (ties: the earliest cluster). One pass is
-/// the fixed point since representatives do not move.
+/// it correlates with most, argmax_k R[rep_k, j] (ties: the earliest cluster). One pass is
+/// the fixed point since representatives do not move. Reads each representative's row once
+/// (R[rep_k, j], not R[j, rep_k]: the same value, R being symmetric, but on the matrix-free
+/// path only the representatives' rows are at hand).
 struct Reallocation {
   static constexpr const char* name = "reallocation";
 
   template <typename Scalar>
   void operator()(const ClusterProblem<Scalar>& p, Clustering& c) const {
     const Index m = p.size();
-    if (c.assignment.size() != std::size_t(m))
+    if (c.assignment.size() != std::size_t(m) || (m > 0 && c.clusters.empty()))
       throw invalid_input("cluster.reallocation_without_clusters",
                           "Reallocation refines an existing clustering of " + std::to_string(m) +
-                              " markers, got one of " + std::to_string(c.assignment.size()) +
-                              "; run a policy that builds clusters first");
+                              " markers, got one of " + std::to_string(c.assignment.size()) + " markers in " +
+                              std::to_string(c.clusters.size()) +
+                              " cluster(s); run a policy that builds clusters first");
     std::vector<bool> is_rep(std::size_t(m), false);
     for (const Cluster& k : c.clusters) is_rep[std::size_t(k.representative)] = true;
-    for (Index j = 0; j < m; ++j) {
-      if (is_rep[std::size_t(j)]) continue;
-      Index best = 0;
-      for (Index k = 1; k < Index(c.clusters.size()); ++k)
-        if (p.similarity(j, c.clusters[std::size_t(k)].representative) >
-            p.similarity(j, c.clusters[std::size_t(best)].representative))
-          best = k;
-      c.assignment[std::size_t(j)] = best;
+    // Cluster by cluster, so that each row is read once: best[j] so far and its similarity.
+    std::vector<Index> best(std::size_t(m), 0);
+    std::vector<Scalar> best_similarity(static_cast<std::size_t>(m));
+    for (Index k = 0; k < Index(c.clusters.size()); ++k) {
+      const auto row = p.row(c.clusters[std::size_t(k)].representative);
+      for (Index j = 0; j < m; ++j)
+        if (k == 0 || row(j) > best_similarity[std::size_t(j)]) {
+          best[std::size_t(j)] = k;
+          best_similarity[std::size_t(j)] = row(j);
+        }
     }
+    for (Index j = 0; j < m; ++j)
+      if (!is_rep[std::size_t(j)]) c.assignment[std::size_t(j)] = best[std::size_t(j)];
     c.rebuild_members();
   }
 };
@@ -142,18 +212,13 @@ class Compose {
 /// The paper's clustering: greedy by displacement, then reallocation.
 using SeedClustering = Compose<GreedyMaxDisplacement, Reallocation>;
 
-/// Convenience: run a policy on (R, d, tau) and return the clustering.
+/// Convenience: run a policy on (R, d, tau) and return the clustering. Throws invalid_input
+/// "cluster.size" (see ClusterProblem).
 template <typename Policy = SeedClustering, typename Scalar>
 Clustering cluster_markers(const Matrix<Scalar>& similarity, const Eigen::VectorXd& displacement,
                            double threshold, const Policy& policy = {}) {
-  if (similarity.rows() != similarity.cols() || similarity.rows() != displacement.size())
-    throw invalid_input("cluster.size", "cluster_markers: similarity is " +
-                                            std::to_string(similarity.rows()) + "x" +
-                                            std::to_string(similarity.cols()) +
-                                            " but displacement has " +
-                                            std::to_string(displacement.size()) + " entries");
   Clustering c;
-  policy(ClusterProblem<Scalar>{similarity, displacement, threshold}, c);
+  policy(ClusterProblem<Scalar>(similarity, displacement, threshold), c);
   return c;
 }
 

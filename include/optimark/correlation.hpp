@@ -26,6 +26,20 @@
 //   };
 //
 // (is_sample_metric). RvCoefficient is one: Escoufier's RV of two markers' 3D trajectories.
+//
+// A consolidating metric that is a per-axis weighted sum, R = w_x r^x + w_y r^y + w_z r^z,
+// says so with its weights:
+//
+//     std::array<double, 3> axis_weights() const;        // {w_x, w_y, w_z}
+//
+// (is_axis_weighted_metric). Only such a metric has a matrix-free path (fast/matrix_free.hpp):
+// a row of R is then the weighted sum of rows of r^a, and the mean off-diagonal R follows from
+// column sums, without the m x m matrix. Its consolidate() is also handed single rows (1 x m
+// matrices, diagonal entry 1), so it must work entry by entry; the matrix-free path checks
+// that it agrees with the weights it declares. PearsonSum and PearsonMean have weights;
+// RvCoefficient (it needs the cross-axis covariances) and a non-linear consolidation (the
+// minimum over axes of examples/custom_metric.cpp) do not, and LayoutOptimizer refuses them
+// for a region above its matrix-free threshold (LayoutParameters::matrix_free_threshold).
 #pragma once
 
 #include <Eigen/Core>
@@ -107,6 +121,7 @@ struct PearsonSum {
   using result_type = Matrix<Scalar>;
   template <typename Scalar>
   result_type<Scalar> consolidate(AxisCorrelations<Scalar> r) const { return r[0] + r[1] + r[2]; }
+  std::array<double, 3> axis_weights() const { return {1.0, 1.0, 1.0}; }
 };
 
 /// Mean over axes: R = (r^x + r^y + r^z) / 3, values in [-1, 1], diagonal 1. It is
@@ -122,6 +137,7 @@ struct PearsonMean {
   result_type<Scalar> consolidate(AxisCorrelations<Scalar> r) const {
     return (r[0] + r[1] + r[2]) / Scalar(3);
   }
+  std::array<double, 3> axis_weights() const { return {1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0}; }
 };
 
 /// True when Metric consolidates to one [m, m] matrix, which is what clustering needs.
@@ -133,6 +149,17 @@ struct is_consolidating_metric<
     std::void_t<decltype(std::declval<const Metric&>().consolidate(std::declval<AxisCorrelations<Scalar>>()))>>
     : std::is_same<decltype(std::declval<const Metric&>().consolidate(std::declval<AxisCorrelations<Scalar>>())),
                    Matrix<Scalar>> {};
+
+/// True when Metric consolidates to one matrix and declares it a per-axis weighted sum of the
+/// Pearson correlations, `std::array<double, 3> axis_weights() const` (see the top of this
+/// header): what the matrix-free path needs.
+template <typename Metric, typename Scalar, typename = void>
+struct is_axis_weighted_metric : std::false_type {};
+template <typename Metric, typename Scalar>
+struct is_axis_weighted_metric<Metric, Scalar, std::void_t<decltype(std::declval<const Metric&>().axis_weights())>>
+    : std::bool_constant<is_consolidating_metric<Metric, Scalar>::value &&
+                         std::is_convertible<decltype(std::declval<const Metric&>().axis_weights()),
+                                             std::array<double, 3>>::value> {};
 
 /// True when Metric computes its matrix from the region sample (see the top of this header).
 template <typename Metric, typename Scalar, typename Kernel = RankUpdateCovariance, typename = void>

@@ -49,9 +49,13 @@ struct LayoutParameters {
   /// correlation (clean/pairwise.hpp), each pair over the sampled frames where both are present.
   bool pairwise_complete = false;
   /// Regions of more than this many markers are clustered matrix-free (fast/matrix_free.hpp: rows
-  /// of R on demand, O(K m N) time, O(K m + N m) memory) when the metric is PearsonSum or
-  /// PearsonMean, the cluster policy SeedClustering, target_count is 0 and pairwise_complete
-  /// is false; 0 = never. default = 4096.
+  /// of R on demand, O(K m N) time, O(K m + N m) memory for a policy that reads K rows), with
+  /// any cluster policy, when target_count is 0 and pairwise_complete is false (the target-count
+  /// search and pairwise-complete gaps always form R). The metric must then be a per-axis
+  /// weighted sum of Pearson correlations (is_axis_weighted_metric: PearsonSum, PearsonMean, a
+  /// metric with axis_weights()); run() refuses any other, such as RvCoefficient, with
+  /// invalid_input "parameters.matrix_free_metric" rather than form an m x m matrix the
+  /// threshold was set to avoid. 0 = never (always form R). default = 4096.
   Index matrix_free_threshold = 4096;
 };
 
@@ -226,7 +230,7 @@ class LayoutOptimizer {
       const RegionAnalysis<Scalar>& a = analyses[r];
       RegionLayout region = detail::region_layout(capture, a.sample.region, a.sample.markers, a.sample.sampled_frames,
                                                   a.sample.frames, a.mean_correlation, f, a.displacement);
-      policy_(ClusterProblem<Scalar>{a.similarity, a.displacement, region.threshold}, region.clustering);
+      policy_(ClusterProblem<Scalar>(a.similarity, a.displacement, region.threshold), region.clustering);
       detail::add_region(capture, std::move(region), result);
     }
     return result;
@@ -237,13 +241,20 @@ class LayoutOptimizer {
   LayoutResult run(const Capture& capture, const RegionMap& map) const {
     validate_capture(capture);
     const ResolvedRegions regions = resolve_regions(capture, map);
-    if constexpr (supports_matrix_free) {
-      bool large = false;
+    if (parameters_.target_count == 0 && !parameters_.pairwise_complete) {
       for (const ResolvedRegion& r : regions.regions)
-        large = large || (parameters_.matrix_free_threshold > 0 &&
-                          Index(r.markers.size()) > parameters_.matrix_free_threshold);
-      if (large && parameters_.target_count == 0 && !parameters_.pairwise_complete)
-        return run_matrix_free(capture, regions);
+        if (above_matrix_free_threshold(r)) {
+          if constexpr (matrix_free_metric) return run_matrix_free(capture, regions);
+          else
+            throw invalid_input(
+                "parameters.matrix_free_metric",
+                std::string("metric '") + Metric::name + "' has no matrix-free path (it is not a per-axis weighted "
+                "sum of Pearson correlations: no axis_weights()), and region '" + r.name + "' has " +
+                std::to_string(r.markers.size()) + " markers, above matrix_free_threshold = " +
+                std::to_string(parameters_.matrix_free_threshold) + "; use a metric with axis weights "
+                "(pearson-sum, pearson-mean), or set matrix_free_threshold = 0 to form the " +
+                std::to_string(r.markers.size()) + " x " + std::to_string(r.markers.size()) + " matrix");
+        }
     }
     const auto analyses = analyze(capture, regions);
     if (parameters_.target_count == 0) return cluster(capture, regions, analyses, parameters_.refinement);
@@ -251,9 +262,11 @@ class LayoutOptimizer {
   }
 
  private:
-  static constexpr bool supports_matrix_free =
-      (std::is_same<Metric, PearsonSum>::value || std::is_same<Metric, PearsonMean>::value) &&
-      std::is_same<ClusterPolicy, SeedClustering>::value;
+  static constexpr bool matrix_free_metric = is_axis_weighted_metric<Metric, Scalar>::value;
+
+  bool above_matrix_free_threshold(const ResolvedRegion& r) const {
+    return parameters_.matrix_free_threshold > 0 && Index(r.markers.size()) > parameters_.matrix_free_threshold;
+  }
 
   /// run() when some region exceeds matrix_free_threshold: those regions matrix-free, the
   /// others as in analyze() + cluster(), at parameters().refinement.
@@ -265,7 +278,7 @@ class LayoutOptimizer {
     result.refinement = parameters_.refinement;
     result.excluded = regions.excluded;
     for (const ResolvedRegion& r : regions.regions) {
-      if (Index(r.markers.size()) <= parameters_.matrix_free_threshold) {
+      if (!above_matrix_free_threshold(r)) {
         ResolvedRegions one;
         one.regions.push_back(r);
         LayoutResult part = cluster(capture, one, analyze(capture, one), parameters_.refinement);
@@ -273,11 +286,10 @@ class LayoutOptimizer {
         result.regions.push_back(std::move(part.regions.front()));
         continue;
       }
-      const MatrixFreeCorrelation<Scalar> mf(capture, r, parameters_.stride,
-                                             std::is_same<Metric, PearsonMean>::value ? 1.0 / 3.0 : 1.0);
+      const MatrixFreeCorrelation<Scalar, Metric> mf(capture, r, parameters_.stride, metric_);
       RegionLayout region = detail::region_layout(capture, r.name, r.markers, mf.sampled_frames(), mf.frames(),
                                                   mf.mean_correlation(), parameters_.refinement, mf.displacement());
-      region.clustering = cluster_matrix_free(mf, region.threshold);
+      policy_(ClusterProblem<Scalar>(mf, mf.displacement(), region.threshold), region.clustering);
       detail::add_region(capture, std::move(region), result);
     }
     return result;
@@ -287,7 +299,7 @@ class LayoutOptimizer {
     Index total = 0;
     Clustering c;
     for (const auto& a : analyses) {
-      policy_(ClusterProblem<Scalar>{a.similarity, a.displacement, f * a.mean_correlation}, c);
+      policy_(ClusterProblem<Scalar>(a.similarity, a.displacement, f * a.mean_correlation), c);
       total += Index(c.clusters.size());
     }
     return total;

@@ -1,5 +1,6 @@
 // Tests of cluster.hpp: greedy clustering, reallocation and composition on similarity
-// matrices whose answers are worked out in the comments.
+// matrices whose answers are worked out in the comments; the same policies through a row
+// provider written here (ClusterProblem over SimilarityRows), and which rows they read.
 #include <optimark/cluster.hpp>
 
 #include <doctest/doctest.h>
@@ -18,6 +19,21 @@ optimark::Matrix<double> sym(std::initializer_list<std::initializer_list<double>
   return R;
 }
 std::vector<Index> v(std::initializer_list<Index> x) { return x; }
+
+/// A row provider over a stored matrix that records which rows are asked for.
+class RecordingRows final : public optimark::SimilarityRows<double> {
+ public:
+  explicit RecordingRows(const optimark::Matrix<double>& R) : R_(R) {}
+  Index size() const override { return R_.rows(); }
+  Row row(Index i) const override {
+    asked.push_back(i);
+    return Row(R_.data() + i, R_.cols(), Eigen::InnerStride<>(R_.outerStride()));
+  }
+  mutable std::vector<Index> asked;
+
+ private:
+  const optimark::Matrix<double>& R_;
+};
 }  // namespace
 
 TEST_SUITE("cluster") {
@@ -82,9 +98,58 @@ TEST_SUITE("cluster") {
     CHECK_THROWS_WITH_AS(optimark::Reallocation{}(optimark::ClusterProblem<double>{R, d4, 0.5}, empty),
                          doctest::Contains("[optimark.cluster.reallocation_without_clusters]"),
                          optimark::invalid_input);
+    optimark::Clustering no_clusters;  // the right size, but nothing to reallocate to
+    no_clusters.assignment.assign(4, -1);
+    CHECK_THROWS_WITH_AS(optimark::Reallocation{}(optimark::ClusterProblem<double>{R, d4, 0.5}, no_clusters),
+                         doctest::Contains("[optimark.cluster.reallocation_without_clusters]"),
+                         optimark::invalid_input);
     const Eigen::VectorXd d3 = Eigen::VectorXd::Ones(3);
     CHECK_THROWS_WITH_AS(optimark::cluster_markers(R, d3, 0.5), doctest::Contains("[optimark.cluster.size]"),
                          optimark::invalid_input);
+    const RecordingRows rows(R);
+    CHECK_THROWS_WITH_AS(optimark::ClusterProblem<double>(rows, d3, 0.5), doctest::Contains("[optimark.cluster.size]"),
+                         optimark::invalid_input);
+  }
+
+  TEST_CASE("a row provider gives the clustering of the matrix - reading only representatives' rows") {
+    // The worked example above: representatives 0 and 1. Greedy reads row 0 (cluster 0), then
+    // row 1 (cluster 1); reallocation reads row 0 and row 1 again. No other row.
+    const RecordingRows rows(R);
+    optimark::Clustering c;
+    optimark::SeedClustering{}(optimark::ClusterProblem<double>(rows, d, 0.55), c);
+    CHECK(rows.asked == v({0, 1, 0, 1}));
+    CHECK(c.assignment == v({0, 1, 1, 0}));
+    CHECK(c.clusters[0].members == v({0, 3}));
+    CHECK(c.clusters[1].members == v({1, 2}));
+    // The tie example, through rows: the same three clusters as through the matrix.
+    const auto T = sym({{3, 1, 1, 1}, {1, 3, 2, 1}, {1, 2, 3, 2}, {1, 1, 2, 3}});
+    const Eigen::VectorXd flat = Eigen::VectorXd::Constant(4, 7.0);
+    const RecordingRows trows(T);
+    optimark::Clustering t;
+    optimark::SeedClustering{}(optimark::ClusterProblem<double>(trows, flat, 2.0), t);
+    CHECK(t.assignment == optimark::cluster_markers(T, flat, 2.0).assignment);
+    CHECK(trows.asked == v({0, 1, 3, 0, 1, 3}));
+  }
+
+  TEST_CASE("ClusterProblem over a matrix: row(i) is R[i, :], similarity(i, j) is R_ij") {
+    // Not symmetric on purpose, so that a row read as a column would show.
+    optimark::Matrix<double> A(3, 3);
+    A << 1, 2, 3, 4, 5, 6, 7, 8, 9;
+    const Eigen::VectorXd d3 = Eigen::VectorXd::Ones(3);
+    const optimark::ClusterProblem<double> p(A, d3, 0.0);
+    CHECK(p.size() == 3);
+    const auto row = p.row(1);
+    REQUIRE(row.size() == 3);
+    CHECK(row(0) == 4);
+    CHECK(row(1) == 5);
+    CHECK(row(2) == 6);
+    CHECK(p.similarity(2, 0) == 7);
+    CHECK(p.similarity(0, 2) == 3);
+    // Through a provider that only has row(): similarity(i, j) defaults to row(i)(j).
+    const RecordingRows rows(A);
+    const optimark::ClusterProblem<double> q(rows, d3, 0.0);
+    CHECK(q.similarity(2, 0) == 7);
+    CHECK(rows.asked == v({2}));
   }
 
   TEST_CASE("Compose exposes its policies") {

@@ -407,6 +407,14 @@ TEST_SUITE("hardening") {
          "parameters.target_count", false},
         {"parameters: matrix-free threshold -1", with_params([](LayoutParameters& p) { p.matrix_free_threshold = -1; }),
          "parameters.matrix_free_threshold", false},
+        {"parameters: a metric without axis weights (rv) above the matrix-free threshold",
+         [good] {
+           LayoutParameters p;
+           p.stride = 1;
+           p.matrix_free_threshold = 1;
+           (void)LayoutOptimizer<double, RvCoefficient>(p).run(good, RegionMap::single(good));
+         },
+         "parameters.matrix_free_metric", false},
     };
     CHECK(rows.size() >= 40);
     for (const Refusal& r : rows) check_refusal(r);

@@ -1,16 +1,26 @@
 // Matrix-free clustering (method.md steps 3-9 without the m x m matrix), for dense inputs such
 // as mesh-vertex trajectories (5k-100k markers), where R would not fit in memory.
 //
-// Greedy clustering and reallocation only read the rows of R that belong to representatives,
-// and the mean off-diagonal correlation follows from column sums of the standardised data:
-// with z^a_j = (x^a_j - mean) / (sigma sqrt(N)) (zero for a constant column, which correlates 0
-// off the diagonal), r^a_ij = z^a_i . z^a_j and
-//   sum_{i != j} R_ij = sum_a ( |sum_j z^a_j|^2 - sum_j |z^a_j|^2 )        (PearsonSum)
-// so mu = that / (m (m - 1)), in O(N m). Each representative's row costs one pass over the
-// region's data, O(N m); the whole clustering O(K N m) time and O(K m + N m) memory (K rows of
-// R, plus the capture itself: when the region's frames are consecutive capture frames, as with
+// Cluster policies read R through ClusterProblem (cluster.hpp): rows R[i, :] and entries R_ij,
+// never the matrix. MatrixFreeCorrelation is a row provider (SimilarityRows) that computes a
+// row when it is first asked for and keeps it, so any cluster policy runs on it unchanged.
+// The metric must be a per-axis weighted sum of Pearson correlations (is_axis_weighted_metric,
+// correlation.hpp: PearsonSum, PearsonMean or a user's metric with axis_weights()): a row of R
+// is then the metric's consolidation of the rows of r^x, r^y, r^z, and the mean off-diagonal
+// correlation follows from column sums of the standardised data: with
+// z^a_j = (x^a_j - mean) / (sigma sqrt(N)) (zero for a constant column, which correlates 0 off
+// the diagonal), r^a_ij = z^a_i . z^a_j and
+//   sum_{i != j} R_ij = sum_a w_a ( |sum_j z^a_j|^2 - sum_j |z^a_j|^2 )
+// so mu = that / (m (m - 1)), in O(N m).
+//
+// Cost. Each row computed is one pass over the region's data, O(N m), and is kept: a policy
+// that reads K distinct rows costs O(K N m) time and O(K m + N m) memory (K rows of R, plus
+// the capture itself: when the region's frames are consecutive capture frames, as with
 // stride 1 and no missing sample, the capture is read in place, otherwise the kept frames are
-// copied once, [N, 3m]).
+// copied once, [N, 3m]). The seed policies (GreedyMaxDisplacement, Reallocation) read one row
+// per cluster, K = the number of clusters. similarity(i, j) reads row i, or row j when only
+// that one is kept (R is symmetric), so a policy that compares every marker with the
+// representatives, as Reallocation does, computes no row beyond theirs.
 //
 // Agreement with the matrix path (LayoutOptimizer with any covariance kernel): the same
 // definitions and the same tie rules (representative: largest displacement, lowest index;
@@ -18,25 +28,29 @@
 // of R and mu agree to rounding (relative ~1e-14 in double, ~1e-6 in float), because the sums
 // are formed in a different order. Clusters are therefore identical unless some R_ij lies
 // within that rounding of tau, or two representatives' similarities to a marker tie within it
-// (tests/fast/matrix_free.cpp checks the margin, then equality).
+// (tests/fast/matrix_free.cpp checks the margin, then equality, for the seed policies and for
+// a policy and a metric written in the test).
 //
-//   optimark::MatrixFreeCorrelation<double> r(capture, region, stride);
+//   optimark::MatrixFreeCorrelation<double> r(capture, region, stride);     // PearsonSum
 //   double mu = r.mean_correlation();
-//   optimark::Clustering c = optimark::cluster_matrix_free(r, refinement * mu);
+//   optimark::Clustering c = optimark::cluster_matrix_free(r, refinement * mu);  // SeedClustering
 //
 // LayoutOptimizer uses this path by itself for regions of more than
-// LayoutParameters::matrix_free_threshold markers (default 4096).
+// LayoutParameters::matrix_free_threshold markers (default 4096), with its own metric and
+// cluster policy.
 #pragma once
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <numeric>
+#include <deque>
 #include <string>
 #include <type_traits>
 #include <vector>
 
 #include "../cluster.hpp"
+#include "../correlation.hpp"
 #include "../errors.hpp"
 #include "../regions.hpp"
 #include "../sample.hpp"
@@ -44,20 +58,67 @@
 
 namespace optimark {
 
+namespace detail {
+/// Checks that a metric's consolidate() is the weighted sum its axis_weights() declare, entry
+/// by entry, on a probe of single rows: the matrix-free path relies on both. Throws
+/// invalid_input "metric.axis_weights".
+template <typename Scalar, typename Metric>
+void check_axis_weights(const Metric& metric) {
+  const std::array<double, 3> w = metric.axis_weights();
+  const std::string who = std::string("metric '") + Metric::name + "'";
+  for (double x : w)
+    if (!std::isfinite(x))
+      throw invalid_input("metric.axis_weights", who + ": axis weights must be finite");
+  // Each axis alone, then a mixture of signs: R_j = sum_a w_a r^a_j.
+  const Scalar probe[3][4] = {{1, 0, 0, Scalar(0.5)}, {0, 1, 0, Scalar(-0.25)}, {0, 0, 1, Scalar(0.75)}};
+  AxisCorrelations<Scalar> r;
+  for (std::size_t a = 0; a < 3; ++a) {
+    r[a].resize(1, 4);
+    for (Index j = 0; j < 4; ++j) r[a](0, j) = probe[a][j];
+  }
+  const Matrix<Scalar> got = metric.consolidate(std::move(r));
+  const double tolerance =
+      8 * double(Eigen::NumTraits<Scalar>::epsilon()) * (1 + std::abs(w[0]) + std::abs(w[1]) + std::abs(w[2]));
+  bool same = got.rows() == 1 && got.cols() == 4;
+  for (Index j = 0; same && j < 4; ++j) {
+    double want = 0;
+    for (std::size_t a = 0; a < 3; ++a) want += w[a] * double(probe[a][j]);
+    same = std::abs(double(got(0, j)) - want) <= tolerance;
+  }
+  if (!same)
+    throw invalid_input("metric.axis_weights",
+                        who + " declares axis weights (" + std::to_string(w[0]) + ", " + std::to_string(w[1]) +
+                            ", " + std::to_string(w[2]) +
+                            ") but its consolidate() is not that weighted sum, entry by entry, on single rows: "
+                            "the matrix-free path needs both to agree");
+}
+}  // namespace detail
+
 /// Rows of a region's consolidated correlation R on demand, its mean off-diagonal value and
 /// its displacements, without forming R. Scalar is the precision of R (as in LayoutOptimizer:
-/// positions are rounded to Scalar first, exactly as sample_region<Scalar> does).
-/// `metric_scale`: 1 = PearsonSum (R = r^x + r^y + r^z, diagonal 3), 1/3 = PearsonMean
-/// (R = (r^x + r^y + r^z) / 3).
-template <typename Scalar = double>
-class MatrixFreeCorrelation {
+/// positions are rounded to Scalar first, exactly as sample_region<Scalar> does). Metric: a
+/// per-axis weighted sum of Pearson correlations (is_axis_weighted_metric). default =
+/// PearsonSum (R = r^x + r^y + r^z, diagonal 3).
+///
+/// Rows are kept once computed (row()); the object is not thread-safe and not copyable (it
+/// points into the capture, or into its own copy of the kept frames).
+template <typename Scalar = double, typename Metric = PearsonSum>
+class MatrixFreeCorrelation final : public SimilarityRows<Scalar> {
+  static_assert(is_axis_weighted_metric<Metric, Scalar>::value,
+                "MatrixFreeCorrelation: the metric must be a per-axis weighted sum of Pearson correlations, "
+                "declared by axis_weights() next to consolidate() (correlation.hpp); a metric that needs the "
+                "sample, such as RvCoefficient, has no matrix-free path");
+
  public:
+  using Row = typename SimilarityRows<Scalar>::Row;
+
   /// Frames 0, stride, 2*stride, ... of `capture`, minus every frame where a marker of `region`
   /// is missing (method.md step 1). Throws invalid_input "parameters.stride" /
-  /// "region.too_few_frames" like sample_region. `capture` must outlive this object.
-  MatrixFreeCorrelation(const Capture& capture, const ResolvedRegion& region, Index stride,
-                        double metric_scale = 1.0)
-      : scale_(metric_scale) {
+  /// "region.too_few_frames" like sample_region, "metric.axis_weights" when the metric's
+  /// consolidate() disagrees with its weights. `capture` must outlive this object.
+  MatrixFreeCorrelation(const Capture& capture, const ResolvedRegion& region, Index stride, Metric metric = {})
+      : metric_(std::move(metric)), weights_(metric_.axis_weights()) {
+    detail::check_axis_weights<Scalar>(metric_);
     m_ = Index(region.markers.size());
     FrameSelection selected = select_frames(capture, region, stride);
     frames_ = std::move(selected.frames);
@@ -80,10 +141,13 @@ class MatrixFreeCorrelation {
           cols_[std::size_t(3 * j + a)] = copy_.col(3 * j + a).data();
         }
     }
+    slot_.assign(std::size_t(m_), -1);
     statistics();
   }
+  MatrixFreeCorrelation(const MatrixFreeCorrelation&) = delete;
+  MatrixFreeCorrelation& operator=(const MatrixFreeCorrelation&) = delete;
 
-  Index size() const { return m_; }
+  Index size() const override { return m_; }
   Index frame_count() const { return n_; }
   Index sampled_frames() const { return sampled_; }
   /// Capture frames kept (t_0 first), size N.
@@ -92,38 +156,61 @@ class MatrixFreeCorrelation {
   const Eigen::VectorXd& displacement() const { return displacement_; }
   /// mu = mean of R_ij over i != j (0 when m = 1).
   double mean_correlation() const { return mean_correlation_; }
+  const Metric& metric() const { return metric_; }
 
-  /// Row i of R, size = [m]: out[j] = R_ij (out[i] = the diagonal, 3 * metric_scale).
-  /// One pass over the region's data.
-  void row(Index i, Scalar* out) const {
+  /// Row i of R, size = [m], computed on first use (one pass over the region's data) and
+  /// kept: the view stays valid as long as this object.
+  Row row(Index i) const override {
+    OPTIMARK_ASSERT(i >= 0 && i < m_);
+    Index& s = slot_[std::size_t(i)];
+    if (s < 0) {
+      s = Index(rows_.size());
+      rows_.emplace_back(std::size_t(m_));  // a deque: earlier rows do not move
+      compute_row(i, rows_.back().data());
+    }
+    return Row(rows_[std::size_t(s)].data(), m_, Eigen::InnerStride<>(1));
+  }
+
+  /// R_ij from row i, or from row j when only that one is kept (R is symmetric; the two agree
+  /// to rounding), computing row i when neither is.
+  Scalar similarity(Index i, Index j) const override {
+    if (slot_[std::size_t(i)] < 0 && slot_[std::size_t(j)] >= 0) return row(j)(i);
+    return row(i)(j);
+  }
+
+  /// Rows computed and kept so far (the K of the cost model).
+  Index rows_kept() const { return Index(rows_.size()); }
+
+  /// Row i of R into out[0..m) (out[i] = the diagonal, the consolidation of three 1s), without
+  /// keeping it. One pass over the region's data.
+  void compute_row(Index i, Scalar* out) const {
     const double n = double(n_);
     Eigen::VectorXd c[3];
-    for (Index a = 0; a < 3; ++a)  // the representative's column, centred, / n, / sigma_i
+    AxisCorrelations<Scalar> r;  // rows i of r^x, r^y, r^z, each size = [1, m]
+    for (Index a = 0; a < 3; ++a) {  // the representative's column, centred, / n, / sigma_i
       c[a] = (column(3 * i + a).array() - mean_(3 * i + a)) * (inv_sigma_(3 * i + a) / n);
-    for (Index j = 0; j < m_; ++j) {
-      Scalar r[3];
+      r[std::size_t(a)].resize(1, m_);
+    }
+    // Marker by marker: its three columns lie side by side in memory.
+    for (Index j = 0; j < m_; ++j)
       for (Index a = 0; a < 3; ++a) {
         const Index col = 3 * j + a;
         const double inv = inv_sigma_(col);
+        Scalar& out_ja = r[std::size_t(a)](0, j);
         if (inv == 0 || inv_sigma_(3 * i + a) == 0) {
-          r[a] = Scalar(0);  // zero-variance rule
+          out_ja = Scalar(0);  // zero-variance rule
           continue;
         }
         const double s = (column(col).array() - mean_(col)).matrix().dot(c[a]);
-        r[a] = Scalar(std::clamp(s * inv, -1.0, 1.0));
+        out_ja = Scalar(std::clamp(s * inv, -1.0, 1.0));
       }
-      out[j] = consolidate(r);
-    }
-    const Scalar ones[3] = {Scalar(1), Scalar(1), Scalar(1)};
-    out[i] = consolidate(ones);
+    for (auto& ra : r) ra(0, i) = Scalar(1);
+    const Matrix<Scalar> R = metric_.consolidate(std::move(r));
+    OPTIMARK_ASSERT(R.rows() == 1 && R.cols() == m_);
+    std::copy(R.data(), R.data() + m_, out);
   }
 
  private:
-  Scalar consolidate(const Scalar* r) const {
-    const Scalar sum = r[0] + r[1] + r[2];
-    return scale_ == 1.0 ? sum : Scalar(sum / Scalar(3));
-  }
-
   /// Column (3j + a) as the matrix path sees it: rounded to Scalar, in double (an expression).
   auto column(Index col) const {
     const Eigen::Map<const Eigen::VectorXd> x(cols_[std::size_t(col)], n_);
@@ -137,7 +224,8 @@ class MatrixFreeCorrelation {
     inv_sigma_.resize(3 * m_);
     Eigen::VectorXd colsum[3];
     for (auto& s : colsum) s = Eigen::VectorXd::Zero(n_);
-    double trace = 0;
+    double trace[3] = {0, 0, 0};  // sum_j |z^a_j|^2 per axis
+    double trace_all = 0;         // the same over all columns, in column order
     const double root = 1.0 / std::sqrt(n);
     Eigen::VectorXd z(n_);
     for (Index col = 0; col < 3 * m_; ++col) {
@@ -150,12 +238,25 @@ class MatrixFreeCorrelation {
       if (inv_sigma_(col) != 0) {
         z = (x.array() - mu) * (inv_sigma_(col) * root);
         colsum[col % 3] += z;
-        trace += z.squaredNorm();
+        const double sq = z.squaredNorm();
+        trace[col % 3] += sq;
+        trace_all += sq;
       }
     }
-    double off = -trace;
-    for (const auto& s : colsum) off += s.squaredNorm();
-    mean_correlation_ = m_ < 2 ? 0.0 : scale_ * off / (double(m_) * double(m_ - 1));
+    const double pairs = double(m_) * double(m_ - 1);
+    if (m_ < 2) {
+      mean_correlation_ = 0.0;
+    } else if (weights_[0] == weights_[1] && weights_[1] == weights_[2]) {
+      // Equal weights: w * (sum of the three axes), summed as before weights existed, so that
+      // PearsonSum and PearsonMean keep their last digits.
+      double off = -trace_all;
+      for (const auto& s : colsum) off += s.squaredNorm();
+      mean_correlation_ = weights_[0] * off / pairs;
+    } else {
+      double off = 0;
+      for (std::size_t a = 0; a < 3; ++a) off += weights_[a] * (colsum[a].squaredNorm() - trace[a]);
+      mean_correlation_ = off / pairs;
+    }
     displacement_ = Eigen::VectorXd::Zero(m_);
     for (Index j = 0; j < m_; ++j) {  // the arithmetic of max_displacement
       const double* x[3] = {cols_[std::size_t(3 * j)], cols_[std::size_t(3 * j + 1)], cols_[std::size_t(3 * j + 2)]};
@@ -172,7 +273,8 @@ class MatrixFreeCorrelation {
     }
   }
 
-  double scale_ = 1.0;
+  Metric metric_;
+  std::array<double, 3> weights_;
   Index m_ = 0, n_ = 0, sampled_ = 0;
   std::vector<Index> frames_;
   std::vector<const double*> cols_;  // column (3j + a): N values (mm), marker j, axis a
@@ -181,46 +283,18 @@ class MatrixFreeCorrelation {
   Eigen::VectorXd inv_sigma_;        // size = [3m]: 1/sigma (1/mm), 0 for a constant column
   Eigen::VectorXd displacement_;     // size = [m], mm
   double mean_correlation_ = 0;
+  mutable std::vector<Index> slot_;               // size = [m]: marker i's row in rows_, -1 = none
+  mutable std::deque<std::vector<Scalar>> rows_;  // the rows computed, in the order asked
 };
 
-/// The seed clustering (GreedyMaxDisplacement then Reallocation, method.md steps 8-9) on rows
-/// computed on demand: one row of R per representative, kept for the reallocation.
-template <typename Scalar>
-Clustering cluster_matrix_free(const MatrixFreeCorrelation<Scalar>& r, double threshold) {
-  const Index m = r.size();
-  const Eigen::VectorXd& d = r.displacement();
-  std::vector<Index> order(static_cast<std::size_t>(m));
-  std::iota(order.begin(), order.end(), Index(0));
-  std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return d(a) > d(b); });
-  Clustering out;
-  out.assignment.assign(std::size_t(m), -1);
-  std::vector<std::vector<Scalar>> rows;  // rows[k] = R[rep_k, :]
-  std::size_t next = 0;
-  for (Index left = m; left > 0;) {
-    while (out.assignment[std::size_t(order[next])] >= 0) ++next;
-    const Index rep = order[next];
-    const Index k = Index(out.clusters.size());
-    out.clusters.push_back(Cluster{rep, {}});
-    rows.emplace_back(std::size_t(m));
-    std::vector<Scalar>& row = rows.back();
-    r.row(rep, row.data());
-    for (Index j = 0; j < m; ++j)
-      if (out.assignment[std::size_t(j)] < 0 && (j == rep || double(row[std::size_t(j)]) >= threshold)) {
-        out.assignment[std::size_t(j)] = k;
-        --left;
-      }
-  }
-  std::vector<bool> is_rep(std::size_t(m), false);
-  for (const Cluster& c : out.clusters) is_rep[std::size_t(c.representative)] = true;
-  for (Index j = 0; j < m; ++j) {
-    if (is_rep[std::size_t(j)]) continue;
-    std::size_t best = 0;
-    for (std::size_t k = 1; k < rows.size(); ++k)
-      if (rows[k][std::size_t(j)] > rows[best][std::size_t(j)]) best = k;
-    out.assignment[std::size_t(j)] = Index(best);
-  }
-  out.rebuild_members();
-  return out;
+/// Runs a cluster policy (default: the seed clustering, GreedyMaxDisplacement then
+/// Reallocation, method.md steps 8-9) on rows computed on demand, at threshold tau.
+template <typename Policy = SeedClustering, typename Scalar, typename Metric>
+Clustering cluster_matrix_free(const MatrixFreeCorrelation<Scalar, Metric>& r, double threshold,
+                               const Policy& policy = {}) {
+  Clustering c;
+  policy(ClusterProblem<Scalar>(r, r.displacement(), threshold), c);
+  return c;
 }
 
 }  // namespace optimark
