@@ -1,6 +1,8 @@
 // A metric policy written outside the library: the *worst* axis decides (R = min over axes),
 // so two markers count as similar only when they move together along every axis.
-// It plugs into LayoutOptimizer like the built-in PearsonSum.
+// It plugs into LayoutOptimizer like the built-in PearsonSum. The minimum is not a per-axis
+// weighted sum (it has no axis_weights()), so it has no matrix-free path: a region above
+// LayoutParameters::matrix_free_threshold is refused (parameters.matrix_free_metric).
 #include <optimark/optimark.hpp>
 #include <optimark/synth/face.hpp>
 
