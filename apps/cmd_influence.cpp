@@ -54,10 +54,7 @@ int run(const InfluenceArgs& a) {
               static_cast<long long>(w.fallback));
   optimark::io::write_weights(a.out, w);
   log("wrote %s", a.out.c_str());
-  if (!a.json_out.empty()) {
-    auto j = optimark::io::weights_to_json(w);
-    write_output(log, a.json_out, j.dump(1) + "\n");
-  }
+  if (!a.json_out.empty()) write_output(log, a.json_out, optimark::io::format_weights_json(w));
   if (!a.svg_out.empty()) {
     optimark::InfluenceSvgOptions o;
     o.credit = in.credit;

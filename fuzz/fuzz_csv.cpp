@@ -8,12 +8,12 @@ using namespace optimark;
 using optimark_fuzz::fuzz_fail;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  io::CsvReadResult r;
+  io::CaptureReadResult r;
   const std::string input = optimark_fuzz::as_string(data, size);
   if (optimark_fuzz::refused([&] { r = io::parse_csv(input, "fuzz.csv"); })) return 0;
   const Capture& c = r.capture;
   optimark_fuzz::expect_valid(c, "parse_csv");
-  io::CsvReadResult back;
+  io::CaptureReadResult back;
   try {
     back = io::parse_csv(io::format_csv(c), "round-trip.csv");
   } catch (const std::exception& e) {

@@ -1,6 +1,6 @@
 // libFuzzer target: the glTF reader (io/gltf.hpp, parse_gltf_mesh: .gltf text and .glb, through
 // tinygltf, then our accessor, node transform and unit handling), then validate_mesh, the shape
-// of the morph targets, and a gltf_animation_to_string + parse_gltf_mesh round trip (text and
+// of the morph targets, and a format_gltf_animation + parse_gltf_mesh round trip (text and
 // binary) of the mesh driven by one frame. See fuzz_support.hpp for the contract.
 #define OPTIMARK_TINYGLTF_IMPLEMENTATION
 #include <optimark/io/gltf.hpp>
@@ -35,16 +35,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (bool binary : {false, true}) {
     std::string text;
     try {
-      text = io::gltf_animation_to_string(g.mesh, seq, binary);
+      text = io::format_gltf_animation(g.mesh, seq, binary);
     } catch (const invalid_input& e) {
       if (optimark_fuzz::id_in(e.id(), {"gltf.range"})) return 0;
-      fuzz_fail(std::string("gltf_animation_to_string refused a valid mesh: ") + e.what());
+      fuzz_fail(std::string("format_gltf_animation refused a valid mesh: ") + e.what());
     }
     io::GltfMesh back;
     try {
       back = io::parse_gltf_mesh(text, binary ? "round-trip.glb" : "round-trip.gltf");
     } catch (const std::exception& e) {
-      fuzz_fail(std::string("gltf_animation_to_string's output does not read back: ") + e.what());
+      fuzz_fail(std::string("format_gltf_animation's output does not read back: ") + e.what());
     }
     if (back.mesh.vertex_count() != V) fuzz_fail("glTF round trip changed the vertex count");
     if (Index(back.mesh.faces.size()) != triangles) fuzz_fail("glTF round trip changed the triangle count");

@@ -12,9 +12,9 @@ using optimark_fuzz::fuzz_fail;
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Capture c;
   const std::string input = optimark_fuzz::as_string(data, size);
-  if (optimark_fuzz::refused([&] { c = io::parse_maya_ascii_buffer(input, "fuzz.ma"); })) return 0;
-  optimark_fuzz::expect_valid(c, "parse_maya_ascii_buffer");
-  io::CsvReadResult back;
+  if (optimark_fuzz::refused([&] { c = io::parse_maya_ascii(input, "fuzz.ma").capture; })) return 0;
+  optimark_fuzz::expect_valid(c, "parse_maya_ascii");
+  io::CaptureReadResult back;
   try {
     back = io::parse_csv(io::format_csv(c), "round-trip.csv");
   } catch (const std::exception& e) {

@@ -1,5 +1,5 @@
 // libFuzzer target: the OBJ reader (io/obj.hpp), then validate_mesh, triangulate and an
-// obj_to_string + parse_obj round trip. See fuzz_support.hpp for the contract.
+// format_obj + parse_obj round trip. See fuzz_support.hpp for the contract.
 #include <optimark/io/obj.hpp>
 #include <optimark/rig/mesh.hpp>
 
@@ -23,9 +23,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (tri(r, k) < 0 || tri(r, k) >= mesh.vertex_count()) fuzz_fail("triangulate produced a bad index");
   Mesh back;
   try {
-    back = io::parse_obj(io::obj_to_string(mesh), "round-trip.obj");
+    back = io::parse_obj(io::format_obj(mesh), "round-trip.obj");
   } catch (const std::exception& e) {
-    fuzz_fail(std::string("obj_to_string's output does not read back: ") + e.what());
+    fuzz_fail(std::string("format_obj's output does not read back: ") + e.what());
   }
   if (back.vertices.rows() != mesh.vertices.rows() || back.texcoords.rows() != mesh.texcoords.rows() ||
       back.normals.rows() != mesh.normals.rows() || back.faces.size() != mesh.faces.size())

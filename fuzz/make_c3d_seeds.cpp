@@ -29,14 +29,14 @@ static void put(const std::string& dir, const std::string& name, const std::stri
 
 int main(int argc, char** argv) {
   const std::string dir = argc > 1 ? argv[1] : ".";
-  put(dir, "float_3x10.c3d", io::write_c3d_buffer(make(3, 10, true)));
+  put(dir, "float_3x10.c3d", io::format_c3d(make(3, 10, true)));
   io::C3DWriteOptions ints;
   ints.scale = 0.1;
-  put(dir, "int16_2x8.c3d", io::write_c3d_buffer(make(2, 8, true), ints));
+  put(dir, "int16_2x8.c3d", io::format_c3d(make(2, 8, true), ints));
   io::C3DWriteOptions cm;
   cm.units = "cm";
   cm.first_frame = 100;
-  put(dir, "float_cm_1x4.c3d", io::write_c3d_buffer(make(1, 4, false), cm));
-  put(dir, "empty_0x0.c3d", io::write_c3d_buffer(make(0, 0, false)));
+  put(dir, "float_cm_1x4.c3d", io::format_c3d(make(1, 4, false), cm));
+  put(dir, "empty_0x0.c3d", io::format_c3d(make(0, 0, false)));
   return 0;
 }

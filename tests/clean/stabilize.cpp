@@ -177,7 +177,7 @@ TEST_SUITE("stabilize") {
     for (const char* take : {"CheeksMoCap.ma", "EyebrowsMoCap.ma", "JawMoCap.ma", "NoseMoCap.ma"}) {
       const auto path = optimark_test::shared_data(std::string("animface-mocap/") + take);
       if (path.empty()) break;
-      captures.emplace_back(take, optimark::io::read_maya_ascii(path.string()));
+      captures.emplace_back(take, optimark::io::read_maya_ascii(path.string()).capture);
     }
     for (const auto& [name, c] : captures) {
       CAPTURE(name);

@@ -39,7 +39,7 @@ TEST_SUITE("animface") {
     for (const char* take : kTakes) {
       const auto path = optimark_test::shared_data(std::string("animface-mocap/") + take);
       if (path.empty()) return;
-      const optimark::Capture raw = optimark::io::read_maya_ascii(path.string());
+      const optimark::Capture raw = optimark::io::read_maya_ascii(path.string()).capture;
       const optimark::RegionMap regions = optimark::regions_by_prefix(raw);
       const optimark::StabilizeResult st = optimark::stabilize(raw);
       const auto before = optimark::compute_layout(raw, regions);
@@ -69,7 +69,7 @@ TEST_SUITE("animface") {
     for (const char* take : kTakes) {
       const auto path = optimark_test::shared_data(std::string("animface-mocap/") + take);
       if (path.empty()) return;
-      const optimark::Capture c = optimark::stabilize(optimark::io::read_maya_ascii(path.string())).capture;
+      const optimark::Capture c = optimark::stabilize(optimark::io::read_maya_ascii(path.string()).capture).capture;
       const auto pairs = optimark::find_side_pairs(c);
       REQUIRE(pairs.size() == 17);
       const auto plane = optimark::plane_from_midline(c, kMidline, 0);

@@ -126,7 +126,7 @@ TEST_SUITE("default_kernel") {
       const auto path = optimark_test::shared_data(std::string("animface-mocap/") + take);
       if (path.empty()) return;
       CAPTURE(take);
-      const optimark::Capture raw = optimark::io::read_maya_ascii(path.string());
+      const optimark::Capture raw = optimark::io::read_maya_ascii(path.string()).capture;
       const optimark::RegionMap regions = optimark::regions_by_prefix(raw);
       const optimark::Capture stable = optimark::stabilize(raw).capture;
       for (const optimark::Capture* c : {&raw, &stable}) {

@@ -63,8 +63,8 @@ struct C3DFixture {
   io::C3DFile file;
   C3DFixture() {
     Capture c = make_capture(2, 4, wavy);
-    bytes = io::write_c3d_buffer(c);
-    file = io::parse_c3d(bytes, "good.c3d");
+    bytes = io::format_c3d(c);
+    file = io::parse_c3d_file(bytes, "good.c3d");
   }
   /// Byte offset of the data of parameter GROUP:NAME in `bytes`.
   std::size_t data_of(const char* group, const char* name) const {
@@ -133,7 +133,7 @@ void check_refusal(const Refusal& r) {
   FAIL_CHECK("row '" << row << "' was accepted; expected " << std::string(r.id));
 }
 
-Capture parse_c3d_capture(const std::string& b) { return io::parse_c3d_buffer(b, "hostile.c3d"); }
+Capture parse_c3d_capture(const std::string& b) { return io::parse_c3d(b, "hostile.c3d").capture; }
 
 }  // namespace
 
@@ -157,7 +157,7 @@ TEST_SUITE("hardening") {
     };
 
     const std::vector<Refusal> rows = {
-        // ---- C3D (bytes of a tiny file written by write_c3d_buffer, then patched) ----------
+        // ---- C3D (bytes of a tiny file written by format_c3d, then patched) ----------
         {"c3d: empty file", patched([](std::string& b) { b.clear(); }), "c3d.truncated", true},
         {"c3d: only the first 511 header bytes", patched([](std::string& b) { b.resize(511); }), "c3d.truncated",
          true},
@@ -197,8 +197,8 @@ TEST_SUITE("hardening") {
         {"c3d: 2^31 frames in a float POINT:FRAMES (header saturated)",
          [] {
            // The writer stores a float POINT:FRAMES when the count does not fit 16 bits.
-           std::string b = io::write_c3d_buffer(make_capture(1, 65536, [](Index, Index, int) { return 1.0; }));
-           const io::C3DFile f = io::parse_c3d(b, "long.c3d");
+           std::string b = io::format_c3d(make_capture(1, 65536, [](Index, Index, int) { return 1.0; }));
+           const io::C3DFile f = io::parse_c3d_file(b, "long.c3d");
            const io::C3DParameter* p = f.parameter("POINT", "FRAMES");
            REQUIRE(p->type == 4);
            put_f32(b, p->offset + 2 + p->name.size() + 2 + 2 + p->dims.size(), 2147483648.0f);
@@ -210,57 +210,57 @@ TEST_SUITE("hardening") {
 
         // ---- TRC ---------------------------------------------------------------------------
         {"trc: first line is not PathFileType",
-         [] { (void)io::parse_trc_buffer("Frame#\tTime\tA\n1\t0\t1\t2\t3\n", "x.trc"); }, "trc.header", true},
-        {"trc: cut after the header keys", [] { (void)io::parse_trc_buffer("PathFileType\t4\nDataRate\tUnits\n", "x.trc"); },
+         [] { (void)io::parse_trc("Frame#\tTime\tA\n1\t0\t1\t2\t3\n", "x.trc"); }, "trc.header", true},
+        {"trc: cut after the header keys", [] { (void)io::parse_trc("PathFileType\t4\nDataRate\tUnits\n", "x.trc"); },
          "trc.truncated", true},
         {"trc: no Units key",
-         [] { (void)io::parse_trc_buffer(trc_text("DataRate", "60", "Frame#\tTime\tA", "1\t0\t1\t2\t3\n"), "x.trc"); },
+         [] { (void)io::parse_trc(trc_text("DataRate", "60", "Frame#\tTime\tA", "1\t0\t1\t2\t3\n"), "x.trc"); },
          "trc.header", true},
         {"trc: Units 'inch'",
          [] {
-           (void)io::parse_trc_buffer(trc_text("DataRate\tUnits", "60\tinch", "Frame#\tTime\tA", "1\t0\t1\t2\t3\n"), "x.trc");
+           (void)io::parse_trc(trc_text("DataRate\tUnits", "60\tinch", "Frame#\tTime\tA", "1\t0\t1\t2\t3\n"), "x.trc");
          },
          "trc.units", true},
         {"trc: NumMarkers says 3 - two names",
          [] {
-           (void)io::parse_trc_buffer(trc_text(kTrcKeys, "60\t60\t1\t3\tmm", "Frame#\tTime\tA\t\t\tB", "1\t0\n"), "x.trc");
+           (void)io::parse_trc(trc_text(kTrcKeys, "60\t60\t1\t3\tmm", "Frame#\tTime\tA\t\t\tB", "1\t0\n"), "x.trc");
          },
          "trc.header", true},
         {"trc: NumFrames 2^31 - one row (no allocation of the declared size)",
          [] {
-           (void)io::parse_trc_buffer(trc_text(kTrcKeys, "60\t60\t2147483648\t1\tmm", "Frame#\tTime\tA", "1\t0\t1\t2\t3\n"),
+           (void)io::parse_trc(trc_text(kTrcKeys, "60\t60\t2147483648\t1\tmm", "Frame#\tTime\tA", "1\t0\t1\t2\t3\n"),
                                       "x.trc");
          },
          "trc.frames", true},
         {"trc: NumFrames -5",
          [] {
-           (void)io::parse_trc_buffer(trc_text(kTrcKeys, "60\t60\t-5\t1\tmm", "Frame#\tTime\tA", "1\t0\t1\t2\t3\n"), "x.trc");
+           (void)io::parse_trc(trc_text(kTrcKeys, "60\t60\t-5\t1\tmm", "Frame#\tTime\tA", "1\t0\t1\t2\t3\n"), "x.trc");
          },
          "trc.header", true},
         {"trc: duplicate marker names",
          [] {
-           (void)io::parse_trc_buffer(
+           (void)io::parse_trc(
                trc_text(kTrcKeys, "60\t60\t1\t2\tmm", "Frame#\tTime\tA\t\t\tA", "1\t0\t1\t2\t3\t4\t5\t6\n"), "x.trc");
          },
          "trc.duplicate_name", true},
         {"trc: Inf coordinate",
          [] {
-           (void)io::parse_trc_buffer(trc_text("DataRate\tUnits", "60\tmm", "Frame#\tTime\tA", "1\t0\tinf\t2\t3\n"), "x.trc");
+           (void)io::parse_trc(trc_text("DataRate\tUnits", "60\tmm", "Frame#\tTime\tA", "1\t0\tinf\t2\t3\n"), "x.trc");
          },
          "trc.row", true},
         {"trc: 1e306 m overflows when converted to mm",
          [] {
-           (void)io::parse_trc_buffer(trc_text("DataRate\tUnits", "60\tm", "Frame#\tTime\tA", "1\t0\t1e306\t2\t3\n"), "x.trc");
+           (void)io::parse_trc(trc_text("DataRate\tUnits", "60\tm", "Frame#\tTime\tA", "1\t0\t1e306\t2\t3\n"), "x.trc");
          },
          "trc.row", true},
         {"trc: row longer than the marker line",
          [] {
-           (void)io::parse_trc_buffer(trc_text("DataRate\tUnits", "60\tmm", "Frame#\tTime\tA", "1\t0\t1\t2\t3\t4\n"), "x.trc");
+           (void)io::parse_trc(trc_text("DataRate\tUnits", "60\tmm", "Frame#\tTime\tA", "1\t0\t1\t2\t3\t4\n"), "x.trc");
          },
          "trc.row", true},
         {"trc: DataRate NaN and no CameraRate",
          [] {
-           (void)io::parse_trc_buffer(trc_text("DataRate\tUnits", "nan\tmm", "Frame#\tTime\tA", "1\t0\t1\t2\t3\n"), "x.trc");
+           (void)io::parse_trc(trc_text("DataRate\tUnits", "nan\tmm", "Frame#\tTime\tA", "1\t0\t1\t2\t3\n"), "x.trc");
          },
          "trc.header", true},
 
@@ -284,17 +284,17 @@ TEST_SUITE("hardening") {
 
         // ---- Maya ASCII --------------------------------------------------------------------
         {"maya: no closing '// End of' comment (a cut file)",
-         [] { (void)io::parse_maya_ascii_buffer(maya_text("currentUnit -l cm -t film;", kMayaOneMarker, false), "x.ma"); },
+         [] { (void)io::parse_maya_ascii(maya_text("currentUnit -l cm -t film;", kMayaOneMarker, false), "x.ma"); },
          "maya.truncated", true},
         {"maya: linear unit 'furlong'",
-         [] { (void)io::parse_maya_ascii_buffer(maya_text("currentUnit -l furlong -t film;", kMayaOneMarker), "x.ma"); },
+         [] { (void)io::parse_maya_ascii(maya_text("currentUnit -l furlong -t film;", kMayaOneMarker), "x.ma"); },
          "maya.unit", true},
         {"maya: time unit 1e308fps gives an infinite frame rate",
-         [] { (void)io::parse_maya_ascii_buffer(maya_text("currentUnit -l cm -t 1e308fps;", kMayaOneMarker), "x.ma"); },
+         [] { (void)io::parse_maya_ascii(maya_text("currentUnit -l cm -t 1e308fps;", kMayaOneMarker), "x.ma"); },
          "maya.bad_times", true},
         {"maya: key count 2^31",
          [] {
-           (void)io::parse_maya_ascii_buffer(
+           (void)io::parse_maya_ascii(
                maya_text("currentUnit -l cm -t film;",
                          "createNode transform -n \"A\";\ncreateNode animCurveTL -n \"cx\";\n"
                          "\tsetAttr -s 2147483648 \".ktv[0:1]\" 0 1 1 2 ;\nconnectAttr \"cx.o\" \"A.tx\";\n"),
@@ -303,7 +303,7 @@ TEST_SUITE("hardening") {
          "maya.too_large", true},
         {"maya: a stray key far away (grid over 64 x the key count)",
          [] {
-           (void)io::parse_maya_ascii_buffer(
+           (void)io::parse_maya_ascii(
                maya_text("currentUnit -l cm -t film;",
                          "createNode transform -n \"A\";\ncreateNode animCurveTL -n \"cx\";\n"
                          "\tsetAttr -s 3 \".ktv[0:2]\" 0 1 1 2 100000 3 ;\nconnectAttr \"cx.o\" \"A.tx\";\n"),
@@ -312,7 +312,7 @@ TEST_SUITE("hardening") {
          "maya.bad_times", true},
         {"maya: 1e308 m overflows when converted to mm",
          [] {
-           (void)io::parse_maya_ascii_buffer(
+           (void)io::parse_maya_ascii(
                maya_text("currentUnit -l m -t film;",
                          "createNode transform -n \"A\";\ncreateNode animCurveTL -n \"cx\";\n"
                          "\tsetAttr -s 2 \".ktv[0:1]\" 0 1e308 1 2 ;\nconnectAttr \"cx.o\" \"A.tx\";\n"),
@@ -320,7 +320,7 @@ TEST_SUITE("hardening") {
          },
          "maya.bad_number", true},
         {"maya: no animated transform",
-         [] { (void)io::parse_maya_ascii_buffer(maya_text("currentUnit -l cm -t film;", "createNode transform -n \"A\";\n"), "x.ma"); },
+         [] { (void)io::parse_maya_ascii(maya_text("currentUnit -l cm -t film;", "createNode transform -n \"A\";\n"), "x.ma"); },
          "maya.no_markers", true},
 
         // ---- regions JSON ------------------------------------------------------------------
@@ -430,11 +430,11 @@ TEST_SUITE("hardening") {
       CAPTURE(cut);
       const std::string part = fx.bytes.substr(0, cut);
       if (cut >= fx.first_sample() + bpf) {
-        const io::C3DFile f = io::parse_c3d(part, "cut.c3d");
+        const io::C3DFile f = io::parse_c3d_file(part, "cut.c3d");
         CHECK(f.frames() == Index(std::min<std::size_t>(4, (cut - fx.first_sample()) / bpf)));
         CHECK(f.truncated == (f.frames() < 4));
       } else {
-        CHECK_THROWS_AS((void)io::parse_c3d(part, "cut.c3d"), parse_error);
+        CHECK_THROWS_AS((void)io::parse_c3d_file(part, "cut.c3d"), parse_error);
       }
     }
   }
@@ -454,7 +454,7 @@ TEST_SUITE("hardening") {
     b.replace(labels->offset + 2, 6, "UNITS ");  // trailing blank is trimmed
     const std::size_t data = labels->offset + 2 + 6 + 2 + 2 + 2;
     b.replace(data, 4, "mmcm");
-    CHECK_THROWS_WITH_AS((void)io::parse_c3d(b, "units.c3d"), doctest::Contains("c3d.units"), parse_error);
+    CHECK_THROWS_WITH_AS((void)io::parse_c3d_file(b, "units.c3d"), doctest::Contains("c3d.units"), parse_error);
   }
 
   TEST_CASE("catalogue: labels with odd bytes - duplicates - blanks become unique capture names") {
@@ -462,8 +462,8 @@ TEST_SUITE("hardening") {
     // other bytes (NUL inside, 0xFF, tab) are kept as they are.
     Capture c = make_capture(4, 3, wavy);
     c.marker_names = {std::string("a\0b", 3), "\xff\xfe", "x\ty", "m3"};
-    std::string b = io::write_c3d_buffer(c);
-    const io::C3DFile f = io::parse_c3d(b, "odd.c3d");
+    std::string b = io::format_c3d(c);
+    const io::C3DFile f = io::parse_c3d_file(b, "odd.c3d");
     Capture back = f.to_capture();
     CHECK(back.marker_names == c.marker_names);
     CHECK_NOTHROW(validate_capture(back));
@@ -474,12 +474,12 @@ TEST_SUITE("hardening") {
     b.replace(data + w, w, std::string(w, ' '));
     b.replace(data + 2 * w, w, b.substr(data, w));
     b.replace(data + 3 * w, w, b.substr(data, w));
-    back = io::parse_c3d_buffer(b, "odd.c3d");
+    back = io::parse_c3d(b, "odd.c3d").capture;
     CHECK(back.marker_names ==
           std::vector<std::string>{std::string("a\0b", 3), "POINT2", std::string("a\0b#2", 5), std::string("a\0b#3", 5)});
     CHECK_NOTHROW(validate_capture(back));
     // A label the TRC writer cannot put in a tab-separated file is refused, not mangled.
-    CHECK_THROWS_WITH_AS((void)io::write_trc_buffer(c), doctest::Contains("trc.write.name"), invalid_input);
+    CHECK_THROWS_WITH_AS((void)io::format_trc(c), doctest::Contains("trc.write.name"), invalid_input);
     // The CSV writer quotes it and reads it back.
     const Capture csv = io::parse_csv(io::format_csv(c), "odd.csv").capture;
     CHECK(csv.marker_names == c.marker_names);
@@ -489,7 +489,7 @@ TEST_SUITE("hardening") {
     const C3DFixture fx;
     std::string b = fx.bytes;
     put_f32(b, fx.first_sample() + 4, float(kNaN));  // frame 0, marker 0, y (its 4th word is valid)
-    const Capture c = io::parse_c3d_buffer(b, "nan.c3d");
+    const Capture c = io::parse_c3d(b, "nan.c3d").capture;
     CHECK_FALSE(c.present(0, 0));
     CHECK(c.positions.block<1, 3>(0, 0).array().isNaN().all());  // all three, never a finite x
     CHECK(c.residuals(0, 0) == -1);
@@ -497,7 +497,7 @@ TEST_SUITE("hardening") {
     // An infinite coordinate of a valid sample: parse_error c3d.infinite at its byte.
     put_f32(b, fx.first_sample() + 16, float(kInf));  // frame 0, marker 1, x
     try {
-      (void)io::parse_c3d_buffer(b, "inf.c3d");
+      (void)io::parse_c3d(b, "inf.c3d");
       FAIL("an infinite coordinate was accepted");
     } catch (const parse_error& e) {
       CHECK(e.id() == "c3d.infinite");
@@ -505,7 +505,7 @@ TEST_SUITE("hardening") {
     }
     // The same bytes in an invalid sample (4th word -1) are ignored: the sample is missing.
     put_f32(b, fx.first_sample() + 28, -1.0f);
-    CHECK_FALSE(io::parse_c3d_buffer(b, "inf.c3d").present(0, 1));
+    CHECK_FALSE(io::parse_c3d(b, "inf.c3d").capture.present(0, 1));
   }
 
   TEST_CASE("catalogue: policies for degenerate but legal captures") {
@@ -587,10 +587,10 @@ TEST_SUITE("hardening") {
       const Capture mm = make_capture(2, 5, wavy);
       io::TrcWriteOptions in_m;
       in_m.units = "m";
-      const Capture from_trc = io::parse_trc_buffer(io::write_trc_buffer(mm, "x.trc", in_m), "x.trc");
+      const Capture from_trc = io::parse_trc(io::format_trc(mm, "x.trc", in_m), "x.trc").capture;
       io::C3DWriteOptions in_cm;
       in_cm.units = "cm";
-      const Capture from_c3d = io::parse_c3d_buffer(io::write_c3d_buffer(mm, in_cm), "x.c3d");
+      const Capture from_c3d = io::parse_c3d(io::format_c3d(mm, in_cm), "x.c3d").capture;
       const Capture from_csv = io::parse_csv(io::format_csv(mm), "x.csv").capture;
       CHECK(from_trc.positions.isApprox(mm.positions, 1e-12));
       CHECK(from_c3d.positions.isApprox(mm.positions, 1e-6));  // float storage

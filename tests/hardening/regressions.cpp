@@ -42,14 +42,14 @@ std::string thrown_id(F&& f) {
 TEST_SUITE("hardening") {
   TEST_CASE("regression: a huge C3D residual no longer turns a present sample into a gap when written") {
     // fuzz_c3d "float round trip: marker 6 frame 7 was present and became missing": a file with
-    // POINT:SCALE -1.9e36 gives residuals of ~1e37 mm; write_c3d_buffer rounded r / |scale|
+    // POINT:SCALE -1.9e36 gives residuals of ~1e37 mm; format_c3d rounded r / |scale|
     // with llround before clamping to 255, llround(2e37) is LLONG_MIN, and the 4th word went
     // negative: the sample was written as invalid. Now the byte saturates at 255.
-    const io::C3DFile f = io::load_c3d(input("c3d_huge_residual.c3d"));
+    const io::C3DFile f = io::read_c3d_file(input("c3d_huge_residual.c3d"));
     REQUIRE(f.scale == doctest::Approx(-1e36).epsilon(1e-6));
     const Capture c = f.to_capture();
     CHECK(c.residuals(0, 0) == doctest::Approx(12e36).epsilon(1e-6));
-    const Capture back = io::parse_c3d_buffer(io::write_c3d_buffer(c), "back.c3d");  // scale -1
+    const Capture back = io::parse_c3d(io::format_c3d(c), "back.c3d").capture;  // scale -1
     for (Index t = 0; t < c.frames(); ++t)
       for (Index m = 0; m < c.markers(); ++m) CHECK(back.present(t, m));
     CHECK(back.residuals(0, 0) == 255);  // saturated residual byte x |scale| 1 mm
@@ -72,10 +72,10 @@ TEST_SUITE("hardening") {
   TEST_CASE("regression: a C3D whose header first frame is 0 reads and writes back as read") {
     // fuzz_c3d: C3DWriteOptions::like(file) copies first_frame 0, which the writer used to
     // refuse (1..65535). Real files start at 0 too; the writer now takes 0..65535.
-    const io::C3DFile f = io::load_c3d(input("c3d_first_frame_0.c3d"));
+    const io::C3DFile f = io::read_c3d_file(input("c3d_first_frame_0.c3d"));
     CHECK(f.first_frame == 0);
     CHECK(f.frames() == 3);
-    const io::C3DFile g = io::parse_c3d(io::write_c3d_buffer(f.to_capture(), io::C3DWriteOptions::like(f)), "b.c3d");
+    const io::C3DFile g = io::parse_c3d_file(io::format_c3d(f.to_capture(), io::C3DWriteOptions::like(f)), "b.c3d");
     CHECK(g.first_frame == 0);
     CHECK(g.last_frame == 2);
     REQUIRE(g.frames() == 3);
@@ -87,16 +87,16 @@ TEST_SUITE("hardening") {
       const double x = a.positions.data()[i], y = b.positions.data()[i];
       CHECK((x == y || (std::isnan(x) && std::isnan(y))));
     }
-    CHECK(io::parse_c3d(io::write_c3d_buffer(f.to_capture()), "b.c3d").first_frame == 1);
+    CHECK(io::parse_c3d_file(io::format_c3d(f.to_capture()), "b.c3d").first_frame == 1);
     // No frames from frame 0 has no header encoding (last = -1): a typed refusal.
     Capture empty = f.to_capture();
     empty.positions.resize(0, empty.positions.cols());
     empty.residuals.resize(0, 0);
     io::C3DWriteOptions zero;
     zero.first_frame = 0;
-    CHECK(thrown_id([&] { (void)io::write_c3d_buffer(empty, zero); }) == "c3d.write.first_frame");
+    CHECK(thrown_id([&] { (void)io::format_c3d(empty, zero); }) == "c3d.write.first_frame");
     zero.first_frame = -1;
-    CHECK(thrown_id([&] { (void)io::write_c3d_buffer(f.to_capture(), zero); }) == "c3d.write.first_frame");
+    CHECK(thrown_id([&] { (void)io::format_c3d(f.to_capture(), zero); }) == "c3d.write.first_frame");
   }
 
   TEST_CASE("regression: TRC marker names must be unique") {

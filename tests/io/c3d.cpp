@@ -237,7 +237,7 @@ TEST_CASE("c3d: every real sample matches its truth file") {
     if (path.empty()) return;
     CAPTURE(name);
     const auto truth = nlohmann::json::parse(optimark_test::read_text(path.string() + ".truth.json"));
-    const C3DFile f = load_c3d(path.string());
+    const C3DFile f = read_c3d_file(path.string());
     CHECK(to_string(f.processor) == truth["processor"].get<std::string>());
     CHECK(f.float_storage == (truth["storage"] == "float"));
     CHECK(f.scale == truth["scale"].get<double>());
@@ -331,7 +331,7 @@ TEST_CASE("c3d: named values published by BTK and ezc3d") {
   {
     const auto p = optimark_test::shared_data("c3d-samples/Vicon.c3d");
     if (p.empty()) return;
-    const Capture c = read_c3d(p.string());
+    const Capture c = read_c3d(p.string()).capture;
     CHECK(c.positions(0, 0) == 44.16278839111328);
     CHECK(c.positions(c.frames() - 1, 3 * 50 + 2) == 99.682586669921875);
     CHECK(c.frame_rate == 100);
@@ -342,7 +342,7 @@ TEST_CASE("c3d: named values published by BTK and ezc3d") {
     const auto p = optimark_test::shared_data(std::string("c3d-samples/") + n);
     if (p.empty()) return;
     CAPTURE(n);
-    const Capture c = read_c3d(p.string());
+    const Capture c = read_c3d(p.string()).capture;
     CHECK(c.positions(8, 0) == doctest::Approx(250.4166).epsilon(1e-6));
     CHECK(c.point(16, 17).x() == doctest::Approx(285).epsilon(1e-6));
     CHECK(c.point(16, 17).y() == doctest::Approx(222.4166).epsilon(1e-6));
@@ -353,7 +353,7 @@ TEST_CASE("c3d: named values published by BTK and ezc3d") {
 TEST_CASE("c3d: duplicate and empty labels become unique capture names") {
   const auto p = optimark_test::shared_data("c3d-samples/Gait.c3d");
   if (p.empty()) return;
-  const Capture c = read_c3d(p.string());
+  const Capture c = read_c3d(p.string()).capture;
   // Gait.c3d labels: ..., 'RKNE' (12), ..., 'RKNE' (22), ...
   CHECK(c.marker_names[11] == "RKNE");
   CHECK(c.marker_names[22] == "RKNE#2");
@@ -371,7 +371,7 @@ TEST_CASE("c3d: hand-built buffers for every processor and storage") {
       s.analog = 3;
       s.spf = 4;
       s.first = 7;
-      const C3DFile f = parse_c3d(build(s), "built.c3d");
+      const C3DFile f = parse_c3d_file(build(s), "built.c3d");
       check_built(f, s);
       CHECK(f.warnings.empty());
     }
@@ -382,7 +382,7 @@ TEST_CASE("c3d: groups after their parameters - metres - analog counts from 1 to
   s.groups_last = true;
   s.units = "m";
   s.floats = true;
-  check_built(parse_c3d(build(s), "g.c3d"), s);
+  check_built(parse_c3d_file(build(s), "g.c3d"), s);
   for (int ch : {1, 7, 69})
     for (int spf : {1, 3, 20}) {
       Spec a;
@@ -392,7 +392,7 @@ TEST_CASE("c3d: groups after their parameters - metres - analog counts from 1 to
       a.proc = ch == 7 ? C3DProcessor::dec : C3DProcessor::intel;
       CAPTURE(ch);
       CAPTURE(spf);
-      check_built(parse_c3d(build(a), "a.c3d"), a);
+      check_built(parse_c3d_file(build(a), "a.c3d"), a);
     }
 }
 
@@ -402,7 +402,7 @@ TEST_CASE("c3d: more than 255 points through LABELS2 and LABELS3") {
   s.frames = 3;
   s.floats = true;
   s.labels_per_param = 255;
-  const C3DFile f = parse_c3d(build(s), "many.c3d");
+  const C3DFile f = parse_c3d_file(build(s), "many.c3d");
   check_built(f, s);
   CHECK(f.parameter("POINT", "LABELS3") != nullptr);
   CHECK(f.labels[599] == "M599");
@@ -435,7 +435,7 @@ TEST_CASE("c3d: 4th-word conventions for float storage") {
   auto set4th = [&](float v) {
     std::string c = b;
     std::memcpy(&c[data + 12], &v, 4);
-    return parse_c3d(c, "w.c3d");
+    return parse_c3d_file(c, "w.c3d");
   };
   CHECK(set4th(65535.0f).residuals(0, 0) == -1);
   CHECK(set4th(32768.0f).residuals(0, 0) == -1);
@@ -450,7 +450,7 @@ TEST_CASE("c3d: 4th-word conventions for float storage") {
   std::string c = b;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(&c[data], &nan, 4);
-  const C3DFile nf = parse_c3d(c, "n.c3d");
+  const C3DFile nf = parse_c3d_file(c, "n.c3d");
   CHECK(nf.residuals(0, 0) == 0);
   CHECK_FALSE(nf.to_capture().present(0, 0));
   CHECK(nf.to_capture().residuals(0, 0) == -1);
@@ -461,30 +461,30 @@ TEST_CASE("c3d: DATA_START rule when the header and POINT:DATA_START disagree") 
     Spec s;
     s.proc = proc;
     s.param_ds_delta = 3;  // parameter wrong (points past the data): the header is consistent
-    C3DFile f = parse_c3d(build(s), "p.c3d");
+    C3DFile f = parse_c3d_file(build(s), "p.c3d");
     check_built(f, s);
     CHECK(f.data_start_source == "header");
     CHECK(f.warnings.size() == 1);
     Spec h = s;
     h.param_ds_delta = 0;
     h.header_ds_delta = -1;  // header wrong (points into the parameter section)
-    f = parse_c3d(build(h), "h.c3d");
+    f = parse_c3d_file(build(h), "h.c3d");
     check_built(f, h);
     CHECK(f.data_start_source == "POINT:DATA_START");
     Spec late = h;
     late.frames = 40;
     late.header_ds_delta = 1;  // header one block late: both valid, only the parameter fits
-    f = parse_c3d(build(late), "late.c3d");
+    f = parse_c3d_file(build(late), "late.c3d");
     check_built(f, late);
     CHECK(f.data_start_source == "POINT:DATA_START");
     late.header_ds_delta = 0;
     late.param_ds_delta = 1;
-    f = parse_c3d(build(late), "late2.c3d");
+    f = parse_c3d_file(build(late), "late2.c3d");
     check_built(f, late);
     CHECK(f.data_start_source == "header");
     Spec z = s;
     z.param_ds_delta = -1000;  // a nonsense parameter (Phoenix files write 0)
-    check_built(parse_c3d(build(z), "z.c3d"), z);
+    check_built(parse_c3d_file(build(z), "z.c3d"), z);
   }
 }
 
@@ -493,7 +493,7 @@ TEST_CASE("c3d: hostile headers and parameter sections are refused with a locati
   const std::string good = build(s);
   auto fails_with = [](const std::string& bytes, const std::string& id) {
     try {
-      parse_c3d(bytes, "bad.c3d");
+      parse_c3d_file(bytes, "bad.c3d");
     } catch (const parse_error& e) {
       CHECK(e.id() == id);
       CHECK(e.file() == "bad.c3d");
@@ -527,8 +527,8 @@ TEST_CASE("c3d: hostile headers and parameter sections are refused with a locati
   std::string t = build(big);
   t[8] = char(0xFF);
   t[9] = char(0xFF);
-  CHECK(parse_c3d(t, "t.c3d").truncated);
-  CHECK_THROWS_AS(parse_c3d(t, "t.c3d", {C3DTruncatedData::refuse}), parse_error);
+  CHECK(parse_c3d_file(t, "t.c3d").truncated);
+  CHECK_THROWS_AS(parse_c3d_file(t, "t.c3d", {C3DTruncatedData::refuse}), parse_error);
 }
 
 TEST_CASE("c3d: absurd frame counts are refused") {
@@ -536,9 +536,9 @@ TEST_CASE("c3d: absurd frame counts are refused") {
   c.marker_names = {"A"};
   c.positions.setZero(2, 3);
   c.source = "x";
-  std::string b = write_c3d_buffer(c);
+  std::string b = format_c3d(c);
   // TRIAL:ACTUAL_END_FIELD high word -> 2^31 frames; header last frame saturated.
-  const C3DFile f = parse_c3d(b, "x.c3d");
+  const C3DFile f = parse_c3d_file(b, "x.c3d");
   const auto* te = f.parameter("TRIAL", "ACTUAL_END_FIELD");
   REQUIRE(te);
   const std::size_t data = te->offset + 2 + te->name.size() + 2 + 2 + 1;
@@ -546,7 +546,7 @@ TEST_CASE("c3d: absurd frame counts are refused") {
   b[data + 3] = char(0x80);
   b[8] = char(0xFF);
   b[9] = char(0xFF);
-  CHECK_THROWS_WITH_AS(parse_c3d(b, "x.c3d"), doctest::Contains("c3d.too_large"), parse_error);
+  CHECK_THROWS_WITH_AS(parse_c3d_file(b, "x.c3d"), doctest::Contains("c3d.too_large"), parse_error);
 }
 
 TEST_CASE("c3d: truncated real files throw parse_error or keep the complete frames") {
@@ -555,7 +555,7 @@ TEST_CASE("c3d: truncated real files throw parse_error or keep the complete fram
     if (path.empty()) return;
     CAPTURE(name);
     const std::string bytes = optimark_test::read_text(path);
-    const C3DFile whole = parse_c3d(bytes, name);
+    const C3DFile whole = parse_c3d_file(bytes, name);
     const std::size_t ds = std::size_t(whole.data_start_block - 1) * 512;
     std::vector<std::size_t> cuts;
     for (std::size_t c = 0; c < bytes.size(); c += 512) cuts.push_back(c);
@@ -569,7 +569,7 @@ TEST_CASE("c3d: truncated real files throw parse_error or keep the complete fram
       const std::size_t bpf =
           std::size_t(whole.point_count * 4 + whole.analog_words_per_frame) * (whole.float_storage ? 4 : 2);
       if (cut >= ds + bpf) {
-        const C3DFile f = parse_c3d(part, name);
+        const C3DFile f = parse_c3d_file(part, name);
         const Index complete = std::min(whole.frames(), Index((cut - ds) / bpf));
         CHECK(f.frames() == complete);
         CHECK(f.truncated == (complete < whole.frames()));
@@ -577,12 +577,12 @@ TEST_CASE("c3d: truncated real files throw parse_error or keep the complete fram
                   f.positions.array().isNaN().count() ==
               f.positions.size());
         if (f.truncated) {
-          CHECK_THROWS_AS(parse_c3d(part, name, {C3DTruncatedData::refuse}), parse_error);
+          CHECK_THROWS_AS(parse_c3d_file(part, name, {C3DTruncatedData::refuse}), parse_error);
           CHECK(f.warnings.back() == "file holds only " + std::to_string(complete) +
                                          " complete frames of " + std::to_string(whole.frames()));
         }
       } else {
-        CHECK_THROWS_AS(parse_c3d(part, name), parse_error);
+        CHECK_THROWS_AS(parse_c3d_file(part, name), parse_error);
       }
     }
   }
@@ -599,7 +599,7 @@ TEST_CASE("c3d: random corruption never crashes") {
     const int n = 1 + int(rng() % 8);
     for (int k = 0; k < n; ++k) b[rng() % end] = static_cast<char>(rng() & 0xFF);
     try {
-      const C3DFile f = parse_c3d(b, "fuzz.c3d");
+      const C3DFile f = parse_c3d_file(b, "fuzz.c3d");
       CHECK(f.positions.cols() == 3 * f.point_count);
     } catch (const parse_error&) {
     }
@@ -611,10 +611,10 @@ TEST_CASE("c3d: write -> read round trip is exact on every real sample") {
     const auto path = optimark_test::shared_data(std::string("c3d-samples/") + name);
     if (path.empty()) return;
     CAPTURE(name);
-    const C3DFile f = load_c3d(path.string());
+    const C3DFile f = read_c3d_file(path.string());
     const auto out = optimark_test::temp_path(std::string("rt_") + name);
     write_c3d(out.string(), f);
-    const C3DFile g = load_c3d(out.string());
+    const C3DFile g = read_c3d_file(out.string());
     CHECK(same_capture(f.to_capture(), g.to_capture()));
     CHECK(g.scale == f.scale);
     CHECK(g.first_frame == f.first_frame);
@@ -626,7 +626,7 @@ TEST_CASE("c3d: write -> read round trip is exact on every real sample") {
     // Default options (float storage, mm): exact for float files in mm, within float
     // rounding otherwise; a second pass is then exact.
     const Capture c = f.to_capture();
-    const Capture c1 = parse_c3d_buffer(write_c3d_buffer(c), "c1");
+    const Capture c1 = parse_c3d(format_c3d(c), "c1").capture;
     CHECK(c1.marker_names == c.marker_names);
     bool close = true;
     for (Index i = 0; i < c.positions.size(); ++i) {
@@ -638,7 +638,7 @@ TEST_CASE("c3d: write -> read round trip is exact on every real sample") {
     if (f.float_storage && f.mm_per_unit == 1)
       CHECK(c1.positions.cwiseEqual(c.positions).count() + c.positions.array().isNaN().count() ==
             c.positions.size());
-    const Capture c2 = parse_c3d_buffer(write_c3d_buffer(c1), "c2");
+    const Capture c2 = parse_c3d(format_c3d(c1), "c2").capture;
     CHECK(same_capture(c1, Capture{c2.marker_names, c2.positions, c2.frame_rate, c2.residuals, "c1"}));
   }
 }
@@ -668,7 +668,7 @@ TEST_CASE("c3d: write -> read round trip on generated captures") {
       o.first_frame = 1000;
       const auto path = optimark_test::temp_path("gen.c3d");
       write_c3d(path.string(), c, o);
-      const C3DFile f = load_c3d(path.string());
+      const C3DFile f = read_c3d_file(path.string());
       CHECK(f.first_frame == 1000);
       CHECK(f.frame_rate == double(float(59.94)));
       c.frame_rate = f.frame_rate;
@@ -687,7 +687,7 @@ TEST_CASE("c3d: more than 65535 frames go through TRIAL and a float POINT:FRAMES
   for (Index t = 0; t < T; ++t) c.positions.row(t) << double(t), 1.0, 2.0;
   C3DWriteOptions o;
   o.first_frame = 5;
-  const C3DFile f = parse_c3d(write_c3d_buffer(c, o), "long.c3d");
+  const C3DFile f = parse_c3d_file(format_c3d(c, o), "long.c3d");
   CHECK(f.frames() == T);
   CHECK(f.first_frame == 5);
   CHECK(f.last_frame == 5 + T - 1);
@@ -703,20 +703,20 @@ TEST_CASE("c3d: int16 storage writer and refusals") {
   c.positions << 1, 2, 3, 4, 5, 6, 7, 8, 9, std::nan(""), std::nan(""), std::nan("");
   C3DWriteOptions o;
   o.scale = 0.5;
-  const C3DFile f = parse_c3d(write_c3d_buffer(c, o), "i.c3d");
+  const C3DFile f = parse_c3d_file(format_c3d(c, o), "i.c3d");
   CHECK_FALSE(f.float_storage);
   CHECK(f.positions(1, 2) == 9);
   CHECK(std::isnan(f.positions(1, 3)));
   CHECK(f.residuals(1, 1) == -1);
   o.scale = 0.0001;
-  CHECK_THROWS_WITH_AS(write_c3d_buffer(c, o), doctest::Contains("c3d.write.range"),
+  CHECK_THROWS_WITH_AS(format_c3d(c, o), doctest::Contains("c3d.write.range"),
                        optimark::invalid_input);
   o = C3DWriteOptions{};
   o.units = "furlong";
-  CHECK_THROWS_AS(write_c3d_buffer(c, o), optimark::invalid_input);
+  CHECK_THROWS_AS(format_c3d(c, o), optimark::invalid_input);
   o = C3DWriteOptions{};
   o.camera_masks.setZero(3, 2);
-  CHECK_THROWS_AS(write_c3d_buffer(c, o), optimark::invalid_input);
+  CHECK_THROWS_AS(format_c3d(c, o), optimark::invalid_input);
   // A failed write leaves no file behind.
   const auto path = optimark_test::temp_path("never.c3d");
   CHECK_THROWS(write_c3d(path.string(), c, o));

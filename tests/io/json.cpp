@@ -16,6 +16,13 @@ TEST_SUITE("json") {
     CHECK(map.regions[1].name == "alpha");
     const auto back = optimark::io::parse_regions_json(optimark::io::regions_to_json(map).dump(), "r2");
     CHECK(back.regions[1].markers == map.regions[1].markers);
+    // The file's text (write_regions_json writes it): two-space indentation, a final newline.
+    const std::string text = optimark::io::format_regions_json(map);
+    CHECK(text == "{\n  \"regions\": {\n    \"zeta\": [\n      \"b\",\n      \"a\"\n    ],\n"
+                  "    \"alpha\": [\n      \"c\"\n    ]\n  }\n}\n");
+    const auto again = optimark::io::parse_regions_json(text, "r3");
+    CHECK(again.regions[0].markers == map.regions[0].markers);
+    CHECK(again.regions[1].name == "alpha");
   }
 
   TEST_CASE("bad regions files are refused with the reason") {

@@ -26,7 +26,7 @@ TEST_CASE("maya: the four AnimFace takes: 41 markers - frame count - 60 Hz - no 
     const auto p = optimark_test::shared_data(std::string("animface-mocap/") + k.file);
     if (p.empty()) return;
     CAPTURE(k.file);
-    const MayaAsciiTake take = load_maya_ascii(p.string());
+    const MayaAsciiTake take = read_maya_ascii_take(p.string());
     const Capture& c = take.capture;
     CHECK(c.markers() == 41);
     CHECK(c.frames() == k.frames);
@@ -49,7 +49,7 @@ TEST_CASE("maya: hand-checked values - parent translation included") {
   {
     const auto p = optimark_test::shared_data("animface-mocap/NoseMoCap.ma");
     if (p.empty()) return;
-    const Capture c = read_maya_ascii(p.string());
+    const Capture c = read_maya_ascii(p.string()).capture;
     // NoseMoCap.ma, group: setAttr ".t" -type "double3" 8.5562930812157436 -60.848666731213328 0
     // ForeHead_M_translateX .ktv[0:249] starts "0 14.352007": frame 0 (time 0).
     //   x = (14.352007 + 8.5562930812157436) cm * 10 = 229.08300081215744 mm
@@ -63,7 +63,7 @@ TEST_CASE("maya: hand-checked values - parent translation included") {
   {
     const auto p = optimark_test::shared_data("animface-mocap/JawMoCap.ma");
     if (p.empty()) return;
-    const Capture c = read_maya_ascii(p.string());
+    const Capture c = read_maya_ascii(p.string()).capture;
     // JawMoCap.ma, curve Rcheek_up_translateZ (connected to Rcheek_Up.tz):
     // .ktv[250:499] starts "100 2.3583030000000003": time 100 film = frame 100 / 0.4 = 250;
     // no group offset in this file: z = 2.3583030000000003 cm = 23.583030000000003 mm.
@@ -74,7 +74,7 @@ TEST_CASE("maya: hand-checked values - parent translation included") {
   {
     const auto p = optimark_test::shared_data("animface-mocap/EyebrowsMoCap.ma");
     if (p.empty()) return;
-    const Capture c = read_maya_ascii(p.string());
+    const Capture c = read_maya_ascii(p.string()).capture;
     // EyebrowsMoCap.ma, Chin_translateX ends "... 360 14.477425 360.4 14.486746;":
     // the last frame (901 = 360.4 / 0.4) has x = 144.86746 mm, the one before 144.77425.
     const Index m = c.find("Chin");
@@ -117,7 +117,7 @@ connectAttr "curve_bx.o" "B.tx";
 }
 
 TEST_CASE("maya: hand-written scene: units - grid - missing keys - static axes") {
-  const MayaAsciiTake take = parse_maya_ascii(kScene, "scene.ma");
+  const MayaAsciiTake take = parse_maya_ascii_take(kScene, "scene.ma");
   const Capture& c = take.capture;
   REQUIRE(c.markers() == 2);
   CHECK(c.marker_names == std::vector<std::string>{"A", "B"});
@@ -142,12 +142,12 @@ TEST_CASE("maya: units and refusals") {
   std::string s = kScene;
   s.replace(s.find("millimeter"), 10, "m");
   s.replace(s.find("ntsc"), 4, "120fps");
-  const Capture c = parse_maya_ascii_buffer(s, "m.ma");
+  const Capture c = parse_maya_ascii(s, "m.ma").capture;
   CHECK(c.positions(0, 0) == 12000);
   CHECK(c.frame_rate == 60.0);
   auto fails_with = [](const std::string& text, const std::string& id, const std::string& loc) {
     try {
-      parse_maya_ascii(text, "bad.ma");
+      parse_maya_ascii_take(text, "bad.ma");
     } catch (const parse_error& e) {
       CHECK(e.id() == id);
       CHECK(e.file() == "bad.ma");
@@ -195,9 +195,9 @@ TEST_CASE("maya: a real take cut anywhere is refused") {
   for (int k = 0; k < 40; ++k) {
     const std::size_t cut = text.size() * std::size_t(k) / 40 + std::size_t(k) * 7;
     CAPTURE(cut);
-    CHECK_THROWS_AS(parse_maya_ascii(text.substr(0, cut), "cut.ma"), parse_error);
+    CHECK_THROWS_AS(parse_maya_ascii_take(text.substr(0, cut), "cut.ma"), parse_error);
   }
-  CHECK_THROWS_AS(parse_maya_ascii(text.substr(0, text.size() - 30), "cut.ma"), parse_error);
+  CHECK_THROWS_AS(parse_maya_ascii_take(text.substr(0, text.size() - 30), "cut.ma"), parse_error);
 }
 
 }  // TEST_SUITE

@@ -16,6 +16,26 @@
 
 using namespace optimark;
 
+namespace {
+/// One quad face, 10 mm wide, one corner raised 5 mm.
+Mesh quad() {
+  Mesh m;
+  m.vertices.resize(4, 3);
+  m.vertices << 0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 10, 5;
+  m.faces.push_back({{0, 1, 2, 3}, {}, {}});
+  return m;
+}
+
+/// `m` at the capture frames `frames`, frame i moved by i * step mm on every axis.
+DrivenSequence moved(const Mesh& m, double frame_rate, const std::vector<Index>& frames, double step) {
+  DrivenSequence seq;
+  seq.frame_rate = frame_rate;
+  seq.frames = frames;
+  for (std::size_t f = 0; f < frames.size(); ++f) seq.positions.push_back(m.vertices.array() + step * double(f));
+  return seq;
+}
+}  // namespace
+
 TEST_SUITE("eval") {
   TEST_CASE("OBJ: every index form - negative indices - comments - continuation") {
     const std::string text =
@@ -50,7 +70,7 @@ TEST_SUITE("eval") {
     CHECK(triangulate(m).rows() == 5);
 
     // Round trip, also with deformed positions.
-    const Mesh back = io::parse_obj(io::obj_to_string(m, nullptr, {"optimark test"}));
+    const Mesh back = io::parse_obj(io::format_obj(m, nullptr, {"optimark test"}));
     CHECK((back.vertices - m.vertices).norm() == 0);
     CHECK((back.texcoords - m.texcoords).norm() == 0);
     REQUIRE(back.faces.size() == m.faces.size());
@@ -60,7 +80,7 @@ TEST_SUITE("eval") {
       CHECK(back.faces[f].normal == m.faces[f].normal);
     }
     Eigen::MatrixXd moved = m.vertices.array() + 0.123456789;
-    const Mesh mb = io::parse_obj(io::obj_to_string(m, &moved));
+    const Mesh mb = io::parse_obj(io::format_obj(m, &moved));
     CHECK((mb.vertices - moved).norm() < 1e-8);
     const auto p = optimark_test::temp_path("rt.obj");
     io::write_obj(p.string(), m);
@@ -91,14 +111,8 @@ TEST_SUITE("eval") {
   }
 
   TEST_CASE("glTF round trip: one morph target per frame - positions - key times") {
-    Mesh m;
-    m.vertices.resize(4, 3);
-    m.vertices << 0, 0, 0, 10, 0, 0, 10, 10, 0, 0, 10, 5;
-    m.faces.push_back({{0, 1, 2, 3}, {}, {}});
-    DrivenSequence seq;
-    seq.frame_rate = 60;
-    seq.frames = {10, 15, 20};
-    for (int f = 0; f < 3; ++f) seq.positions.push_back(m.vertices.array() + 0.5 * f);
+    const Mesh m = quad();
+    const DrivenSequence seq = moved(m, 60, {10, 15, 20}, 0.5);
     for (const char* name : {"anim.gltf", "anim.glb"}) {
       const auto p = optimark_test::temp_path(name);
       io::write_gltf_animation(p.string(), m, seq);
@@ -114,7 +128,7 @@ TEST_SUITE("eval") {
       CHECK(g.key_times[2] == doctest::Approx(10.0 / 60).epsilon(1e-6));
       CHECK(io::read_mesh(p.string()).vertices.rows() == 4);
     }
-    const std::string text = io::gltf_animation_to_string(m, seq);
+    const std::string text = io::format_gltf_animation(m, seq);
     CHECK(text.find("\"targetNames\"") != std::string::npos);
     CHECK(text.find("frame_15") != std::string::npos);
     CHECK(text.find("data:application/octet-stream;base64,") != std::string::npos);
@@ -137,7 +151,7 @@ TEST_SUITE("eval") {
     seq.frames = {0};
     seq.positions.push_back(m.vertices);
     seq.positions[0](2, 1) += 5;  // vertex 2 up 5 mm
-    const auto j = nlohmann::json::parse(io::gltf_animation_to_string(m, seq));
+    const auto j = nlohmann::json::parse(io::format_gltf_animation(m, seq));
     const auto& pos = j["accessors"][j["meshes"][0]["primitives"][0]["attributes"]["POSITION"].get<int>()];
     // Hand-derived: the bounding box in metres.
     CHECK(pos["min"][0].get<double>() == doctest::Approx(-0.040));
@@ -161,7 +175,7 @@ TEST_SUITE("eval") {
     CHECK(io::default_mm_per_unit("a.GLB") == 1000.0);
     CHECK(io::default_mm_per_unit("a.obj") == 1.0);
     CHECK_THROWS_WITH_AS(io::read_gltf(p.string(), 0.0), doctest::Contains("[optimark.gltf.units]"), invalid_input);
-    CHECK_THROWS_WITH_AS(io::gltf_animation_to_string(m, seq, false, "x", -1.0),
+    CHECK_THROWS_WITH_AS(io::format_gltf_animation(m, seq, false, "x", -1.0),
                          doctest::Contains("[optimark.gltf.units]"), invalid_input);
     // OBJ has no unit: mm unless told (a centimetre OBJ from Maya: 10 mm per unit).
     const auto o = optimark_test::temp_path("units.obj");
@@ -169,6 +183,29 @@ TEST_SUITE("eval") {
     CHECK(io::read_mesh(o.string()).vertices(1, 0) == 60.0);
     CHECK(io::read_mesh(o.string(), 10.0).vertices(1, 0) == 600.0);
     CHECK_THROWS_WITH_AS(io::read_mesh(o.string(), std::nan("")), doctest::Contains("[optimark.mesh.units]"),
+                         invalid_input);
+  }
+
+  TEST_CASE("mesh verbs: parse_X from memory = read_X from a file - write_X writes format_X") {
+    const Mesh m = quad();
+    const DrivenSequence seq = moved(m, 30, {0, 1}, 2.0);
+    // OBJ, in centimetres: 10 mm per unit on both forms.
+    const auto o = optimark_test::temp_path("verbs.obj");
+    io::write_obj(o.string(), m);
+    const std::string obj = optimark_test::read_text(o);
+    CHECK(obj == io::format_obj(m));
+    CHECK(io::parse_mesh(obj, "verbs.obj", 10.0).vertices == io::read_mesh(o.string(), 10.0).vertices);
+    CHECK(io::parse_mesh(obj, "verbs.obj").vertices == m.vertices);
+    // glTF: the extension decides binary, in any case; parse_gltf is parse_gltf_mesh's mesh.
+    const auto g = optimark_test::temp_path("verbs.GLB");
+    io::write_gltf_animation(g.string(), m, seq);
+    const std::string glb = optimark_test::read_text(g);
+    CHECK(glb.compare(0, 4, "glTF") == 0);
+    CHECK(glb == io::format_gltf_animation(m, seq, true));
+    CHECK(io::parse_gltf(glb, "verbs.glb").vertices == io::parse_gltf_mesh(glb, "verbs.glb").mesh.vertices);
+    CHECK(io::parse_mesh(glb, "verbs.glb").vertices == io::read_mesh(g.string()).vertices);
+    CHECK((io::parse_mesh(glb, "verbs.glb").vertices - m.vertices).norm() < 1e-5);  // float metres
+    CHECK_THROWS_WITH_AS(io::parse_mesh(obj, "verbs.ply"), doctest::Contains("[optimark.mesh.unknown_format]"),
                          invalid_input);
   }
 
@@ -181,7 +218,7 @@ TEST_SUITE("eval") {
     seq.frames = {0};
     seq.positions.push_back(m.vertices);
     seq.positions[0](0, 0) += 1;  // vertex 0: +1 mm in x
-    auto j = nlohmann::json::parse(io::gltf_animation_to_string(m, seq));
+    auto j = nlohmann::json::parse(io::format_gltf_animation(m, seq));
     // Node 0 (the mesh): scale 2, then 90 degrees about z; node 1, its parent: +0.1 m in x.
     const double h = std::sqrt(0.5);
     j["nodes"][0]["scale"] = {2, 2, 2};
@@ -275,7 +312,7 @@ TEST_SUITE("eval") {
     DrivenSequence seq;
     seq.frames = {0};
     seq.positions = {tri.vertices};
-    const io::GltfMesh mem = io::parse_gltf_mesh(io::gltf_animation_to_string(tri, seq, true), "mem.glb");
+    const io::GltfMesh mem = io::parse_gltf_mesh(io::format_gltf_animation(tri, seq, true), "mem.glb");
     CHECK((mem.mesh.vertices - tri.vertices).norm() < 1e-4);
 
     nlohmann::json j = base;
@@ -302,12 +339,12 @@ TEST_SUITE("eval") {
     // The writer refuses what a float cannot hold, and NaN.
     tri.vertices(0, 0) = 1e42;  // mm = 1e39 m > FLT_MAX
     seq.positions = {tri.vertices};
-    CHECK_THROWS_WITH_AS(io::gltf_animation_to_string(tri, seq), doctest::Contains("[optimark.gltf.range]"),
+    CHECK_THROWS_WITH_AS(io::format_gltf_animation(tri, seq), doctest::Contains("[optimark.gltf.range]"),
                          invalid_input);
     tri.vertices(0, 0) = 0;
     seq.positions = {tri.vertices};
     seq.positions[0](1, 1) = std::nan("");
-    CHECK_THROWS_WITH_AS(io::gltf_animation_to_string(tri, seq), doctest::Contains("[optimark.gltf.not_finite]"),
+    CHECK_THROWS_WITH_AS(io::format_gltf_animation(tri, seq), doctest::Contains("[optimark.gltf.not_finite]"),
                          invalid_input);
   }
 
@@ -320,9 +357,9 @@ TEST_SUITE("eval") {
     Mesh m;
     m.vertices = Eigen::MatrixXd::Zero(3, 3);
     DrivenSequence seq;
-    CHECK_THROWS_WITH_AS(io::gltf_animation_to_string(m, seq), doctest::Contains("[optimark.gltf.empty]"), invalid_input);
+    CHECK_THROWS_WITH_AS(io::format_gltf_animation(m, seq), doctest::Contains("[optimark.gltf.empty]"), invalid_input);
     seq.positions.push_back(Eigen::MatrixXd::Zero(2, 3));
-    CHECK_THROWS_WITH_AS(io::gltf_animation_to_string(m, seq), doctest::Contains("[optimark.gltf.size]"), invalid_input);
+    CHECK_THROWS_WITH_AS(io::format_gltf_animation(m, seq), doctest::Contains("[optimark.gltf.size]"), invalid_input);
     m.faces.push_back({{0, 1, 5}, {}, {}});
     CHECK_THROWS_WITH_AS(validate_mesh(m), doctest::Contains("vertex index 5 outside [0, 3)"), invalid_input);
   }

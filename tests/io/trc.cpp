@@ -52,17 +52,17 @@ std::string replace_all(std::string s, const std::string& from, const std::strin
 TEST_SUITE("io") {
 
 TEST_CASE("trc: header variations of real exporters") {
-  check_opensim(parse_trc_buffer(kOpenSim, "a.trc"), 1);
+  check_opensim(parse_trc(kOpenSim, "a.trc").capture, 1);
   // CRLF line ends.
-  check_opensim(parse_trc_buffer(replace_all(kOpenSim, "\n", "\r\n"), "crlf.trc"), 1);
+  check_opensim(parse_trc(replace_all(kOpenSim, "\n", "\r\n"), "crlf.trc").capture, 1);
   // Metres and centimetres, upper-case units.
-  check_opensim(parse_trc_buffer(replace_all(kOpenSim, "\tmm\t", "\tm\t"), "m.trc"), 1000);
-  check_opensim(parse_trc_buffer(replace_all(kOpenSim, "\tmm\t", "\tCM\t"), "cm.trc"), 10);
+  check_opensim(parse_trc(replace_all(kOpenSim, "\tmm\t", "\tm\t"), "m.trc").capture, 1000);
+  check_opensim(parse_trc(replace_all(kOpenSim, "\tmm\t", "\tCM\t"), "cm.trc").capture, 10);
   // No X1 Y1 Z1 line, no blank line, extra blank lines elsewhere.
   std::string s = kOpenSim;
   s = replace_all(s, "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n\n", "");
   s = replace_all(s, "walk.trc\n", "walk.trc\n\n");
-  check_opensim(parse_trc_buffer(s, "nox.trc"), 1);
+  check_opensim(parse_trc(s, "nox.trc").capture, 1);
   // Header keys in another order, without NumFrames/NumMarkers, only CameraRate.
   const std::string reordered =
       "PathFileType 4 (X/Y/Z) x.trc\n"
@@ -72,7 +72,7 @@ TEST_CASE("trc: header variations of real exporters") {
       "1\t0\t1.5\t2\t3\t4\t5\t6\n"
       "2\t0.01\t1.6\t2.1\t3.1\t\t\t\n"
       "3\t0.02\t1.7\t2.2\t3.2\n";
-  check_opensim(parse_trc_buffer(reordered, "r.trc"), 1);
+  check_opensim(parse_trc(reordered, "r.trc").capture, 1);
 }
 
 TEST_CASE("trc: space-separated file (no tabs) - NaN cells") {
@@ -84,7 +84,7 @@ TEST_CASE("trc: space-separated file (no tabs) - NaN cells") {
       "X1 Y1 Z1 X2 Y2 Z2 X3 Y3 Z3\n"
       "1 0 1 2 3 4 5 6 7 8 9\n"
       "2 0.0166667 1 2 3 NaN NaN NaN 7 8\n";
-  const Capture c = parse_trc_buffer(s, "spaces.trc");
+  const Capture c = parse_trc(s, "spaces.trc").capture;
   CHECK(c.marker_names == std::vector<std::string>{"Nose", "Chin", "Brow_L"});
   CHECK(c.frame_rate == 60);
   CHECK(c.point(0, 2) == Eigen::Vector3d(7, 8, 9));
@@ -97,7 +97,7 @@ TEST_CASE("trc: space-separated file (no tabs) - NaN cells") {
 TEST_CASE("trc: refusals name the line and what was expected") {
   auto fails_with = [](const std::string& text, const std::string& id, const std::string& loc) {
     try {
-      parse_trc_buffer(text, "bad.trc");
+      (void)parse_trc(text, "bad.trc");
     } catch (const parse_error& e) {
       CHECK(e.id() == id);
       CHECK(e.file() == "bad.trc");
@@ -133,7 +133,7 @@ TEST_CASE("trc: write -> read round trip is exact in mm") {
     }
   const auto path = optimark_test::temp_path("rt.trc");
   write_trc(path.string(), c);
-  const Capture d = read_trc(path.string());
+  const Capture d = read_trc(path.string()).capture;
   CHECK(d.marker_names == c.marker_names);
   CHECK(d.frame_rate == c.frame_rate);
   REQUIRE(d.frames() == c.frames());
@@ -144,13 +144,13 @@ TEST_CASE("trc: write -> read round trip is exact in mm") {
   // Metres: within double rounding of the unit conversion.
   TrcWriteOptions o;
   o.units = "m";
-  const Capture e = parse_trc_buffer(write_trc_buffer(c, "m.trc", o), "m.trc");
+  const Capture e = parse_trc(format_trc(c, "m.trc", o), "m.trc").capture;
   for (Index i = 0; i < c.positions.size(); ++i) {
     const double x = c.positions.data()[i], y = e.positions.data()[i];
     CHECK((std::isnan(x) ? std::isnan(y) : std::abs(x - y) <= 1e-12 * std::abs(x)));
   }
   c.marker_names[0] = "tab\tname";
-  CHECK_THROWS_AS(write_trc_buffer(c), optimark::invalid_input);
+  CHECK_THROWS_AS(format_trc(c), optimark::invalid_input);
 }
 
 }  // TEST_SUITE

@@ -10,6 +10,8 @@
 
 #include <random>
 
+#include "test_support.hpp"
+
 using namespace optimark;
 
 namespace {
@@ -255,7 +257,8 @@ TEST_SUITE("eval") {
     Eigen::MatrixXd v(4, 3);
     v << 0, 0, 0, 3, 0, 0, 6, 1, 0, 9, 0, 2;
     const auto w = compute_influence(s, v);
-    for (const auto& back : {io::parse_weights_csv(io::weights_to_csv(w)), io::parse_weights_json(io::weights_to_json(w).dump())}) {
+    for (const auto& back : {io::parse_weights_csv(io::format_weights_csv(w)),
+                             io::parse_weights_json(io::format_weights_json(w))}) {
       REQUIRE(back.vertices() == 4);
       CHECK(back.markers.size() <= 3);
       for (Index i = 0; i < 4; ++i)
@@ -263,6 +266,20 @@ TEST_SUITE("eval") {
           const Index col = Index(std::find(w.markers.begin(), w.markers.end(), back.markers[k]) - w.markers.begin());
           CHECK(back.weights.coeff(i, Index(k)) == doctest::Approx(w.weights.coeff(i, col)).epsilon(1e-9));
         }
+    }
+    // By extension, in any case: write_weights writes format_weights' bytes, and read_weights
+    // reads them back as parse_weights does.
+    for (const char* name : {"w.csv", "w.json", "w.JSON", "w.txt"}) {
+      CAPTURE(name);
+      const bool json = std::string(name) == "w.json" || std::string(name) == "w.JSON";
+      const std::string bytes = io::format_weights(w, name);
+      CHECK(bytes == (json ? io::format_weights_json(w) : io::format_weights_csv(w)));
+      if (json) CHECK(bytes == io::weights_to_json(w).dump(1) + "\n");  // the JSON value's text
+      const auto path = optimark_test::temp_path(name);
+      io::write_weights(path.string(), w);
+      CHECK(optimark_test::read_text(path) == bytes);
+      CHECK(io::read_weights(path.string()).markers == io::parse_weights(bytes, name).markers);
+      CHECK(io::read_weights(path.string()).weights.nonZeros() == w.weights.nonZeros());
     }
     const auto err = [](const std::string& text, const std::string& what) {
       CHECK_THROWS_WITH_AS(io::parse_weights_csv(text, "w.csv"), doctest::Contains(what.c_str()), parse_error);

@@ -1,13 +1,16 @@
 // C3D reader and writer (c3d.org, "The C3D File Format User Guide").
 //
 // Usage:
-//   1. optimark::Capture c = optimark::io::read_c3d("take.c3d");        // positions in mm
+//   1. optimark::io::CaptureReadResult r = optimark::io::read_c3d("take.c3d");
+//      r.capture (positions in mm), r.warnings (what was read around, e.g. a truncated file)
 //   2. or, for the header facts and the parameter tree:
-//        optimark::io::C3DFile f = optimark::io::load_c3d("take.c3d");
+//        optimark::io::C3DFile f = optimark::io::read_c3d_file("take.c3d");
 //        f.processor, f.scale, f.first_frame, f.parameter("POINT", "RATE"), f.camera_masks ...
 //        optimark::Capture c = f.to_capture();
 //   3. optimark::io::write_c3d("out.c3d", c);                          // Intel, float storage
 //      optimark::io::write_c3d("out.c3d", f);   // same storage, scale, units, masks: exact
+//   From memory: parse_c3d(bytes, name) / parse_c3d_file(bytes, name); to memory:
+//   format_c3d(c) / format_c3d(f) (the bytes write_c3d writes).
 //
 // Data layout (as everywhere in optimark):
 //   positions  size = [T, 3*M], millimetres, column 3*m + a = marker m, axis a (0 x, 1 y, 2 z);
@@ -68,6 +71,7 @@
 
 #include "../errors.hpp"
 #include "../types.hpp"
+#include "capture_read_result.hpp"
 #include "detail/file_io.hpp"
 #include "detail/text.hpp"
 
@@ -186,7 +190,7 @@ struct C3DFile {
 
   /// True when marker m's stored coordinates at frame t lie within +-max_coordinate_mm
   /// (types.hpp). Real files store garbage such as 1e24 mm with a valid residual word: the
-  /// Capture treats such a sample as missing (parse_c3d warns how many there are);
+  /// Capture treats such a sample as missing (parse_c3d_file warns how many there are);
   /// `positions` here keeps what the file stores.
   bool within_range(Index t, Index m) const {
     for (int a = 0; a < 3; ++a)
@@ -430,10 +434,10 @@ inline std::size_t c3d_read_parameters(const C3DBytes& in, std::size_t start, st
 
 }  // namespace detail
 
-/// Parses the bytes of a C3D file. `name` is used in messages. See the reading rules at the
-/// top of this header. Throws parse_error.
-inline C3DFile parse_c3d(const std::string& bytes, const std::string& name,
-                         const C3DReadOptions& options = {}) {
+/// Parses the bytes of a C3D file with its header facts and parameter tree. `name` is used in
+/// messages. See the reading rules at the top of this header. Throws parse_error.
+inline C3DFile parse_c3d_file(const std::string& bytes, const std::string& name,
+                              const C3DReadOptions& options = {}) {
   detail::C3DBytes in(bytes, name);
   C3DFile f;
   f.source = name;
@@ -703,16 +707,23 @@ inline C3DFile parse_c3d(const std::string& bytes, const std::string& name,
 }
 
 /// Reads a C3D file with its header facts and parameter tree. Throws io_error, parse_error.
-inline C3DFile load_c3d(const std::string& path, const C3DReadOptions& options = {}) {
-  return parse_c3d(read_file(path), path, options);
+inline C3DFile read_c3d_file(const std::string& path, const C3DReadOptions& options = {}) {
+  return parse_c3d_file(read_file(path), path, options);
 }
 
-/// Reads a C3D file as a Capture (positions [T, 3*M] in mm, NaN = missing). See C3DFile.
-inline Capture read_c3d(const std::string& path) { return load_c3d(path).to_capture(); }
+/// Parses C3D bytes as a capture (positions [T, 3*M] in mm, NaN = missing; see
+/// C3DFile::to_capture) with the file's warnings; `name` names the source in messages.
+/// Throws parse_error.
+inline CaptureReadResult parse_c3d(const std::string& bytes, const std::string& name,
+                                   const C3DReadOptions& options = {}) {
+  C3DFile f = parse_c3d_file(bytes, name, options);
+  return {f.to_capture(), std::move(f.warnings)};
+}
 
-/// Parses C3D bytes as a Capture; `name_for_messages` names the source in errors.
-inline Capture parse_c3d_buffer(const std::string& bytes, const std::string& name_for_messages) {
-  return parse_c3d(bytes, name_for_messages).to_capture();
+/// Reads a C3D file as a capture with the file's warnings (see parse_c3d). Throws io_error,
+/// parse_error.
+inline CaptureReadResult read_c3d(const std::string& path, const C3DReadOptions& options = {}) {
+  return parse_c3d(read_file(path), path, options);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -812,7 +823,7 @@ class C3DOut {
 /// has no residuals or a negative one). Labels longer than 255 characters are refused; more
 /// than 255 labels go to LABELS2, LABELS3 ... (each record also kept under 32 KB).
 /// Throws invalid_input.
-inline std::string write_c3d_buffer(const Capture& capture, const C3DWriteOptions& options = {}) {
+inline std::string format_c3d(const Capture& capture, const C3DWriteOptions& options = {}) {
   validate_capture(capture);
   const Index T = capture.frames();
   const Index M = capture.markers();
@@ -984,14 +995,18 @@ inline std::string write_c3d_buffer(const Capture& capture, const C3DWriteOption
 /// Throws invalid_input, io_error.
 inline void write_c3d(const std::string& path, const Capture& capture,
                       const C3DWriteOptions& options = {}) {
-  write_file(path, write_c3d_buffer(capture, options));
+  write_file(path, format_c3d(capture, options));
 }
 
-/// Writes `file` back with its own storage, scale, units, first frame and camera masks:
-/// load_c3d(path).to_capture() then equals file.to_capture() exactly.
-inline void write_c3d(const std::string& path, const C3DFile& file) {
-  write_c3d(path, file.to_capture(), C3DWriteOptions::like(file));
+/// The bytes of `file` with its own storage, scale, units, first frame and camera masks:
+/// parse_c3d_file of them gives file.to_capture() exactly.
+inline std::string format_c3d(const C3DFile& file) {
+  return format_c3d(file.to_capture(), C3DWriteOptions::like(file));
 }
+
+/// Writes `file` back as format_c3d(file) does: read_c3d_file(path).to_capture() then equals
+/// file.to_capture() exactly.
+inline void write_c3d(const std::string& path, const C3DFile& file) { write_file(path, format_c3d(file)); }
 
 }  // namespace io
 }  // namespace optimark

@@ -1,8 +1,8 @@
-// Reading and writing a capture by file extension (the CLI's --input / --output).
+// Reading and writing a capture by file extension (the CLI's --input / --out).
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -11,6 +11,7 @@
 #include "../errors.hpp"
 #include "../types.hpp"
 #include "c3d.hpp"
+#include "capture_read_result.hpp"
 #include "csv.hpp"
 #include "files.hpp"
 #include "maya_ascii.hpp"
@@ -19,28 +20,34 @@
 namespace optimark {
 namespace io {
 
-/// A capture read from `path`, with any warnings the reader had.
-struct CaptureReadResult {
-  Capture capture;
-  std::vector<std::string> warnings;
-};
+namespace detail {
+using CaptureParser = CaptureReadResult (*)(const std::string& bytes, const std::string& name);
 
-/// Reads a capture, choosing the reader by extension. Throws invalid_input for an unknown
-/// extension, io_error / parse_error from the readers.
-inline CaptureReadResult read_capture(const std::string& path) {
-  const std::string ext = extension_of(path);
-  if (ext == "csv" || ext == "tsv" || ext == "txt") {
-    CsvReadResult r = read_csv(path);
-    return {std::move(r.capture), std::move(r.warnings)};
-  }
-  if (ext == "c3d") {
-    C3DFile f = load_c3d(path);
-    return {f.to_capture(), f.warnings};
-  }
-  if (ext == "trc") return {read_trc(path), {}};
-  if (ext == "ma") return {read_maya_ascii(path), {}};
-  throw invalid_input("io.unknown_format", "cannot read '" + path + "': unknown extension '" + ext +
+/// The capture reader for the extension of `name` (.c3d, .trc, .ma, .csv / .tsv / .txt), chosen
+/// before any byte is read. Throws invalid_input "io.unknown_format".
+inline CaptureParser capture_parser(const std::string& name) {
+  const std::string ext = extension_of(name);
+  if (ext == "csv" || ext == "tsv" || ext == "txt")
+    return [](const std::string& b, const std::string& n) { return parse_csv(b, n); };
+  if (ext == "c3d") return [](const std::string& b, const std::string& n) { return parse_c3d(b, n); };
+  if (ext == "trc") return [](const std::string& b, const std::string& n) { return parse_trc(b, n); };
+  if (ext == "ma") return [](const std::string& b, const std::string& n) { return parse_maya_ascii(b, n); };
+  throw invalid_input("io.unknown_format", "cannot read '" + name + "': unknown extension '" + ext +
                                                "' (known: .c3d, .trc, .ma, .csv, .tsv, .txt)");
+}
+}  // namespace detail
+
+/// Parses capture bytes, choosing the reader by the extension of `name`, which also names
+/// the source in messages. Throws invalid_input "io.unknown_format", parse_error.
+inline CaptureReadResult parse_capture(const std::string& bytes, const std::string& name) {
+  return detail::capture_parser(name)(bytes, name);
+}
+
+/// Reads a capture, choosing the reader by extension (an unknown one is refused before the
+/// file is opened). Throws invalid_input "io.unknown_format", io_error, parse_error.
+inline CaptureReadResult read_capture(const std::string& path) {
+  const detail::CaptureParser parse = detail::capture_parser(path);
+  return parse(read_file(path), path);
 }
 
 /// Several takes of the same markers read and put back to back (frames of the first take,
@@ -81,14 +88,20 @@ inline CaptureReadResult read_takes(const std::vector<std::string>& paths) {
   return out;
 }
 
-/// Writes a capture, choosing the writer by extension.
-inline void write_capture(const std::string& path, const Capture& capture) {
-  const std::string ext = extension_of(path);
-  if (ext == "csv") return write_csv(path, capture);
-  if (ext == "c3d") return write_c3d(path, capture);
-  if (ext == "trc") return write_trc(path, capture);
-  throw invalid_input("io.unknown_format", "cannot write '" + path + "': unknown extension '" + ext +
+/// The bytes write_capture writes for `name`, by its extension: .c3d, .trc (whose header
+/// names the file), .csv. Throws invalid_input "io.unknown_format", and the writers' errors.
+inline std::string format_capture(const Capture& capture, const std::string& name) {
+  const std::string ext = extension_of(name);
+  if (ext == "csv") return format_csv(capture);
+  if (ext == "c3d") return format_c3d(capture);
+  if (ext == "trc") return format_trc(capture, std::filesystem::path(name).filename().string());
+  throw invalid_input("io.unknown_format", "cannot write '" + name + "': unknown extension '" + ext +
                                                "' (known: .c3d, .trc, .csv)");
+}
+
+/// Writes a capture, choosing the writer by extension (see format_capture), atomically.
+inline void write_capture(const std::string& path, const Capture& capture) {
+  write_file(path, format_capture(capture, path));
 }
 
 }  // namespace io

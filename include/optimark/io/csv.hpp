@@ -9,14 +9,14 @@
 //   - an empty cell, `NaN` or `NA` (any case) is a missing sample; a row shorter than the
 //     header is missing in its trailing columns;
 //   - columns that are not part of a complete x/y/z triple are ignored and listed in
-//     CsvReadResult::warnings;
+//     CaptureReadResult::warnings;
 //   - coordinates are millimetres; the frame rate comes from the `time` column (seconds) when
 //     there is one (the median step), else from `default_frame_rate`.
 // Anything else (a cell that is not a number, a row longer than the header, no marker at
 // all, a time column that does not increase) is a parse_error naming the file, line and
 // column.
 //
-// Writing (write_csv): `frame,time,<name>_x,<name>_y,<name>_z,...`, shortest round-trip
+// Writing (write_csv, or format_csv for the text): `frame,time,<name>_x,<name>_y,<name>_z,...`, shortest round-trip
 // decimal numbers, empty cells for missing samples; written to a temporary file and renamed,
 // so a failed write never leaves a half file.
 #pragma once
@@ -38,16 +38,12 @@
 
 #include "../errors.hpp"
 #include "../types.hpp"
+#include "capture_read_result.hpp"
 #include "detail/file_io.hpp"
 #include "detail/text.hpp"
 
 namespace optimark {
 namespace io {
-
-struct CsvReadResult {
-  Capture capture;
-  std::vector<std::string> warnings;  // e.g. the ignored columns
-};
 
 namespace csv_detail {
 
@@ -163,8 +159,9 @@ inline std::string format_number(double v) {
 
 }  // namespace csv_detail
 
-/// Parses wide-CSV `text`; `name` is used in messages (a path, usually).
-inline CsvReadResult parse_csv(const std::string& text, const std::string& name = "<csv>",
+/// Parses wide-CSV `text` as a capture, with warnings for the columns ignored; `name` is used
+/// in messages (a path, usually). Throws parse_error.
+inline CaptureReadResult parse_csv(const std::string& text, const std::string& name = "<csv>",
                                double default_frame_rate = 60.0) {
   // Lines are views of `text`, split on '\n' as std::getline would: no copy per line.
   std::size_t pos = 0;
@@ -194,7 +191,7 @@ inline CsvReadResult parse_csv(const std::string& text, const std::string& name 
   const std::vector<std::string> header = csv_detail::split_csv_line(line, sep);
   const std::size_t header_line = line_no;
 
-  CsvReadResult result;
+  CaptureReadResult result;
   int frame_col = -1, time_col = -1;
   std::vector<std::string> names;                // markers in first-appearance order
   std::map<std::string, std::array<int, 3>> cols;  // name -> column of x, y, z
@@ -317,8 +314,8 @@ inline CsvReadResult parse_csv(const std::string& text, const std::string& name 
   return result;
 }
 
-/// Reads a wide-CSV file (see the top of this header).
-inline CsvReadResult read_csv(const std::string& path, double default_frame_rate = 60.0) {
+/// Reads a wide-CSV file (see the top of this header). Throws io_error, parse_error.
+inline CaptureReadResult read_csv(const std::string& path, double default_frame_rate = 60.0) {
   return parse_csv(read_file(path), path, default_frame_rate);
 }
 

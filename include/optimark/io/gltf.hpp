@@ -25,11 +25,13 @@
 // outside its buffer (gltf.accessor), an attribute or morph target without one element per
 // vertex (gltf.accessor), a NaN or infinite float (gltf.not_finite). read_gltf_mesh reads
 // external buffers from the file's folder; parse_gltf_mesh (bytes in memory) reads no file.
+// read_gltf / parse_gltf give the Mesh alone. No warnings: any irregularity is an error.
 //
-// Write (gltf_animation_to_string): buffers embedded (base64 data URI for .gltf, the BIN chunk
-// for .glb). Mesh 0 = the rest mesh (POSITION, triangles by fan triangulation of the faces, or
-// POINTS when the mesh has none), morph target i = frame i's displacement from the rest mesh
-// (POSITION deltas, min/max given), mesh "extras": {"targetNames": ["frame_<capture frame>"]}.
+// Write (write_gltf_animation, or format_gltf_animation for the bytes): buffers embedded
+// (base64 data URI for .gltf, the BIN chunk for .glb). Mesh 0 = the rest mesh (POSITION,
+// triangles by fan triangulation of the faces, or POINTS when the mesh has none), morph target
+// i = frame i's displacement from the rest mesh (POSITION deltas, min/max given), mesh
+// "extras": {"targetNames": ["frame_<capture frame>"]}.
 // Animation 0 ("drive"): sampler input = times (s, from 0 at the first exported frame),
 // output = the weights (frame i: target i weighted 1, the others 0), LINEAR, on node 0.
 #pragma once
@@ -400,9 +402,9 @@ inline GltfMesh parse_gltf_mesh(const std::string& bytes, const std::string& nam
 
 /// The glTF text (or .glb bytes when `binary`) of `sequence` driven on `mesh` (see the top);
 /// mesh and sequence in mm, written in units of mm_per_unit mm. default = metres.
-inline std::string gltf_animation_to_string(const Mesh& mesh, const DrivenSequence& sequence, bool binary = false,
-                                            const std::string& node_name = "optimark_face",
-                                            double mm_per_unit = gltf_mm_per_unit) {
+inline std::string format_gltf_animation(const Mesh& mesh, const DrivenSequence& sequence, bool binary = false,
+                                         const std::string& node_name = "optimark_face",
+                                         double mm_per_unit = gltf_mm_per_unit) {
   detail::check_mm_per_unit(mm_per_unit, "writing glTF");
   validate_mesh(mesh);
   const Index v = mesh.vertex_count(), frames = Index(sequence.positions.size());
@@ -555,8 +557,8 @@ inline GltfMesh read_gltf_mesh(const std::string& path, double = gltf_mm_per_uni
 inline GltfMesh parse_gltf_mesh(const std::string&, const std::string& name, double = gltf_mm_per_unit) {
   throw invalid_input("gltf.unavailable", "cannot read '" + name + "': optimark was built without tinygltf (libtinygltf-dev)");
 }
-inline std::string gltf_animation_to_string(const Mesh&, const DrivenSequence&, bool = false,
-                                            const std::string& = "", double = gltf_mm_per_unit) {
+inline std::string format_gltf_animation(const Mesh&, const DrivenSequence&, bool = false,
+                                         const std::string& = "", double = gltf_mm_per_unit) {
   throw invalid_input("gltf.unavailable", "cannot write glTF: optimark was built without tinygltf (libtinygltf-dev)");
 }
 
@@ -567,12 +569,16 @@ inline Mesh read_gltf(const std::string& path, double mm_per_unit = gltf_mm_per_
   return read_gltf_mesh(path, mm_per_unit).mesh;
 }
 
+/// The mesh of glTF bytes in memory (parse_gltf_mesh without the animation), in mm.
+inline Mesh parse_gltf(const std::string& bytes, const std::string& name, double mm_per_unit = gltf_mm_per_unit) {
+  return parse_gltf_mesh(bytes, name, mm_per_unit).mesh;
+}
+
 /// Writes the driven sequence as .gltf (text, buffers as base64) or, for a path ending in
-/// .glb, binary glTF; in metres unless mm_per_unit says otherwise.
+/// .glb (any case), binary glTF; in metres unless mm_per_unit says otherwise.
 inline void write_gltf_animation(const std::string& path, const Mesh& mesh, const DrivenSequence& sequence,
                                  double mm_per_unit = gltf_mm_per_unit) {
-  const bool glb = path.size() >= 4 && path.compare(path.size() - 4, 4, ".glb") == 0;
-  write_file(path, gltf_animation_to_string(mesh, sequence, glb, "optimark_face", mm_per_unit));
+  write_file(path, format_gltf_animation(mesh, sequence, extension_of(path) == "glb", "optimark_face", mm_per_unit));
 }
 
 }  // namespace io

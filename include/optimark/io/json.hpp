@@ -16,6 +16,8 @@
 //   In memory: LayoutReport, built by layout_report(result, capture, options), written by
 //   layout_to_json / format_layout_json / write_layout_json, read back by parse_layout_json /
 //   read_layout_json; read then written, a report gives the same bytes.
+// Verbs (io.hpp): X_to_json gives a JSON value, format_X_json its text, write_X_json the file;
+// parse_X_json reads text, read_X_json a file. No warnings: any irregularity is an error.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -89,14 +91,18 @@ inline RegionMap read_regions_json(const std::string& path) {
   return parse_regions_json(read_file(path), path);
 }
 
+/// The regions file as a JSON value (to embed in a larger document).
 inline ordered_json regions_to_json(const RegionMap& map) {
   ordered_json regions = ordered_json::object();
   for (const Region& r : map.regions) regions[r.name] = r.markers;
   return ordered_json{{"regions", regions}};
 }
 
+/// The regions file as written: two-space indentation, a final newline.
+inline std::string format_regions_json(const RegionMap& map) { return regions_to_json(map).dump(2) + "\n"; }
+
 inline void write_regions_json(const std::string& path, const RegionMap& map) {
-  write_file(path, regions_to_json(map).dump(2) + "\n");
+  write_file(path, format_regions_json(map));
 }
 
 /// A layout report in memory: everything format_layout_json writes and parse_layout_json

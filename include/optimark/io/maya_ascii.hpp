@@ -2,9 +2,12 @@
 // attributes are driven by animCurveTL curves.
 //
 // Usage:
-//   optimark::Capture c = optimark::io::read_maya_ascii("JawMoCap.ma");   // mm, 60 Hz
-//   optimark::io::MayaAsciiTake take = optimark::io::load_maya_ascii("JawMoCap.ma");
+//   optimark::Capture c = optimark::io::read_maya_ascii("JawMoCap.ma").capture;   // mm, 60 Hz
+//   optimark::io::MayaAsciiTake take = optimark::io::read_maya_ascii_take("JawMoCap.ma");
 //   take.key_times[f]  // Maya time of frame f, take.time_unit == "film", ...
+// From memory: parse_maya_ascii(text, name) / parse_maya_ascii_take(text, name). There is no
+// writer. The reader has no warnings (CaptureReadResult::warnings stays empty): what it
+// cannot map exactly is a parse_error.
 //
 // What is read (everything else is skipped):
 //   * `currentUnit -l <linear> -t <time>`: linear mm/cm/m/in/ft/yd (and their long names);
@@ -55,6 +58,7 @@
 
 #include "../errors.hpp"
 #include "../types.hpp"
+#include "capture_read_result.hpp"
 #include "detail/file_io.hpp"
 
 namespace optimark {
@@ -160,7 +164,7 @@ inline std::string ma_last_component(const std::string& path) {
 
 /// Parses Maya ASCII text (see the rules at the top of this header). `name` is used in
 /// messages. Throws parse_error.
-inline MayaAsciiTake parse_maya_ascii(const std::string& text, const std::string& name) {
+inline MayaAsciiTake parse_maya_ascii_take(const std::string& text, const std::string& name) {
   using detail::MaToken;
   struct Transform {
     std::string name, parent;
@@ -540,17 +544,18 @@ inline MayaAsciiTake parse_maya_ascii(const std::string& text, const std::string
 }
 
 /// Reads a Maya ASCII file with its time mapping. Throws io_error, parse_error.
-inline MayaAsciiTake load_maya_ascii(const std::string& path) {
-  return parse_maya_ascii(read_file(path), path);
+inline MayaAsciiTake read_maya_ascii_take(const std::string& path) {
+  return parse_maya_ascii_take(read_file(path), path);
 }
 
-/// Reads a Maya ASCII file as a Capture (positions [T, 3*M] in mm, NaN = missing key).
-inline Capture read_maya_ascii(const std::string& path) { return load_maya_ascii(path).capture; }
-
-/// Parses Maya ASCII text as a Capture; `name_for_messages` names the source in errors.
-inline Capture parse_maya_ascii_buffer(const std::string& bytes, const std::string& name_for_messages) {
-  return parse_maya_ascii(bytes, name_for_messages).capture;
+/// Parses Maya ASCII text as a capture (positions [T, 3*M] in mm, NaN = missing key), no
+/// warnings; `name` names the source in messages. Throws parse_error.
+inline CaptureReadResult parse_maya_ascii(const std::string& text, const std::string& name) {
+  return {parse_maya_ascii_take(text, name).capture, {}};
 }
+
+/// Reads a Maya ASCII file as a capture, no warnings. Throws io_error, parse_error.
+inline CaptureReadResult read_maya_ascii(const std::string& path) { return parse_maya_ascii(read_file(path), path); }
 
 }  // namespace io
 }  // namespace optimark

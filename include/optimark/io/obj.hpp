@@ -15,7 +15,9 @@
 // Anything else is an error, as are malformed numbers, index 0, indices outside the elements
 // defined so far, and mixed corner forms: parse_error "obj.*" with "line N".
 //
-// Write: v (and vt, vn when present) then f in the mesh's corner forms, %.9g.
+// Write (write_obj, or format_obj for the text): v (and vt, vn when present) then f in the
+// mesh's corner forms, %.9g. read_obj / parse_obj return the Mesh: no warnings, any
+// irregularity is a parse_error.
 #pragma once
 
 #include <cerrno>
@@ -161,15 +163,16 @@ inline Mesh parse_obj(const std::string& text, const std::string& name = "<obj>"
   return mesh;
 }
 
+/// Reads an OBJ file (see the top of this header). Throws io_error, parse_error.
 inline Mesh read_obj(const std::string& path) { return parse_obj(read_file(path), path); }
 
 /// OBJ text of `mesh`; with `positions` (size = [V, 3]) those replace the mesh's vertices
 /// (a deformed frame). `comment` lines are written first, each prefixed "# ".
-inline std::string obj_to_string(const Mesh& mesh, const Eigen::MatrixXd* positions = nullptr,
-                                 const std::vector<std::string>& comment = {}) {
+inline std::string format_obj(const Mesh& mesh, const Eigen::MatrixXd* positions = nullptr,
+                              const std::vector<std::string>& comment = {}) {
   const Eigen::MatrixXd& p = positions ? *positions : mesh.vertices;
   if (p.rows() != mesh.vertices.rows() || p.cols() != 3)
-    throw invalid_input("obj.size", "obj_to_string: positions are [" + std::to_string(p.rows()) + ", " +
+    throw invalid_input("obj.size", "format_obj: positions are [" + std::to_string(p.rows()) + ", " +
                                         std::to_string(p.cols()) + "], the mesh has " +
                                         std::to_string(mesh.vertices.rows()) + " vertices");
   std::string out;
@@ -202,7 +205,7 @@ inline std::string obj_to_string(const Mesh& mesh, const Eigen::MatrixXd* positi
 
 inline void write_obj(const std::string& path, const Mesh& mesh, const Eigen::MatrixXd* positions = nullptr,
                       const std::vector<std::string>& comment = {}) {
-  write_file(path, obj_to_string(mesh, positions, comment));
+  write_file(path, format_obj(mesh, positions, comment));
 }
 
 }  // namespace io

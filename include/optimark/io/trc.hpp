@@ -1,8 +1,11 @@
 // TRC (Motion Analysis / OpenSim marker trajectories, text) reader and writer.
 //
 // Usage:
-//   optimark::Capture c = optimark::io::read_trc("walk.trc");   // positions in mm
-//   optimark::io::write_trc("out.trc", c);                       // tab-separated, mm
+//   optimark::Capture c = optimark::io::read_trc("walk.trc").capture;   // positions in mm
+//   optimark::io::write_trc("out.trc", c);                               // tab-separated, mm
+// From memory: parse_trc(text, name); to memory: format_trc(c) (the text write_trc writes).
+// The reader has no warnings (CaptureReadResult::warnings stays empty): what it cannot read
+// exactly is a parse_error.
 //
 // Data layout: positions [T, 3*M] in mm, column 3*m + a = marker m, axis a; NaN = missing.
 //
@@ -35,6 +38,7 @@
 
 #include "../errors.hpp"
 #include "../types.hpp"
+#include "capture_read_result.hpp"
 #include "detail/file_io.hpp"
 #include "detail/text.hpp"
 
@@ -68,9 +72,9 @@ inline std::string trc_number(double v) {
 
 }  // namespace detail
 
-/// Parses TRC text (see the format notes at the top of this header). `name` is used in
-/// messages. Throws parse_error.
-inline Capture parse_trc_buffer(const std::string& text, const std::string& name) {
+/// Parses TRC text (see the format notes at the top of this header) as a capture, no warnings.
+/// `name` is used in messages. Throws parse_error.
+inline CaptureReadResult parse_trc(const std::string& text, const std::string& name) {
   auto fail = [&](std::size_t line, const std::string& id, const std::string& what) {
     throw parse_error(id, name, "line " + std::to_string(line), what);
   };
@@ -222,13 +226,12 @@ inline Capture parse_trc_buffer(const std::string& text, const std::string& name
             present ? r[3 * m + std::size_t(a)] : std::numeric_limits<double>::quiet_NaN();
     }
   detail::require_coordinate_range(c, name);
-  return c;
+  return {std::move(c), {}};
 }
 
-/// Reads a TRC file as a Capture (positions [T, 3*M] in mm, NaN = missing).
-inline Capture read_trc(const std::string& path) {
-  return parse_trc_buffer(read_file(path), path);
-}
+/// Reads a TRC file as a capture (positions [T, 3*M] in mm, NaN = missing), no warnings.
+/// Throws io_error, parse_error.
+inline CaptureReadResult read_trc(const std::string& path) { return parse_trc(read_file(path), path); }
 
 struct TrcWriteOptions {
   /// "mm" (default), "cm" or "m".
@@ -241,8 +244,8 @@ struct TrcWriteOptions {
 /// ends, OpenSim's header keys, missing samples as empty cells, numbers in the shortest
 /// form that reads back exactly. `file_name` goes on the PathFileType line. Throws
 /// invalid_input.
-inline std::string write_trc_buffer(const Capture& capture, const std::string& file_name = "capture.trc",
-                                    const TrcWriteOptions& options = {}) {
+inline std::string format_trc(const Capture& capture, const std::string& file_name = "capture.trc",
+                              const TrcWriteOptions& options = {}) {
   validate_capture(capture);
   double mm = 0;
   if (options.units == "mm") mm = 1;
@@ -289,7 +292,7 @@ inline std::string write_trc_buffer(const Capture& capture, const std::string& f
 /// Throws invalid_input, io_error.
 inline void write_trc(const std::string& path, const Capture& capture, const TrcWriteOptions& options = {}) {
   const std::string fname = std::filesystem::path(path).filename().string();
-  write_file(path, write_trc_buffer(capture, fname, options));
+  write_file(path, format_trc(capture, fname, options));
 }
 
 }  // namespace io

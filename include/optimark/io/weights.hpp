@@ -60,7 +60,8 @@ inline std::vector<LayoutCluster> layout_clusters(const LayoutReport& report, co
   return out;
 }
 
-inline std::string weights_to_csv(const InfluenceWeights& w) {
+/// The CSV text of `w` (see the top of this header).
+inline std::string format_weights_csv(const InfluenceWeights& w) {
   std::string out = "vertex,marker,weight\n";
   char buf[64];
   for (Index v = 0; v < w.weights.outerSize(); ++v)
@@ -71,6 +72,7 @@ inline std::string weights_to_csv(const InfluenceWeights& w) {
   return out;
 }
 
+/// `w` as a JSON value (see the top of this header).
 inline ordered_json weights_to_json(const InfluenceWeights& w) {
   ordered_json rows = ordered_json::array();
   for (Index v = 0; v < w.weights.outerSize(); ++v) {
@@ -200,17 +202,25 @@ inline InfluenceWeights parse_weights_json(const std::string& text, const std::s
   return w;
 }
 
-/// Reads weights by extension: .json, else CSV.
-inline InfluenceWeights read_weights(const std::string& path) {
-  const std::string text = read_file(path);
-  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
-  return json ? parse_weights_json(text, path) : parse_weights_csv(text, path);
+/// Parses weights by the extension of `name`: .json (any case), else CSV. Throws parse_error.
+inline InfluenceWeights parse_weights(const std::string& text, const std::string& name) {
+  return extension_of(name) == "json" ? parse_weights_json(text, name) : parse_weights_csv(text, name);
 }
 
-/// Writes weights by extension: .json, else CSV.
+/// Reads weights by extension: .json (any case), else CSV. Throws io_error, parse_error.
+inline InfluenceWeights read_weights(const std::string& path) { return parse_weights(read_file(path), path); }
+
+/// The JSON text of `w`: one-space indentation, a final newline.
+inline std::string format_weights_json(const InfluenceWeights& w) { return weights_to_json(w).dump(1) + "\n"; }
+
+/// The bytes write_weights writes for `name`: .json (any case), else CSV.
+inline std::string format_weights(const InfluenceWeights& w, const std::string& name) {
+  return extension_of(name) == "json" ? format_weights_json(w) : format_weights_csv(w);
+}
+
+/// Writes weights by extension: .json (any case), else CSV. Throws io_error.
 inline void write_weights(const std::string& path, const InfluenceWeights& w) {
-  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
-  write_file(path, json ? weights_to_json(w).dump(1) + "\n" : weights_to_csv(w));
+  write_file(path, format_weights(w, path));
 }
 
 }  // namespace io
