@@ -125,98 +125,93 @@ inline void micro_kernel_generic(const T* rp, const T* cp, std::size_t ps, Index
 
 // ---- AVX-512 ---------------------------------------------------------------------------
 
-/// double, 8 rows x 16 columns (2 zmm): 16 accumulators, per frame 2 loads + 8 broadcasts
-/// for 16 FMAs.
-OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d(const double* rp, const double* cp,
-                                                         std::size_t ps, Index kc, double* tile) {
-  __m512d a0 = _mm512_setzero_pd(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0, a7 = a0;
-  __m512d b0 = a0, b1 = a0, b2 = a0, b3 = a0, b4 = a0, b5 = a0, b6 = a0, b7 = a0;
-  const double* c1 = cp + ps;
+/// The register of `bits` bits holding elements of type T (a typedef, not a template
+/// argument: the intrinsic vector types carry attributes a template argument would drop).
+template <typename T, int bits>
+struct VectorOf;
+template <> struct VectorOf<double, 512> { using type = __m512d; };
+template <> struct VectorOf<float, 512> { using type = __m512; };
+template <> struct VectorOf<double, 256> { using type = __m256d; };
+template <> struct VectorOf<float, 256> { using type = __m256; };
+
+/// What a lane-trait struct below declares: the element type, its register and the lanes.
+template <typename Element, int bits>
+struct LaneTypes {
+  using T = Element;
+  using V = typename VectorOf<Element, bits>::type;
+  static constexpr int lanes = bits / (8 * int(sizeof(Element)));
+};
+
+/// The lane arithmetic of the AVX-512 micro-kernels: double (8 lanes a zmm) and float (16
+/// lanes; the block sum, <= KC products, in float, the running sum across blocks in double).
+/// One kernel template serves both; each call inlines to the intrinsics it names.
+struct Avx512Double : LaneTypes<double, 512> {
+  OPTIMARK_TARGET_AVX512 static V zero() { return _mm512_setzero_pd(); }
+  OPTIMARK_TARGET_AVX512 static V load(const double* p) { return _mm512_load_pd(p); }
+  OPTIMARK_TARGET_AVX512 static V set1(double x) { return _mm512_set1_pd(x); }
+  OPTIMARK_TARGET_AVX512 static V fmadd(V a, V b, V c) { return _mm512_fmadd_pd(a, b, c); }
+  /// o[0..8) += v.
+  OPTIMARK_TARGET_AVX512 static void add_to(double* o, V v) { _mm512_storeu_pd(o, _mm512_add_pd(_mm512_loadu_pd(o), v)); }
+};
+struct Avx512Float : LaneTypes<float, 512> {
+  OPTIMARK_TARGET_AVX512 static V zero() { return _mm512_setzero_ps(); }
+  OPTIMARK_TARGET_AVX512 static V load(const float* p) { return _mm512_load_ps(p); }
+  OPTIMARK_TARGET_AVX512 static V set1(float x) { return _mm512_set1_ps(x); }
+  OPTIMARK_TARGET_AVX512 static V fmadd(V a, V b, V c) { return _mm512_fmadd_ps(a, b, c); }
+  /// o[0..16) += v, converted to double half by half.
+  OPTIMARK_TARGET_AVX512 static void add_to(double* o, V v) {
+    const __m512d lo = _mm512_cvtps_pd(_mm512_castps512_ps256(v));
+    const __m512d hi = _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1)));
+    _mm512_storeu_pd(o, _mm512_add_pd(_mm512_loadu_pd(o), lo));
+    _mm512_storeu_pd(o + 8, _mm512_add_pd(_mm512_loadu_pd(o + 8), hi));
+  }
+};
+
+/// 8 rows x 2 vectors of columns (double: 16 columns, float: 32, panels of W = lanes): 16
+/// accumulators, per frame 2 loads + 8 broadcasts for 16 FMAs.
+template <typename L>
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512(const typename L::T* rp, const typename L::T* cp,
+                                                       std::size_t ps, Index kc, double* tile) {
+  using V = typename L::V;
+  constexpr int w = L::lanes;
+  V a0 = L::zero(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0, a7 = a0;
+  V b0 = a0, b1 = a0, b2 = a0, b3 = a0, b4 = a0, b5 = a0, b6 = a0, b7 = a0;
+  const typename L::T* c1 = cp + ps;
 #pragma GCC unroll 4  // a quarter of the loop overhead: 6.5 -> 6.1 ms at 141 x 6000 x 3 axes
   for (Index t = 0; t < kc; ++t) {
-    const __m512d x0 = _mm512_load_pd(cp + t * 8), x1 = _mm512_load_pd(c1 + t * 8);
-    const double* r = rp + t * 8;
-    __m512d s;
-    s = _mm512_set1_pd(r[0]); a0 = _mm512_fmadd_pd(s, x0, a0); b0 = _mm512_fmadd_pd(s, x1, b0);
-    s = _mm512_set1_pd(r[1]); a1 = _mm512_fmadd_pd(s, x0, a1); b1 = _mm512_fmadd_pd(s, x1, b1);
-    s = _mm512_set1_pd(r[2]); a2 = _mm512_fmadd_pd(s, x0, a2); b2 = _mm512_fmadd_pd(s, x1, b2);
-    s = _mm512_set1_pd(r[3]); a3 = _mm512_fmadd_pd(s, x0, a3); b3 = _mm512_fmadd_pd(s, x1, b3);
-    s = _mm512_set1_pd(r[4]); a4 = _mm512_fmadd_pd(s, x0, a4); b4 = _mm512_fmadd_pd(s, x1, b4);
-    s = _mm512_set1_pd(r[5]); a5 = _mm512_fmadd_pd(s, x0, a5); b5 = _mm512_fmadd_pd(s, x1, b5);
-    s = _mm512_set1_pd(r[6]); a6 = _mm512_fmadd_pd(s, x0, a6); b6 = _mm512_fmadd_pd(s, x1, b6);
-    s = _mm512_set1_pd(r[7]); a7 = _mm512_fmadd_pd(s, x0, a7); b7 = _mm512_fmadd_pd(s, x1, b7);
+    const V x0 = L::load(cp + t * w), x1 = L::load(c1 + t * w);
+    const typename L::T* r = rp + t * w;
+    V s;
+    s = L::set1(r[0]); a0 = L::fmadd(s, x0, a0); b0 = L::fmadd(s, x1, b0);
+    s = L::set1(r[1]); a1 = L::fmadd(s, x0, a1); b1 = L::fmadd(s, x1, b1);
+    s = L::set1(r[2]); a2 = L::fmadd(s, x0, a2); b2 = L::fmadd(s, x1, b2);
+    s = L::set1(r[3]); a3 = L::fmadd(s, x0, a3); b3 = L::fmadd(s, x1, b3);
+    s = L::set1(r[4]); a4 = L::fmadd(s, x0, a4); b4 = L::fmadd(s, x1, b4);
+    s = L::set1(r[5]); a5 = L::fmadd(s, x0, a5); b5 = L::fmadd(s, x1, b5);
+    s = L::set1(r[6]); a6 = L::fmadd(s, x0, a6); b6 = L::fmadd(s, x1, b6);
+    s = L::set1(r[7]); a7 = L::fmadd(s, x0, a7); b7 = L::fmadd(s, x1, b7);
   }
-  const __m512d A[8] = {a0, a1, a2, a3, a4, a5, a6, a7}, B[8] = {b0, b1, b2, b3, b4, b5, b6, b7};
+  const V A[8] = {a0, a1, a2, a3, a4, a5, a6, a7}, B[8] = {b0, b1, b2, b3, b4, b5, b6, b7};
   for (int r = 0; r < 8; ++r) {
-    double* o = tile + r * 16;
-    _mm512_storeu_pd(o, _mm512_add_pd(_mm512_loadu_pd(o), A[r]));
-    _mm512_storeu_pd(o + 8, _mm512_add_pd(_mm512_loadu_pd(o + 8), B[r]));
+    L::add_to(tile + r * 2 * w, A[r]);
+    L::add_to(tile + r * 2 * w + w, B[r]);
   }
 }
 
-/// The right half of that tile only (8 rows x columns 8..15), for the tile of a diagonal
-/// block whose left half lies below the diagonal: 8 FMAs per frame instead of 16.
-OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d_tail(const double* rp, const double* cp,
-                                                              std::size_t ps, Index kc, double* tile) {
-  __m512d acc[8];
-  for (int r = 0; r < 8; ++r) acc[r] = _mm512_setzero_pd();
-  const double* c1 = cp + ps;
+/// The right half of that tile only (8 rows x the second vector of columns), for the tile of
+/// a diagonal block whose left half lies below the diagonal: 8 FMAs per frame instead of 16.
+template <typename L>
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_tail(const typename L::T* rp, const typename L::T* cp,
+                                                            std::size_t ps, Index kc, double* tile) {
+  constexpr int w = L::lanes;
+  typename L::V acc[8];
+  for (int r = 0; r < 8; ++r) acc[r] = L::zero();
+  const typename L::T* c1 = cp + ps;
   for (Index t = 0; t < kc; ++t) {
-    const __m512d x1 = _mm512_load_pd(c1 + t * 8);
-    for (int r = 0; r < 8; ++r) acc[r] = _mm512_fmadd_pd(_mm512_set1_pd(rp[t * 8 + r]), x1, acc[r]);
+    const typename L::V x1 = L::load(c1 + t * w);
+    for (int r = 0; r < 8; ++r) acc[r] = L::fmadd(L::set1(rp[t * w + r]), x1, acc[r]);
   }
-  for (int r = 0; r < 8; ++r) {
-    double* o = tile + r * 16 + 8;
-    _mm512_storeu_pd(o, _mm512_add_pd(_mm512_loadu_pd(o), acc[r]));
-  }
-}
-
-OPTIMARK_TARGET_AVX512 inline void add_ps_to_pd_avx512(double* o, __m512 v) {
-  const __m512d lo = _mm512_cvtps_pd(_mm512_castps512_ps256(v));
-  const __m512d hi = _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1)));
-  _mm512_storeu_pd(o, _mm512_add_pd(_mm512_loadu_pd(o), lo));
-  _mm512_storeu_pd(o + 8, _mm512_add_pd(_mm512_loadu_pd(o + 8), hi));
-}
-
-/// float, 8 rows x 32 columns (2 zmm), panels of W = 16; the block sum (<= KC products) is
-/// float, the running sum across blocks double.
-OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_f(const float* rp, const float* cp,
-                                                         std::size_t ps, Index kc, double* tile) {
-  __m512 a0 = _mm512_setzero_ps(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0, a7 = a0;
-  __m512 b0 = a0, b1 = a0, b2 = a0, b3 = a0, b4 = a0, b5 = a0, b6 = a0, b7 = a0;
-  const float* c1 = cp + ps;
-#pragma GCC unroll 4
-  for (Index t = 0; t < kc; ++t) {
-    const __m512 x0 = _mm512_load_ps(cp + t * 16), x1 = _mm512_load_ps(c1 + t * 16);
-    const float* r = rp + t * 16;
-    __m512 s;
-    s = _mm512_set1_ps(r[0]); a0 = _mm512_fmadd_ps(s, x0, a0); b0 = _mm512_fmadd_ps(s, x1, b0);
-    s = _mm512_set1_ps(r[1]); a1 = _mm512_fmadd_ps(s, x0, a1); b1 = _mm512_fmadd_ps(s, x1, b1);
-    s = _mm512_set1_ps(r[2]); a2 = _mm512_fmadd_ps(s, x0, a2); b2 = _mm512_fmadd_ps(s, x1, b2);
-    s = _mm512_set1_ps(r[3]); a3 = _mm512_fmadd_ps(s, x0, a3); b3 = _mm512_fmadd_ps(s, x1, b3);
-    s = _mm512_set1_ps(r[4]); a4 = _mm512_fmadd_ps(s, x0, a4); b4 = _mm512_fmadd_ps(s, x1, b4);
-    s = _mm512_set1_ps(r[5]); a5 = _mm512_fmadd_ps(s, x0, a5); b5 = _mm512_fmadd_ps(s, x1, b5);
-    s = _mm512_set1_ps(r[6]); a6 = _mm512_fmadd_ps(s, x0, a6); b6 = _mm512_fmadd_ps(s, x1, b6);
-    s = _mm512_set1_ps(r[7]); a7 = _mm512_fmadd_ps(s, x0, a7); b7 = _mm512_fmadd_ps(s, x1, b7);
-  }
-  const __m512 A[8] = {a0, a1, a2, a3, a4, a5, a6, a7}, B[8] = {b0, b1, b2, b3, b4, b5, b6, b7};
-  for (int r = 0; r < 8; ++r) {
-    add_ps_to_pd_avx512(tile + r * 32, A[r]);
-    add_ps_to_pd_avx512(tile + r * 32 + 16, B[r]);
-  }
-}
-
-/// The right half of the float tile (8 rows x columns 16..31), as micro_kernel_avx512_d_tail.
-OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_f_tail(const float* rp, const float* cp,
-                                                              std::size_t ps, Index kc, double* tile) {
-  __m512 acc[8];
-  for (int r = 0; r < 8; ++r) acc[r] = _mm512_setzero_ps();
-  const float* c1 = cp + ps;
-  for (Index t = 0; t < kc; ++t) {
-    const __m512 x1 = _mm512_load_ps(c1 + t * 16);
-    for (int r = 0; r < 8; ++r) acc[r] = _mm512_fmadd_ps(_mm512_set1_ps(rp[t * 16 + r]), x1, acc[r]);
-  }
-  for (int r = 0; r < 8; ++r) add_ps_to_pd_avx512(tile + r * 32 + 16, acc[r]);
+  for (int r = 0; r < 8; ++r) L::add_to(tile + r * 2 * w + w, acc[r]);
 }
 
 /// Packs a full panel of 8 double columns: 8x8 blocks transposed in registers (24 shuffles
@@ -348,53 +343,51 @@ OPTIMARK_TARGET_AVX2 inline void pack_panel_avx2_f(const float* const* col, cons
 
 // ---- AVX2 + FMA --------------------------------------------------------------------------
 
-/// double, 4 rows x 12 columns (3 ymm): 12 accumulators of the 16 ymm registers.
-OPTIMARK_TARGET_AVX2 inline void micro_kernel_avx2_d(const double* rp, const double* cp,
-                                                     std::size_t ps, Index kc, double* tile) {
-  __m256d a[4][3];
-  for (int r = 0; r < 4; ++r)
-    for (int v = 0; v < 3; ++v) a[r][v] = _mm256_setzero_pd();
-  for (Index t = 0; t < kc; ++t) {
-    const __m256d x0 = _mm256_load_pd(cp + t * 4), x1 = _mm256_load_pd(cp + ps + t * 4),
-                  x2 = _mm256_load_pd(cp + 2 * ps + t * 4);
-    for (int r = 0; r < 4; ++r) {
-      const __m256d s = _mm256_broadcast_sd(rp + t * 4 + r);
-      a[r][0] = _mm256_fmadd_pd(s, x0, a[r][0]);
-      a[r][1] = _mm256_fmadd_pd(s, x1, a[r][1]);
-      a[r][2] = _mm256_fmadd_pd(s, x2, a[r][2]);
-    }
+/// The lane arithmetic of the AVX2 micro-kernel: double (4 lanes a ymm) and float (8 lanes,
+/// the tile accumulated in double as in the AVX-512 kernel). One kernel template serves both,
+/// so the two cannot drift apart; each call inlines to the intrinsics it names.
+struct Avx2Double : LaneTypes<double, 256> {
+  OPTIMARK_TARGET_AVX2 static V zero() { return _mm256_setzero_pd(); }
+  OPTIMARK_TARGET_AVX2 static V load(const double* p) { return _mm256_load_pd(p); }
+  OPTIMARK_TARGET_AVX2 static V broadcast(const double* p) { return _mm256_broadcast_sd(p); }
+  OPTIMARK_TARGET_AVX2 static V fmadd(V a, V b, V c) { return _mm256_fmadd_pd(a, b, c); }
+  /// o[0..4) += v.
+  OPTIMARK_TARGET_AVX2 static void add_to(double* o, V v) { _mm256_storeu_pd(o, _mm256_add_pd(_mm256_loadu_pd(o), v)); }
+};
+struct Avx2Float : LaneTypes<float, 256> {
+  OPTIMARK_TARGET_AVX2 static V zero() { return _mm256_setzero_ps(); }
+  OPTIMARK_TARGET_AVX2 static V load(const float* p) { return _mm256_load_ps(p); }
+  OPTIMARK_TARGET_AVX2 static V broadcast(const float* p) { return _mm256_broadcast_ss(p); }
+  OPTIMARK_TARGET_AVX2 static V fmadd(V a, V b, V c) { return _mm256_fmadd_ps(a, b, c); }
+  /// o[0..8) += v, converted to double half by half.
+  OPTIMARK_TARGET_AVX2 static void add_to(double* o, V v) {
+    const __m256d lo = _mm256_cvtps_pd(_mm256_castps256_ps128(v));
+    const __m256d hi = _mm256_cvtps_pd(_mm256_extractf128_ps(v, 1));
+    _mm256_storeu_pd(o, _mm256_add_pd(_mm256_loadu_pd(o), lo));
+    _mm256_storeu_pd(o + 4, _mm256_add_pd(_mm256_loadu_pd(o + 4), hi));
   }
-  for (int r = 0; r < 4; ++r)
-    for (int v = 0; v < 3; ++v) {
-      double* o = tile + r * 12 + v * 4;
-      _mm256_storeu_pd(o, _mm256_add_pd(_mm256_loadu_pd(o), a[r][v]));
-    }
-}
+};
 
-/// float, 4 rows x 24 columns (3 ymm), panels of W = 8.
-OPTIMARK_TARGET_AVX2 inline void micro_kernel_avx2_f(const float* rp, const float* cp,
-                                                     std::size_t ps, Index kc, double* tile) {
-  __m256 a[4][3];
+/// 4 rows x 3 vectors of columns (double: 12 columns, float: 24, panels of W = lanes): 12
+/// accumulators of the 16 ymm registers.
+template <typename L>
+OPTIMARK_TARGET_AVX2 inline void micro_kernel_avx2(const typename L::T* rp, const typename L::T* cp,
+                                                   std::size_t ps, Index kc, double* tile) {
+  constexpr int w = L::lanes;
+  typename L::V a[4][3];
   for (int r = 0; r < 4; ++r)
-    for (int v = 0; v < 3; ++v) a[r][v] = _mm256_setzero_ps();
+    for (int v = 0; v < 3; ++v) a[r][v] = L::zero();
   for (Index t = 0; t < kc; ++t) {
-    const __m256 x0 = _mm256_load_ps(cp + t * 8), x1 = _mm256_load_ps(cp + ps + t * 8),
-                 x2 = _mm256_load_ps(cp + 2 * ps + t * 8);
+    const typename L::V x0 = L::load(cp + t * w), x1 = L::load(cp + ps + t * w), x2 = L::load(cp + 2 * ps + t * w);
     for (int r = 0; r < 4; ++r) {
-      const __m256 s = _mm256_broadcast_ss(rp + t * 8 + r);
-      a[r][0] = _mm256_fmadd_ps(s, x0, a[r][0]);
-      a[r][1] = _mm256_fmadd_ps(s, x1, a[r][1]);
-      a[r][2] = _mm256_fmadd_ps(s, x2, a[r][2]);
+      const typename L::V s = L::broadcast(rp + t * w + r);
+      a[r][0] = L::fmadd(s, x0, a[r][0]);
+      a[r][1] = L::fmadd(s, x1, a[r][1]);
+      a[r][2] = L::fmadd(s, x2, a[r][2]);
     }
   }
   for (int r = 0; r < 4; ++r)
-    for (int v = 0; v < 3; ++v) {
-      double* o = tile + r * 24 + v * 8;
-      const __m256d lo = _mm256_cvtps_pd(_mm256_castps256_ps128(a[r][v]));
-      const __m256d hi = _mm256_cvtps_pd(_mm256_extractf128_ps(a[r][v], 1));
-      _mm256_storeu_pd(o, _mm256_add_pd(_mm256_loadu_pd(o), lo));
-      _mm256_storeu_pd(o + 4, _mm256_add_pd(_mm256_loadu_pd(o + 4), hi));
-    }
+    for (int v = 0; v < 3; ++v) L::add_to(tile + r * 3 * w + v * w, a[r][v]);
 }
 
 #if defined(__GNUC__) && !defined(__clang__)
@@ -422,17 +415,19 @@ inline KernelSet<T> kernel_set(Isa isa) {
 #if OPTIMARK_SIMD_X86
   if (isa == Isa::avx512) {
     if constexpr (std::is_same<T, double>::value) {
-      k.W = 8, k.MR = 8, k.NC = 16, k.kernel = &micro_kernel_avx512_d, k.pack_same = &pack_panel_avx512_d;
-      k.kernel_tail = &micro_kernel_avx512_d_tail;
+      k.W = 8, k.MR = 8, k.NC = 16, k.kernel = &micro_kernel_avx512<Avx512Double>, k.pack_same = &pack_panel_avx512_d;
+      k.kernel_tail = &micro_kernel_avx512_tail<Avx512Double>;
     } else {
-      k.W = 16, k.MR = 8, k.NC = 32, k.kernel = &micro_kernel_avx512_f, k.pack_same = &pack_panel_avx512_f;
-      k.kernel_tail = &micro_kernel_avx512_f_tail;
+      k.W = 16, k.MR = 8, k.NC = 32, k.kernel = &micro_kernel_avx512<Avx512Float>, k.pack_same = &pack_panel_avx512_f;
+      k.kernel_tail = &micro_kernel_avx512_tail<Avx512Float>;
     }
     return k;
   }
   if (isa == Isa::avx2) {
-    if constexpr (std::is_same<T, double>::value) k.W = 4, k.MR = 4, k.NC = 12, k.kernel = &micro_kernel_avx2_d;
-    else k.W = 8, k.MR = 4, k.NC = 24, k.kernel = &micro_kernel_avx2_f, k.pack_same = &pack_panel_avx2_f;
+    if constexpr (std::is_same<T, double>::value)
+      k.W = 4, k.MR = 4, k.NC = 12, k.kernel = &micro_kernel_avx2<Avx2Double>;
+    else
+      k.W = 8, k.MR = 4, k.NC = 24, k.kernel = &micro_kernel_avx2<Avx2Float>, k.pack_same = &pack_panel_avx2_f;
     return k;
   }
 #else
