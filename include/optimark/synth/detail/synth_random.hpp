@@ -19,6 +19,14 @@ namespace synth {
 
 constexpr double kPi = 3.141592653589793238462643383279502884;
 
+/// Horner's rule, highest order first: (((c[0] r2 + c[1]) r2 + c[2]) ...) + c[n-1], in that
+/// order (a subtracted coefficient is a negative one: x - y and x + (-y) round alike).
+inline double horner(const double* c, int n, double r2) {
+  double p = c[0];
+  for (int i = 1; i < n; ++i) p = p * r2 + c[i];
+  return p;
+}
+
 /// sin and cos of x (radians), accurate to ~1 ulp for |x| < 1e5.
 /// Cody-Waite reduction by pi/2 (three-part constant), then Taylor polynomials on
 /// [-pi/4, pi/4] up to r^17 (sin) and r^18 (cos): the first omitted terms are below 1e-17.
@@ -30,26 +38,16 @@ inline void sincos(double x, double& s, double& c) {
   const double k = std::floor(x * kTwoOverPi + 0.5);
   const double r = ((x - k * kPio2Hi) - k * kPio2Mid) - k * kPio2Lo;
   const double r2 = r * r;
-  // Horner form, highest order first.
-  double ps = 1.0 / 355687428096000.0;  // 1/17!
-  ps = ps * r2 - 1.0 / 1307674368000.0;
-  ps = ps * r2 + 1.0 / 6227020800.0;
-  ps = ps * r2 - 1.0 / 39916800.0;
-  ps = ps * r2 + 1.0 / 362880.0;
-  ps = ps * r2 - 1.0 / 5040.0;
-  ps = ps * r2 + 1.0 / 120.0;
-  ps = ps * r2 - 1.0 / 6.0;
-  const double sr = r + r * r2 * ps;
-  double pc = 1.0 / 6402373705728000.0;  // 1/18!
-  pc = pc * r2 - 1.0 / 20922789888000.0;
-  pc = pc * r2 + 1.0 / 87178291200.0;
-  pc = pc * r2 - 1.0 / 479001600.0;
-  pc = pc * r2 + 1.0 / 3628800.0;
-  pc = pc * r2 - 1.0 / 40320.0;
-  pc = pc * r2 + 1.0 / 720.0;
-  pc = pc * r2 - 1.0 / 24.0;
-  pc = pc * r2 + 0.5;
-  const double cr = 1.0 - r2 * pc;
+  // sin r = r + r r2 (-1/3! + r2/5! - ...), cos r = 1 - r2 (1/2! - r2/4! + ...): the
+  // coefficients from 1/17! and 1/18! down.
+  static constexpr double sin_c[8] = {1.0 / 355687428096000.0, -1.0 / 1307674368000.0, 1.0 / 6227020800.0,
+                                      -1.0 / 39916800.0,       1.0 / 362880.0,         -1.0 / 5040.0,
+                                      1.0 / 120.0,             -1.0 / 6.0};
+  static constexpr double cos_c[9] = {1.0 / 6402373705728000.0, -1.0 / 20922789888000.0, 1.0 / 87178291200.0,
+                                      -1.0 / 479001600.0,       1.0 / 3628800.0,         -1.0 / 40320.0,
+                                      1.0 / 720.0,              -1.0 / 24.0,             0.5};
+  const double sr = r + r * r2 * horner(sin_c, 8, r2);
+  const double cr = 1.0 - r2 * horner(cos_c, 9, r2);
   const long quadrant = static_cast<long>(k) & 3;  // k's sign is handled by & on two's complement
   switch (quadrant) {
     case 0:
