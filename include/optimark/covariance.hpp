@@ -35,6 +35,16 @@ Eigen::VectorXd column_means(const Eigen::MatrixBase<Derived>& X) {
   }
   return mean;
 }
+
+/// X with each column's mean subtracted, in double: size = [N, m].
+template <typename Derived>
+Eigen::MatrixXd centred(const Eigen::MatrixBase<Derived>& X) {
+  const Eigen::VectorXd mean = column_means(X);
+  Eigen::MatrixXd xc(X.rows(), X.cols());
+  for (Index j = 0; j < X.cols(); ++j)
+    for (Index t = 0; t < X.rows(); ++t) xc(t, j) = double(X(t, j)) - mean(j);
+  return xc;
+}
 }  // namespace detail
 
 /// The definition: two passes (means, then every pairwise centred dot product), accumulated
@@ -68,18 +78,14 @@ struct NaiveFullCovariance {
 
   template <typename Derived>
   void compute(const Eigen::MatrixBase<Derived>& X, Matrix<typename Derived::Scalar>& C) const {
-    using Scalar = typename Derived::Scalar;
-    const Index n = X.rows(), m = X.cols();
-    const Eigen::VectorXd mean = detail::column_means(X);
-    Eigen::MatrixXd xc(n, m);
-    for (Index j = 0; j < m; ++j)
-      for (Index t = 0; t < n; ++t) xc(t, j) = double(X(t, j)) - mean(j);
+    const Eigen::MatrixXd xc = detail::centred(X);  // the copy, centred
+    const Index n = xc.rows(), m = xc.cols();
     C.resize(m, m);
     for (Index i = 0; i < m; ++i)
       for (Index j = 0; j < m; ++j) {
         double s = 0;
         for (Index t = 0; t < n; ++t) s += xc(t, i) * xc(t, j);
-        C(i, j) = Scalar(s / double(n));
+        C(i, j) = typename Derived::Scalar(s / double(n));
       }
   }
 };
