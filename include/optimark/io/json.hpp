@@ -388,9 +388,11 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
       r.target.exact = (*t)["exact"].get<bool>();
     }
   }
-  for (std::size_t i = 0; i < j["regions"].size(); ++i) {
-    const auto& g = j["regions"][i];
-    const std::string where = "regions[" + std::to_string(i) + "]";
+  // Each element of the array j[key], with its place in messages ("regions[2]").
+  const auto each = [&](const char* key, const auto& read) {
+    for (std::size_t i = 0; i < j[key].size(); ++i) read(j[key][i], std::string(key) + "[" + std::to_string(i) + "]");
+  };
+  each("regions", [&](const ordered_json& g, const std::string& where) {
     LayoutReport::Region region;
     region.name = str(g, "name", where);
     region.markers = names(g, "markers", where);
@@ -411,10 +413,8 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
       region.clusters.push_back({str(c, "representative", cw), names(c, "members", cw)});
     }
     r.regions.push_back(std::move(region));
-  }
-  for (std::size_t i = 0; i < j["layout"].size(); ++i) {
-    const auto& m = j["layout"][i];
-    const std::string where = "layout[" + std::to_string(i) + "]";
+  });
+  each("layout", [&](const ordered_json& m, const std::string& where) {
     LayoutReport::Marker marker;
     marker.name = str(m, "name", where);
     marker.region = str(m, "region", where);
@@ -426,7 +426,7 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
     }
     if (m.contains("mirror_of")) marker.mirror_of = str(m, "mirror_of", where);
     r.layout.push_back(std::move(marker));
-  }
+  });
   if (j.contains("excluded")) r.excluded = names(j, "excluded", "report");
   for (const auto& item : j.items())
     if (!detail::is_layout_report_key(item.key())) r.sections[item.key()] = item.value();
