@@ -16,6 +16,8 @@
 //   In memory: LayoutReport, built by layout_report(result, capture, options), written by
 //   layout_to_json / format_layout_json / write_layout_json, read back by parse_layout_json /
 //   read_layout_json; read then written, a report gives the same bytes.
+// Verbs (io.hpp): X_to_json gives a JSON value, format_X_json its text, write_X_json the file;
+// parse_X_json reads text, read_X_json a file. No warnings: any irregularity is an error.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -89,14 +91,18 @@ inline RegionMap read_regions_json(const std::string& path) {
   return parse_regions_json(read_file(path), path);
 }
 
+/// The regions file as a JSON value (to embed in a larger document).
 inline ordered_json regions_to_json(const RegionMap& map) {
   ordered_json regions = ordered_json::object();
   for (const Region& r : map.regions) regions[r.name] = r.markers;
   return ordered_json{{"regions", regions}};
 }
 
+/// The regions file as written: two-space indentation, a final newline.
+inline std::string format_regions_json(const RegionMap& map) { return regions_to_json(map).dump(2) + "\n"; }
+
 inline void write_regions_json(const std::string& path, const RegionMap& map) {
-  write_file(path, regions_to_json(map).dump(2) + "\n");
+  write_file(path, format_regions_json(map));
 }
 
 /// A layout report in memory: everything format_layout_json writes and parse_layout_json
@@ -382,9 +388,11 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
       r.target.exact = (*t)["exact"].get<bool>();
     }
   }
-  for (std::size_t i = 0; i < j["regions"].size(); ++i) {
-    const auto& g = j["regions"][i];
-    const std::string where = "regions[" + std::to_string(i) + "]";
+  // Each element of the array j[key], with its place in messages ("regions[2]").
+  const auto each = [&](const char* key, const auto& read) {
+    for (std::size_t i = 0; i < j[key].size(); ++i) read(j[key][i], std::string(key) + "[" + std::to_string(i) + "]");
+  };
+  each("regions", [&](const ordered_json& g, const std::string& where) {
     LayoutReport::Region region;
     region.name = str(g, "name", where);
     region.markers = names(g, "markers", where);
@@ -405,10 +413,8 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
       region.clusters.push_back({str(c, "representative", cw), names(c, "members", cw)});
     }
     r.regions.push_back(std::move(region));
-  }
-  for (std::size_t i = 0; i < j["layout"].size(); ++i) {
-    const auto& m = j["layout"][i];
-    const std::string where = "layout[" + std::to_string(i) + "]";
+  });
+  each("layout", [&](const ordered_json& m, const std::string& where) {
     LayoutReport::Marker marker;
     marker.name = str(m, "name", where);
     marker.region = str(m, "region", where);
@@ -420,7 +426,7 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
     }
     if (m.contains("mirror_of")) marker.mirror_of = str(m, "mirror_of", where);
     r.layout.push_back(std::move(marker));
-  }
+  });
   if (j.contains("excluded")) r.excluded = names(j, "excluded", "report");
   for (const auto& item : j.items())
     if (!detail::is_layout_report_key(item.key())) r.sections[item.key()] = item.value();
