@@ -125,24 +125,16 @@ BENCHMARK(BM_CvCriterionFast)
     ->Args({141, 600, 6})
     ->Args({141, 600, 20})
     ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_SelectVariance)
-    ->ArgNames({"markers", "frames", "K"})
-    ->Args({41, 200, 6})  // smoke size
-    ->Args({141, 600, 6})
-    ->Args({141, 600, 20})
-    ->Args({468, 232, 10})
-    ->Args({468, 232, 20})
-    ->Args({468, 232, 40})
-    ->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_SelectOptimized)
-    ->ArgNames({"markers", "frames", "K"})
-    ->Args({41, 200, 6})  // smoke size
-    ->Args({141, 600, 6})
-    ->Args({141, 600, 20})
-    ->Args({468, 232, 10})
-    ->Args({468, 232, 20})
-    ->Args({468, 232, 40})
-    ->Unit(benchmark::kMillisecond);
+/// The selectors' shapes: the smoke size, the built-in capture's, the face tracker's at K = 10, 20, 40.
+void selection_shapes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"markers", "frames", "K"});
+  for (const auto& args : std::vector<std::vector<int64_t>>{
+           {41, 200, 6}, {141, 600, 6}, {141, 600, 20}, {468, 232, 10}, {468, 232, 20}, {468, 232, 40}})
+    b->Args(args);
+  b->Unit(benchmark::kMillisecond);
+}
+BENCHMARK(BM_SelectVariance)->Apply(selection_shapes);
+BENCHMARK(BM_SelectOptimized)->Apply(selection_shapes);
 BENCHMARK(BM_SelectGreedy)
     ->ArgNames({"markers", "frames", "K"})
     ->Args({41, 200, 6})

@@ -24,7 +24,15 @@ set_tests_properties(packaging.add_subdirectory PROPERTIES LABELS packaging)
 
 # Header hygiene: every public header compiles on its own (it includes what it uses), and no
 # header includes a later stage's (check_stages.py; the stage order is optimark.hpp's).
+# Compiled with clang when it is installed: it parses these Eigen-heavy headers several times
+# faster than GCC (the whole set: 165 s of CPU against 1800 s), and with the same libstdc++ it
+# proves the same thing, that each header includes what it uses. GCC compiles every header in
+# the build itself (optimark.hpp, the tests).
 get_target_property(_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+find_program(OPTIMARK_HYGIENE_CXX NAMES clang++ clang++-14 DOC "compiler of the header-alone tests")
+if(NOT OPTIMARK_HYGIENE_CXX)
+  set(OPTIMARK_HYGIENE_CXX ${CMAKE_CXX_COMPILER})
+endif()
 file(GLOB_RECURSE _public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include
      ${PROJECT_SOURCE_DIR}/include/optimark/*.hpp)
 foreach(h ${_public_headers})
@@ -36,7 +44,7 @@ foreach(h ${_public_headers})
   file(WRITE ${_src}.in "#include <${h}>\n#include <${h}>  // and twice: the include guard\n")
   configure_file(${_src}.in ${_src} COPYONLY)
   add_test(NAME packaging.header_alone.${h}
-    COMMAND ${CMAKE_CXX_COMPILER} -std=c++17 -fsyntax-only -Wall -Wextra -Werror
+    COMMAND ${OPTIMARK_HYGIENE_CXX} -std=c++17 -fsyntax-only -Wall -Wextra -Werror
             -I${PROJECT_SOURCE_DIR}/include -I${_eigen_include} ${_src})
   set_tests_properties(packaging.header_alone.${h} PROPERTIES LABELS "packaging;hygiene")
 endforeach()

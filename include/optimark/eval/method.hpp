@@ -22,7 +22,8 @@
 //   - when `constraints.restricts()` and the method cannot honour them, it is never asked:
 //     check_constraints refuses the request first (invalid_input "select.unsupported").
 // A method that shares work across several K on the same training data (a covariance, an
-// SVD, a greedy path) overrides prepare(), which returns a LayoutChooser for that data.
+// SVD, a greedy path) overrides prepare(), which returns a LayoutChooser for that data; deriving
+// from PreparedMethod, it need not write choose() too.
 #pragma once
 
 #include <memory>
@@ -87,6 +88,18 @@ class LayoutMethod {
     };
     return std::make_unique<Each>(*this, training, constraints);
   }
+};
+
+/// A method whose work lives in prepare() (a covariance, an SVD, a greedy path shared across
+/// K): choose() prepares on the training data and chooses once.
+class PreparedMethod : public LayoutMethod {
+ public:
+  ClusteredLayout choose(const EvaluationData& training, Index k,
+                         const SelectionConstraints& constraints) const override {
+    return prepare(training, constraints)->choose(k);
+  }
+  std::unique_ptr<LayoutChooser> prepare(const EvaluationData& training,
+                                         const SelectionConstraints& constraints) const override = 0;
 };
 
 /// Refuses `constraints` that `method` cannot honour (invalid_input "select.unsupported").

@@ -116,35 +116,33 @@ class KMedoidsMethod : public LayoutMethod {
   }
 };
 
-/// QR pivoting on the training displacements' top singular vectors; prepare() computes the SVD once.
-class QrMethod : public LayoutMethod {
+/// QR pivoting on the training displacements' top singular vectors; prepare() computes the SVD
+/// once. `Svd` is the decomposition (Eigen::BDCSVD; Eigen::JacobiSVD is slower and more exact).
+/// A template also so that only the translation units that build a QR method compile the SVD
+/// (BDCSVD costs about 16 s of compile time per unit with GCC 12, even -fsyntax-only).
+template <typename Svd = Eigen::BDCSVD<Eigen::MatrixXd>>
+class BasicQrMethod : public PreparedMethod {
  public:
   std::string name() const override { return "qr"; }
-  ClusteredLayout choose(const EvaluationData& training, Index k, const SelectionConstraints& c) const override {
-    return prepare(training, c)->choose(k);
-  }
   std::unique_ptr<LayoutChooser> prepare(const EvaluationData& training, const SelectionConstraints&) const override {
     struct Chooser : LayoutChooser {
       const EvaluationData& data;
       Eigen::MatrixXd v;
-      explicit Chooser(const EvaluationData& d)
-          : data(d), v(Eigen::BDCSVD<Eigen::MatrixXd>(d.displacement, Eigen::ComputeThinV).matrixV()) {}
+      explicit Chooser(const EvaluationData& d) : data(d), v(Svd(d.displacement, Eigen::ComputeThinV).matrixV()) {}
       ClusteredLayout choose(Index k) override { return with_clusters(data, qr_markers(data.displacement, k, &v)); }
     };
     return std::make_unique<Chooser>(training);
   }
 };
+using QrMethod = BasicQrMethod<>;
 
 /// Greedy forward selection on the cross-validated error of the training blocks; prepare()
 /// shares one greedy path across K. Its pairs and region rule are its own options (it does not
 /// honour fixed or forbidden markers).
-class GreedyMethod : public LayoutMethod {
+class GreedyMethod : public PreparedMethod {
  public:
   explicit GreedyMethod(GreedyOptions options = {}) : options_(std::move(options)) {}
   std::string name() const override { return "greedy"; }
-  ClusteredLayout choose(const EvaluationData& training, Index k, const SelectionConstraints& c) const override {
-    return prepare(training, c)->choose(k);
-  }
   std::unique_ptr<LayoutChooser> prepare(const EvaluationData& training, const SelectionConstraints&) const override {
     struct Chooser : LayoutChooser {
       const EvaluationData& data;
@@ -167,15 +165,12 @@ class GreedyMethod : public LayoutMethod {
 };
 
 /// Conditional-variance greedy + exchange (optimizer.hpp); honours every constraint.
-class VarianceMethod : public LayoutMethod {
+class VarianceMethod : public PreparedMethod {
  public:
   explicit VarianceMethod(ConditionalVarianceOptions options = {}, std::string name = "variance")
       : options_(options), name_(std::move(name)) {}
   std::string name() const override { return name_; }
   bool honours_constraints() const override { return true; }
-  ClusteredLayout choose(const EvaluationData& training, Index k, const SelectionConstraints& c) const override {
-    return prepare(training, c)->choose(k);
-  }
   std::unique_ptr<LayoutChooser> prepare(const EvaluationData& training,
                                          const SelectionConstraints& c) const override {
     struct Chooser : LayoutChooser {

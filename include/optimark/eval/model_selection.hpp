@@ -16,8 +16,9 @@
 // guaranteed minimum: the outer error can still exceed the best candidate's when the inner
 // ranking of two close candidates turns over on the test block.
 //
-// Cost: for every K, (F + 1) choices per candidate (F inner, 1 on all of T); choose_all()
-// runs each candidate's inner chooser for every K of a request before building the next,
+// Cost: for every K, F inner choices per candidate, and one on all of T for the candidate
+// taken (and for those passed over by the region rule); choose_all() runs each candidate's
+// inner chooser for every K of a request before building the next,
 // so the memory held is one candidate's on one inner training set at a time.
 #pragma once
 
@@ -39,7 +40,7 @@
 
 namespace optimark {
 
-class InnerCvSelection : public LayoutMethod {
+class InnerCvSelection : public PreparedMethod {
  public:
   /// `inner_folds`: the contiguous blocks the training frames are cut into for the inner
   /// cross-validation (>= 3). default = 5.
@@ -61,10 +62,6 @@ class InnerCvSelection : public LayoutMethod {
     return false;
   }
   const std::vector<std::shared_ptr<const LayoutMethod>>& candidates() const { return candidates_; }
-
-  ClusteredLayout choose(const EvaluationData& training, Index k, const SelectionConstraints& c) const override {
-    return prepare(training, c)->choose(k);
-  }
 
   std::unique_ptr<LayoutChooser> prepare(const EvaluationData& training,
                                          const SelectionConstraints& constraints) const override {
@@ -124,11 +121,15 @@ class InnerCvSelection : public LayoutMethod {
           }
         }
       }
-      // Every candidate once on all the training frames; per K the best-ranked one whose layout
-      // meets the region rule (one_per_region: a marker in every region when K allows; the
+      // Per K the best-ranked candidate whose layout meets the region rule (one_per_region: a marker in every region when K allows; the
       // candidates that honour constraints meet it themselves).
-      std::vector<std::vector<ClusteredLayout>> full;
-      for (const LayoutMethod* m : eligible) full.push_back(m->prepare(data, constraints)->choose_all(counts));
+      // Chosen on all the training frames only for the candidates looked at (without the region
+      // rule, the best-ranked one alone).
+      std::vector<std::vector<ClusteredLayout>> full(eligible.size());
+      const auto layouts_of = [&](std::size_t c) -> const std::vector<ClusteredLayout>& {
+        if (full[c].empty()) full[c] = eligible[c]->prepare(data, constraints)->choose_all(counts);
+        return full[c];
+      };
       std::vector<std::size_t> best(counts.size(), eligible.size());
       std::vector<ClusteredLayout> out(counts.size());
       std::vector<std::string> skipped(counts.size());  // better ranked, but a region left empty
@@ -137,14 +138,14 @@ class InnerCvSelection : public LayoutMethod {
         for (std::size_t c = 0; c < rank.size(); ++c) rank[c] = c;
         std::stable_sort(rank.begin(), rank.end(), [&](std::size_t x, std::size_t y) { return sse[x][i] < sse[y][i]; });
         for (std::size_t c : rank) {
-          if (!constraints.one_per_region || covers_regions(full[c][i].selected, counts[i])) {
+          if (!constraints.one_per_region || covers_regions(layouts_of(c)[i].selected, counts[i])) {
             best[i] = c;
             break;
           }
           skipped[i] += (skipped[i].empty() ? "" : ", ") + eligible[c]->name();
         }
         if (best[i] == eligible.size()) best[i] = rank.front();  // none can: the best, as the others do
-        out[i] = full[best[i]][i];
+        out[i] = layouts_of(best[i])[i];
       }
       for (std::size_t i = 0; i < counts.size(); ++i) {
         ClusteredLayout& l = out[i];

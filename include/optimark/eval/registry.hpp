@@ -44,7 +44,10 @@ struct MethodSettings {
 /// times stronger shrinkage of the optimiser (ridge_relative 0.1: on the built-in capture its
 /// inner error was below the default ridge's at 1 of 4 counts, K = 6, 1.163 against 1.184 mm,
 /// for a third more time).
-inline std::vector<std::shared_ptr<const LayoutMethod>> default_candidates(const MethodSettings& s = {}) {
+/// (Templates over the settings type only so that the units that never build a method do not
+/// compile the methods' decompositions: see BasicQrMethod.)
+template <typename Settings = MethodSettings>
+std::vector<std::shared_ptr<const LayoutMethod>> default_candidates(const Settings& s = {}) {
   return {std::make_shared<VarianceMethod>(s.variance), std::make_shared<QrMethod>(),
           std::make_shared<KMedoidsMethod>(), std::make_shared<FarthestMethod>()};
 }
@@ -57,7 +60,8 @@ inline const std::vector<std::string>& method_names() {
 }
 
 /// The built-in method `name` (method_names()); invalid_input "select.unknown_method" otherwise.
-inline std::unique_ptr<LayoutMethod> make_method(const std::string& name, const MethodSettings& s = {}) {
+template <typename Settings = MethodSettings>
+std::unique_ptr<LayoutMethod> make_method(const std::string& name, const Settings& s = {}) {
   if (name == "seed") {
     if (!s.capture) throw invalid_input("select.seed", "the seed method needs the capture (MethodSettings::capture)");
     return std::make_unique<SeedMethod>(*s.capture, s.regions, s.seed, s.threads);
