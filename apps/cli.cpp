@@ -137,12 +137,7 @@ void Preprocess::apply(Input& in, const Log& log) {
     for (const auto& n : st.report.markers) names += (names.empty() ? "" : ",") + n;
     log("stabilised on %s (%s): RMS residual %.3f mm, max %.3f mm", names.c_str(),
         st.report.automatic ? "automatic" : "given", st.report.rms_residual_mm, st.report.max_residual_mm);
-    report["stabilization"] = {{"markers", st.report.markers},
-                               {"automatic", st.report.automatic},
-                               {"rest_frame", st.report.rest_frame},
-                               {"rms_residual_mm", st.report.rms_residual_mm},
-                               {"max_residual_mm", st.report.max_residual_mm},
-                               {"frames_unaligned", st.report.frames_unaligned}};
+    report["stabilization"] = optimark::io::stabilization_to_json(st.report);
     in.capture = std::move(st.capture);
   }
   if (!regions.empty()) in.regions = optimark::io::read_regions_json(regions);

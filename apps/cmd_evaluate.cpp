@@ -6,8 +6,10 @@
 // RMSE-versus-K plot (SVG). This file parses arguments and prints; the library does the work.
 #include <optimark/clean/stabilize.hpp>
 #include <optimark/eval/comparison.hpp>
+#include <optimark/eval/evaluation.hpp>
 #include <optimark/eval/registry.hpp>
 #include <optimark/io/capture_file.hpp>
+#include <optimark/io/evaluation_json.hpp>
 #include <optimark/io/json.hpp>
 #include <optimark/rig/mirror.hpp>
 #include <optimark/svg/eval_svg.hpp>
@@ -52,10 +54,6 @@ Input load_takes(Preprocess& pre, const std::vector<std::string>& files, const L
       static_cast<long long>(in.capture.markers()));
   pre.apply(in, log);
   return in;
-}
-
-json stats_json(const optimark::ErrorStats& s) {
-  return {{"rmse_mm", s.rmse_mm}, {"mean_mm", s.mean_mm}, {"p95_mm", s.p95_mm}, {"max_mm", s.max_mm}};
 }
 
 using optimark::MethodRow;
@@ -107,63 +105,39 @@ int run(const EvalArgs& a) {
       static_cast<long long>(d.frame_count()), static_cast<long long>(a.stride), static_cast<long long>(a.folds),
       static_cast<long long>(m), d.regions.size());
 
-  // The methods' settings: greedy's symmetric pairs among the evaluated markers and its region
-  // rule; the seed method's capture; the random draws' seed.
-  optimark::MethodSettings settings;
-  settings.capture = &in.capture;
-  settings.regions = in.regions;
-  settings.threads = threads;
-  settings.greedy.region_minimum = !a.no_region_minimum;
-  for (const auto& p : optimark::find_side_pairs(in.capture)) {
-    const Index l = d.find(in.capture.marker_names[std::size_t(p.left)]);
-    const Index r = d.find(in.capture.marker_names[std::size_t(p.right)]);
-    if (l >= 0 && r >= 0) settings.greedy.pairs.emplace_back(l, r);
-  }
-  settings.greedy.symmetric = !a.no_symmetry && !settings.greedy.pairs.empty();
-
+  // The comparison (eval/evaluation.hpp): greedy's pairs and region rule, the seed method's
+  // capture, the random draws; the constraints of the methods that honour them (variance,
+  // optimized): --fixed, --forbidden; pairs and one marker per region only when asked
+  // (--symmetric-pairs, --region-minimum): unlike greedy's, they are off by default, as on
+  // AnimFace they cost 5-30 % of nested RMSE (docs/evaluation.md).
+  optimark::EvaluationRequest q;
+  q.methods = methods;
+  q.counts = counts;
+  q.nested = a.nested;
+  q.draws = a.draws;
+  q.seed = a.seed;
+  q.greedy_symmetric = !a.no_symmetry;
+  q.greedy_region_minimum = !a.no_region_minimum;
+  q.constraints.fixed_names = split_names(a.fixed);
+  q.constraints.forbidden_names = split_names(a.forbidden);
+  q.constraints.symmetric = a.optimized_pairs;
+  q.constraints.one_per_region = a.optimized_region_minimum;
+  q.threads = threads;
   const auto has = [&](const char* name) { return std::find(methods.begin(), methods.end(), name) != methods.end(); };
-  // The constraints of the methods that honour them (variance, optimized): --fixed,
-  // --forbidden; pairs and one marker per region only when asked (--symmetric-pairs,
-  // --region-minimum): unlike greedy's, they are off by default, as on AnimFace they cost
-  // 5-30 % of nested RMSE (docs/evaluation.md).
-  optimark::SelectionConstraints constraints;
-  constraints.fixed_names = split_names(a.fixed);
-  constraints.forbidden_names = split_names(a.forbidden);
-  constraints.pairs = settings.greedy.pairs;
-  constraints.symmetric = a.optimized_pairs && !settings.greedy.pairs.empty();
-  constraints.one_per_region = a.optimized_region_minimum;
-  const bool constrained = !constraints.fixed_names.empty() || !constraints.forbidden_names.empty();
-  if (constrained && !has("optimized") && !has("variance"))
+  if ((!q.constraints.fixed_names.empty() || !q.constraints.forbidden_names.empty()) && !has("optimized") &&
+      !has("variance"))
     throw optimark::invalid_input("cli.constraints", "--fixed and --forbidden apply to the methods that honour them "
                                                      "(optimized, variance); name one in --methods");
-  // A contradiction in the constraints is refused before any other work.
-  if (has("optimized") || has("variance") || a.max_rmse > 0)
-    optimark::ConditionalVarianceSelector check(d, constraints, settings.variance);
-
-  optimark::MethodComparison cmp(d, a.nested);
-  cmp.progress = [&](const std::string& s) { log("%s", s.c_str()); };
-  std::vector<MethodRow> rows;
-  for (const auto& name : methods) {
-    log("%s at K = %s", name.c_str(), a.counts.c_str());
-    std::vector<MethodRow> got;
-    if (name == "random") {
-      // Draw i uses seed + i; each draw is a method of its own, the rows their means.
-      std::vector<std::unique_ptr<optimark::LayoutMethod>> draws;
-      for (Index i = 0; i < a.draws; ++i) draws.push_back(std::make_unique<optimark::RandomMethod>(a.seed + std::uint64_t(i)));
-      got = cmp.run_draws(draws, counts);
-    } else {
-      const auto method = optimark::make_method(name, settings);
-      got = cmp.run(*method, counts, method->honours_constraints() ? constraints : optimark::SelectionConstraints{});
-    }
-    rows.insert(rows.end(), got.begin(), got.end());
-  }
-  // K-major order: every method at the first K, then the next.
-  std::stable_sort(rows.begin(), rows.end(), [&](const MethodRow& x, const MethodRow& y) {
-    return std::find(counts.begin(), counts.end(), x.requested) < std::find(counts.begin(), counts.end(), y.requested);
-  });
+  optimark::EvaluationRun run = optimark::evaluation_setup(in.capture, in.regions, d, q);
+  const optimark::MethodSettings& settings = run.settings;
+  const optimark::SelectionConstraints& constraints = run.constraints;
+  // A contradiction in the constraints is refused before any work.
+  if (a.max_rmse > 0) optimark::ConditionalVarianceSelector check(d, constraints, settings.variance);
+  if (!counts.empty()) optimark::run_evaluation(run, d, q, [&](const std::string& s) { log("%s", s.c_str()); });
+  std::vector<MethodRow>& rows = run.rows;
   // --nested: the best method per K on the nested linear error (with --fixed / --forbidden,
   // among the methods that honour them).
-  const std::vector<optimark::Recommendation> recommended = optimark::recommend(rows, constrained);
+  const std::vector<optimark::Recommendation>& recommended = run.recommended;
   for (const auto& r : recommended)
     log("recommended at K = %lld: %s (%.3f mm nested)", static_cast<long long>(r.k), r.method.c_str(),
         r.rmse_mm_nested);
@@ -172,10 +146,8 @@ int run(const EvalArgs& a) {
     log("the smallest optimized layout whose nested RMSE is at most %.3f mm (at most %lld markers)", a.max_rmse,
         static_cast<long long>(a.max_count));
     const auto method = optimark::make_method("optimized", settings);
-    std::unique_ptr<optimark::MethodComparison> own;
-    if (!a.nested) own = std::make_unique<optimark::MethodComparison>(d, true);
-    const optimark::TargetedLayout t =
-        optimark::smallest_layout(own ? *own : cmp, *method, a.max_rmse, a.max_count, constraints);
+    const optimark::MethodComparison cmp(d, true);
+    const optimark::TargetedLayout t = optimark::smallest_layout(cmp, *method, a.max_rmse, a.max_count, constraints);
     MethodRow row = t.row;
     row.requested = 0;
     json tried = json::array();
@@ -251,65 +223,8 @@ int run(const EvalArgs& a) {
                       "layout's own)"},
         {"recommended", "with --nested: per K, the method of lowest rmse_mm_nested (with --fixed/--forbidden: among "
                         "the methods that honour them: optimized, variance)"}};
-    json results = json::array();
-    for (const MethodRow& r : rows) {
-      json names = json::array();
-      for (Index s : r.layout.selected) names.push_back(d.markers[std::size_t(s)]);
-      json per_region = json::array();
-      for (std::size_t g = 0; g < d.regions.size(); ++g)
-        per_region.push_back({{"region", d.regions[g]},
-                              {"rmse_mm", r.linear.per_region[g].rmse_mm},
-                              {"rmse_mm_influence", r.influence.per_region[g].rmse_mm},
-                              {"p95_mm", r.linear.per_region[g].p95_mm},
-                              {"max_mm", r.linear.per_region[g].max_mm}});
-      json row = {{"method", r.method},
-                  {"count", Index(r.layout.selected.size())},
-                  {"requested", r.requested},
-                  {"markers", names},
-                  {"rmse_mm", r.linear.overall.rmse_mm},
-                  {"rmse_mm_influence", r.influence.overall.rmse_mm},
-                  {"mean_mm", r.linear.overall.mean_mm},
-                  {"p95_mm", r.linear.overall.p95_mm},
-                  {"max_mm", r.linear.overall.max_mm},
-                  {"influence", stats_json(r.influence.overall)},
-                  {"per_region", per_region}};
-      // What the method reports of its choice, then what the comparison adds.
-      for (const auto& [key, value] : r.layout.details) row[key] = value;
-      for (const auto& [key, value] : r.layout.flags) row[key] = value;
-      if (!r.layout.note.empty()) row["note"] = r.layout.note;
-      if (r.method == "random")
-        row.update({{"draws", r.draws},
-                    {"seed", a.seed},
-                    {"statistic", "every statistic (per region too) is the mean over the draws; markers = the first draw's"},
-                    {"rmse_mm_sd", r.rmse_sd},
-                    {"rmse_mm_influence_sd", r.rmse_influence_sd},
-                    {"rmse_mm_draws", r.rmse_draws}});
-      if (r.method == "greedy") row["symmetric"] = settings.greedy.symmetric;
-      if (r.honours_constraints)
-        row.update({{"symmetric", constraints.symmetric},
-                    {"one_per_region", constraints.one_per_region},
-                    {"fixed", constraints.fixed_names},
-                    {"forbidden", constraints.forbidden_names}});
-      if (r.requested == 0) row.update(target_json);
-      if (r.nested_rmse >= 0) {
-        json layouts = json::array();
-        for (const auto& l : r.nested_layouts) {
-          json names = json::array();
-          for (Index j : l) names.push_back(d.markers[std::size_t(j)]);
-          layouts.push_back(names);
-        }
-        row["rmse_mm_nested"] = r.nested_rmse;
-        row["rmse_mm_influence_nested"] = r.nested_rmse_influence;
-        if (r.method != "random") row["nested_layouts"] = layouts;
-      }
-      results.push_back(std::move(row));
-    }
-    j["results"] = results;
-    if (a.nested) {
-      json rec = json::array();
-      for (const auto& r : recommended) rec.push_back({{"K", r.k}, {"method", r.method}, {"rmse_mm_nested", r.rmse_mm_nested}});
-      j["recommended"] = rec;
-    }
+    j["results"] = optimark::io::evaluation_rows_to_json(run, d, a.seed, target_json);
+    if (a.nested) j["recommended"] = optimark::io::recommendations_to_json(recommended);
     write_output(log, a.json_out, j.dump(2) + "\n");
   }
   if (!a.svg_out.empty()) {

@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <optimark/eval/comparison.hpp>
+#include <optimark/eval/evaluation.hpp>
 #include <optimark/eval/registry.hpp>
 
 #include <algorithm>
@@ -301,5 +302,63 @@ TEST_SUITE("eval") {
     CHECK_FALSE(make_method("random")->looks_at_motion());
     CHECK(make_method("variance")->honours_constraints());
     CHECK_FALSE(make_method("kmedoids")->honours_constraints());
+  }
+
+  TEST_CASE("evaluate_methods: each method's own comparison rows, K-major, its refusals first") {
+    const Capture c = combination_capture(300, 6, 5, 0.4);
+    const RegionMap regions = RegionMap::single(c);
+    const EvaluationData d = test_data(c);
+    EvaluationRequest q;
+    q.methods = {"qr", "random", "variance"};
+    q.counts = {3, 2};
+    q.draws = 2;
+    q.seed = 7;
+    q.nested = true;
+    const EvaluationRun run = evaluate_methods(c, regions, d, q);
+    // The definition: each method through MethodComparison alone, then interleaved by K.
+    const MethodComparison cmp(d, true);
+    const std::vector<MethodRow> qr = cmp.run(QrMethod(), {3, 2});
+    std::vector<std::unique_ptr<LayoutMethod>> draws;
+    draws.push_back(std::make_unique<RandomMethod>(7));
+    draws.push_back(std::make_unique<RandomMethod>(8));
+    const std::vector<MethodRow> random = cmp.run_draws(draws, {3, 2});
+    const std::vector<MethodRow> variance = cmp.run(VarianceMethod(), {3, 2}, run.constraints);
+    const std::vector<const MethodRow*> want = {&qr[0], &random[0], &variance[0], &qr[1], &random[1], &variance[1]};
+    REQUIRE(run.rows.size() == want.size());
+    for (std::size_t i = 0; i < want.size(); ++i) {
+      CAPTURE(i);
+      CHECK(run.rows[i].method == want[i]->method);
+      CHECK(run.rows[i].requested == want[i]->requested);
+      CHECK(run.rows[i].layout.selected == want[i]->layout.selected);
+      CHECK(run.rows[i].linear.overall.rmse_mm == want[i]->linear.overall.rmse_mm);
+      CHECK(run.rows[i].nested_rmse == want[i]->nested_rmse);
+    }
+    // The recommendation: per K, the least nested error among the rows.
+    REQUIRE(run.recommended.size() == 2);
+    for (std::size_t k = 0; k < 2; ++k) {
+      const MethodRow* best = want[3 * k];
+      for (std::size_t j = 3 * k; j < 3 * k + 3; ++j)
+        if (want[j]->nested_rmse < best->nested_rmse) best = want[j];
+      CHECK(run.recommended[k].method == best->method);
+      CHECK(run.recommended[k].k == q.counts[k]);
+    }
+    // Refused before any work.
+    EvaluationRequest bad = q;
+    bad.methods = {"qr", "magic"};
+    CHECK_THROWS_WITH_AS(evaluate_methods(c, regions, d, bad), doctest::Contains("[optimark.select.unknown_method]"),
+                         invalid_input);
+    bad = q;
+    bad.counts = {10};  // 9 markers
+    CHECK_THROWS_WITH_AS(evaluate_methods(c, regions, d, bad), doctest::Contains("[optimark.evaluate.count]"),
+                         invalid_input);
+    bad = q;
+    bad.methods = {"qr"};
+    bad.constraints.fixed_names = {c.marker_names[0]};
+    CHECK_THROWS_WITH_AS(evaluate_methods(c, regions, d, bad), doctest::Contains("[optimark.evaluate.constraints]"),
+                         invalid_input);
+    bad = q;
+    bad.draws = 0;
+    CHECK_THROWS_WITH_AS(evaluate_methods(c, regions, d, bad), doctest::Contains("[optimark.evaluate.draws]"),
+                         invalid_input);
   }
 }

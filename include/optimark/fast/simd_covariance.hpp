@@ -115,6 +115,21 @@ class SimdCovariance {
                                 std::to_string(ax.rows()) + "x" + std::to_string(ax.cols()) + ")");
     const Scalar* data[3] = {sample.axis[0].data(), sample.axis[1].data(), sample.axis[2].data()};
     const Index ld[3] = {n, n, n};
+    return fused_correlation(data, ld, n, m);
+  }
+
+  /// The same on three axis matrices read in place: axis a is column-major [n, m] at
+  /// data[a] with leading dimension ld[a] >= n (column j = marker j). A capture's positions
+  /// ([T, 3M], types.hpp) are such matrices: data[a] = positions.data() + a * T, ld = 3 T. No
+  /// missing samples (a NaN gives NaN correlations; sample_region drops frames with gaps).
+  template <typename Scalar>
+  AxisCorrelations<Scalar> fused_correlation(const Scalar* const data[3], const Index ld[3], Index n, Index m) {
+    check_scalar<Scalar>();
+    for (int a = 0; a < 3; ++a)
+      if (ld[a] < n)
+        throw invalid_input("simd_covariance.size", "SimdCovariance::fused_correlation: leading dimension " +
+                                                        std::to_string(ld[a]) + " below the " + std::to_string(n) +
+                                                        " frames");
     AxisCorrelations<Scalar> r;
     run(data, ld, 3, n, m, [&](auto& engine) {
       for (int a = 0; a < 3; ++a) engine.correlation(a, r[std::size_t(a)]);

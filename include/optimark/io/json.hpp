@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "../clean/stabilize.hpp"
 #include "../errors.hpp"
 #include "../layout.hpp"
 #include "../rig/mirror.hpp"
@@ -177,6 +178,18 @@ inline bool is_layout_report_key(const std::string& key) {
   return false;
 }
 }  // namespace detail
+
+/// The head stabilisation's report (clean/stabilize.hpp) as the "stabilization" section the
+/// layout and evaluation reports carry: {"markers", "automatic", "rest_frame",
+/// "rms_residual_mm", "max_residual_mm", "frames_unaligned"}.
+inline ordered_json stabilization_to_json(const StabilizeReport& r) {
+  return {{"markers", r.markers},
+          {"automatic", r.automatic},
+          {"rest_frame", r.rest_frame},
+          {"rms_residual_mm", r.rms_residual_mm},
+          {"max_residual_mm", r.max_residual_mm},
+          {"frames_unaligned", r.frames_unaligned}};
+}
 
 /// The report of a layout computed from `capture` (see the top of this header).
 inline LayoutReport layout_report(const LayoutResult& result, const Capture& capture,
