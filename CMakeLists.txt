@@ -18,6 +18,8 @@ option(OPTIMARK_BUILD_EXAMPLES "Build optimark's examples" ${PROJECT_IS_TOP_LEVE
 option(OPTIMARK_BUILD_APPS "Build the optimark command-line tool" ${PROJECT_IS_TOP_LEVEL})
 option(OPTIMARK_INSTALL "Generate optimark's install rules" ${PROJECT_IS_TOP_LEVEL})
 option(OPTIMARK_NATIVE "Compile our own tests, tools and benchmarks with -march=native" ON)
+option(OPTIMARK_BUILD_PYTHON "Build the Python module (python/) when pybind11 is found (Debian pybind11-dev)"
+       ${PROJECT_IS_TOP_LEVEL})
 option(OPTIMARK_BUILD_FUZZERS "Build the libFuzzer targets (clang only; see fuzz/README.md)" OFF)
 
 include(GNUInstallDirs)
@@ -73,6 +75,16 @@ endif()
 
 if(OPTIMARK_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+if(OPTIMARK_BUILD_PYTHON)
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(pybind11_FOUND AND Python3_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "optimark: pybind11 or the Python headers not found; the Python module is not built")
+  endif()
 endif()
 
 if(OPTIMARK_BUILD_FUZZERS)

@@ -1,0 +1,39 @@
+# The Python module (python/optimark: the package; optimark_module.cpp: its extension
+# optimark._optimark). Built into ${CMAKE_BINARY_DIR}/python, importable with
+#   PYTHONPATH=build/python python3 -c "import optimark"
+# and tested by pytest (python/tests, label python) through ctest.
+# NO_EXTRAS: no link-time optimisation. LTO re-decides inlining across the module, and with
+# it where GCC fuses multiply-adds, so the stabilisation's last bits (and a threshold printed
+# from them) differed from the tool's; without it the module's numbers are the tool's, byte
+# for byte (python/tests/test_layout.py), and the link is a minute shorter.
+pybind11_add_module(optimark_python MODULE NO_EXTRAS optimark_module.cpp)
+set_target_properties(optimark_python PROPERTIES OUTPUT_NAME _optimark
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/optimark)
+target_link_libraries(optimark_python PRIVATE optimark::optimark optimark_dev_flags nlohmann_json::nlohmann_json)
+# pybind11's own headers trip -Wpedantic in GCC 12; the module's code is ours, its warnings on.
+target_compile_options(optimark_python PRIVATE -Wno-pedantic)
+
+file(GLOB _py_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/optimark/*.py)
+foreach(f ${_py_sources})
+  get_filename_component(_name ${f} NAME)
+  configure_file(${f} ${CMAKE_BINARY_DIR}/python/optimark/${_name} COPYONLY)
+endforeach()
+
+if(OPTIMARK_BUILD_TESTS)
+  get_filename_component(_shared "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
+  add_test(NAME python.pytest
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set(_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OPTIMARK_SHARED_DIR=${_shared}")
+  set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 900
+    ENVIRONMENT "${_env};OPTIMARK_CLI=$<TARGET_FILE:optimark_cli>")
+  # The example script, quick: RMSE against K on a real take (skips without the data).
+  add_test(NAME python.example_rmse_vs_k
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/rmse_vs_k.py
+            --counts 4,8 --out ${CMAKE_CURRENT_BINARY_DIR}/rmse_vs_k)
+  set_tests_properties(python.example_rmse_vs_k PROPERTIES LABELS python ENVIRONMENT "${_env}")
+  # The Python benchmark's smoke run (its timings are not tests).
+  add_test(NAME python.bench_correlation_smoke
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/benchmarks/python/correlation.py --smoke)
+  set_tests_properties(python.bench_correlation_smoke PROPERTIES LABELS "python;benchmarks" ENVIRONMENT "${_env}")
+
+endif()
