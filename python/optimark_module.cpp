@@ -170,8 +170,11 @@ std::shared_ptr<PyCapture> to_capture(const py::array& positions, const std::opt
   c.marker_names = names ? *names : default_names(m);
   c.frame_rate = rate;
   c.source = source;
-  copy_into(positions, c);
-  optimark::validate_capture(c);
+  {
+    py::gil_scoped_release release;  // the copy of a large capture takes a while
+    copy_into(positions, c);
+    optimark::validate_capture(c);
+  }
   return owner;
 }
 

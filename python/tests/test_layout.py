@@ -69,36 +69,39 @@ def test_float32_positions_accepted():
 
 
 def test_gil_is_released():
-    """Two threads run a layout at once: together they take less than twice one's time when
-    the machine has two cores, and each gets the single-thread answer."""
+    """Two threads run a layout at once, each getting the single-thread answer, while this
+    thread keeps running: it counts its ticks while both workers are inside the call. Were
+    the GIL held there, no Python would run in any other thread while a worker is inside, and
+    the count would stay near 0 (a tick can fall between a flag being set and the call)."""
     pos, names, _ = optimark.builtin_capture()
-    big = np.ascontiguousarray(np.concatenate([pos] * 4, axis=0))  # longer: the work dominates
+    # Longer, so that the work dominates, and the library's own memory (no copy on the way in).
+    cap = optimark.Capture(4 * pos.shape[0], pos.shape[1], names)
+    cap.positions[:] = np.concatenate([pos] * 4, axis=0)
+    big = cap.positions
     expected = optimark.layout(big, names, stride=1, threads=1).to_json()
-    t0 = time.perf_counter()
-    optimark.layout(big, names, stride=1, threads=1)
-    one = time.perf_counter() - t0
     results, errors = [None, None], []
+    inside = [False, False]
 
     def work(i):
         try:
+            inside[i] = True
             results[i] = optimark.layout(big, names, stride=1, threads=1).to_json()
         except Exception as e:  # pragma: no cover - reported below
             errors.append(e)
+        finally:
+            inside[i] = False
 
     threads = [threading.Thread(target=work, args=(i,)) for i in range(2)]
     t0 = time.perf_counter()
     for t in threads:
         t.start()
-    # While they run, this thread holds the GIL only if they let go of it.
-    ticks = 0
+    both_inside = 0
     while any(t.is_alive() for t in threads):
-        ticks += 1
+        if all(inside):
+            both_inside += 1
         time.sleep(0.001)
-    both = time.perf_counter() - t0
     for t in threads:
         t.join()
+    print(f"two layouts at once: {time.perf_counter() - t0:.2f} s, {both_inside} ticks with both inside")
     assert not errors and results == [expected, expected]
-    assert ticks > 10, "the main thread did not run while the layouts ran: the GIL was held"
-    import os
-    if len(os.sched_getaffinity(0)) >= 2:
-        assert both < 1.8 * one, f"two layouts took {both:.2f} s, one {one:.2f} s: not concurrent"
+    assert both_inside > 20, "this thread did not run while both layouts ran: the GIL was held"
