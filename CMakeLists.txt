@@ -80,10 +80,11 @@ endif()
 if(OPTIMARK_BUILD_PYTHON)
   find_package(Python3 COMPONENTS Interpreter Development.Module)
   find_package(pybind11 2.6 CONFIG QUIET)
-  if(pybind11_FOUND AND Python3_FOUND)
+  find_package(nlohmann_json 3.10 QUIET)  # the module writes the reports' JSON
+  if(pybind11_FOUND AND Python3_FOUND AND nlohmann_json_FOUND)
     add_subdirectory(python)
   else()
-    message(STATUS "optimark: pybind11 or the Python headers not found; the Python module is not built")
+    message(STATUS "optimark: pybind11, the Python headers or nlohmann-json not found; the Python module is not built")
   endif()
 endif()
 
