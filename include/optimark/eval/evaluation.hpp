@@ -71,9 +71,9 @@ struct EvaluationRun {
 /// Refuses a request before any work: unknown methods ("select.unknown_method"), no method or
 /// count ("evaluate.request"), a count above the evaluated markers ("evaluate.count"), fewer
 /// than one draw ("evaluate.draws"), fixed/forbidden markers without a method that honours
-/// them ("evaluate.constraints"), contradictory constraints (the optimiser's refusals).
-inline void check_request(const EvaluationData& d, const EvaluationRequest& q, const SelectionConstraints& c,
-                          const MethodSettings& settings) {
+/// them ("evaluate.constraints"), contradictory constraints (the optimiser's refusals). `run`
+/// comes from evaluation_setup: its constraints and settings are the ones checked.
+inline void check_request(const EvaluationData& d, const EvaluationRequest& q, const EvaluationRun& run) {
   if (q.methods.empty()) throw invalid_input("evaluate.request", "the request names no method");
   for (const auto& m : q.methods)
     if (std::find(method_names().begin(), method_names().end(), m) == method_names().end()) make_method(m);
@@ -84,11 +84,10 @@ inline void check_request(const EvaluationData& d, const EvaluationRequest& q, c
                                                 std::to_string(d.marker_count()) + " (the evaluated markers)");
   if (q.draws < 1) throw invalid_input("evaluate.draws", "random needs at least 1 draw, got " + std::to_string(q.draws));
   const auto has = [&](const char* name) { return std::find(q.methods.begin(), q.methods.end(), name) != q.methods.end(); };
-  const bool constrained = !c.fixed_names.empty() || !c.forbidden_names.empty();
-  if (constrained && !has("optimized") && !has("variance"))
+  if (run.constrained && !has("optimized") && !has("variance"))
     throw invalid_input("evaluate.constraints", "fixed and forbidden markers apply to the methods that honour them "
                                                 "(optimized, variance); name one of them");
-  if (has("optimized") || has("variance")) ConditionalVarianceSelector check(d, c, settings.variance);
+  if (has("optimized") || has("variance")) ConditionalVarianceSelector check(d, run.constraints, run.settings.variance);
 }
 
 /// The settings of the registry's methods for `capture` (prepared as `d`): the seed method's
@@ -127,7 +126,7 @@ inline EvaluationRun evaluation_setup(const Capture& capture, const RegionMap& r
 /// line before each piece of work (default none).
 inline void run_evaluation(EvaluationRun& run, const EvaluationData& d, const EvaluationRequest& q,
                            const std::function<void(const std::string&)>& progress = {}) {
-  check_request(d, q, run.constraints, run.settings);
+  check_request(d, q, run);
   MethodComparison cmp(d, q.nested);
   cmp.progress = progress;
   std::string counts;
