@@ -28,7 +28,9 @@ struct Log {
   void operator()(const char* format, A... args) const {
     if (quiet) return;
     std::fprintf(stderr, "optimark: ");
-    std::fprintf(stderr, format, args...);
+    // A message with no arguments is text, not a format: "%" in it stays "%".
+    if constexpr (sizeof...(A) == 0) std::fputs(format, stderr);
+    else std::fprintf(stderr, format, args...);
     std::fprintf(stderr, "\n");
   }
 };

@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "svd_instances.hpp"
 
 namespace optimark_cli {
 namespace {

@@ -10,6 +10,8 @@
 #include <optimark/svg/layout_svg.hpp>
 
 #include "cli.hpp"
+#include "svd_instances.hpp"
+#include "seed_layout.hpp"
 
 namespace optimark_cli {
 namespace {
@@ -24,20 +26,6 @@ struct LayoutArgs {
   int threads = 1;  // set by add_threads_option: all cores
   bool quiet = false, pairwise = false, mirror = false;
 };
-
-template <typename Scalar, typename Metric>
-optimark::LayoutResult run_layout(const optimark::Capture& c, const optimark::RegionMap& map,
-                                  const optimark::LayoutParameters& p, int threads) {
-  return optimark::LayoutOptimizer<Scalar, Metric>(p, {}, {}, optimark::SimdCovariance(threads)).run(c, map);
-}
-
-template <typename Scalar>
-optimark::LayoutResult run_metric(const std::string& metric, const optimark::Capture& c,
-                                  const optimark::RegionMap& map, const optimark::LayoutParameters& p, int threads) {
-  if (metric == "pearson-mean") return run_layout<Scalar, optimark::PearsonMean>(c, map, p, threads);
-  if (metric == "rv") return run_layout<Scalar, optimark::RvCoefficient>(c, map, p, threads);
-  return run_layout<Scalar, optimark::PearsonSum>(c, map, p, threads);
-}
 
 /// The symmetry plane for --mirror: from the midline markers (--midline, or the built-in
 /// capture's) when there are any, else from L/R name pairs when there are at least 3.
@@ -132,8 +120,7 @@ int run(const LayoutArgs& a) {
   std::string note;
   const optimark::LayoutResult result =
       a.method != "seed" ? chosen_layout(a, in, threads, log, note)
-      : a.scalar == "float" ? run_metric<float>(a.metric, in.capture, in.regions, p, threads)
-                            : run_metric<double>(a.metric, in.capture, in.regions, p, threads);
+                         : seed_layout(a.scalar, a.metric, in.capture, in.regions, p, threads);
 
   optimark::io::LayoutReportOptions report;
   std::vector<optimark::MirroredMarker> twins;

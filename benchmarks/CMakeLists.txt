@@ -12,7 +12,8 @@ find_path(OPTIMARK_OPENBLAS_INCLUDE_DIR cblas.h
           PATH_SUFFIXES x86_64-linux-gnu/openblas-pthread openblas-pthread openblas)
 if(OPTIMARK_OPENBLAS_LIBRARY AND OPTIMARK_OPENBLAS_INCLUDE_DIR)
   message(STATUS "bench_correlation: OpenBLAS ${OPTIMARK_OPENBLAS_LIBRARY}")
-  target_include_directories(bench_correlation PRIVATE ${OPTIMARK_OPENBLAS_INCLUDE_DIR})
+  # SYSTEM: its cblas.h uses C99 _Complex, which clang flags under -Wpedantic.
+  target_include_directories(bench_correlation SYSTEM PRIVATE ${OPTIMARK_OPENBLAS_INCLUDE_DIR})
   target_link_libraries(bench_correlation PRIVATE ${OPTIMARK_OPENBLAS_LIBRARY})
   target_compile_definitions(bench_correlation PRIVATE OPTIMARK_HAVE_OPENBLAS=1)
 else()

@@ -70,7 +70,6 @@ optimark::RegionSample<Scalar> make_sample(optimark::Index m, optimark::Index n)
 /// Centre once into a kept workspace, then C = Xc^T Xc / N as a general product (both
 /// triangles computed).
 struct EigenGemmCovariance {
-  static constexpr const char* name = "eigen-gemm";
   template <typename Derived>
   void compute(const Eigen::MatrixBase<Derived>& X, optimark::Matrix<typename Derived::Scalar>& C) {
     using Scalar = typename Derived::Scalar;
@@ -93,7 +92,6 @@ struct EigenGemmCovariance {
 #ifdef OPTIMARK_HAVE_OPENBLAS
 /// Centre once, then cblas_?syrk (upper triangle), mirrored. One OpenBLAS thread.
 struct OpenBlasCovariance {
-  static constexpr const char* name = "openblas-syrk";
   template <typename Derived>
   void compute(const Eigen::MatrixBase<Derived>& X, optimark::Matrix<typename Derived::Scalar>& C) {
     using Scalar = typename Derived::Scalar;

@@ -179,7 +179,9 @@ TEST_SUITE("stabilize") {
       if (path.empty()) break;
       captures.emplace_back(take, optimark::io::read_maya_ascii(path.string()).capture);
     }
-    for (const auto& [name, c] : captures) {
+    for (const auto& take : captures) {
+      const std::string& name = take.first;  // not a structured binding: clang 14 cannot capture one
+      const optimark::Capture& c = take.second;
       CAPTURE(name);
       optimark::StabilizeOptions all, near;
       all.neighbours = 0;

@@ -14,6 +14,24 @@ add_test(NAME packaging.find_package
 set_tests_properties(packaging.find_package PROPERTIES FIXTURES_REQUIRED optimark_installed
   LABELS packaging)
 
+# The build uses clang when it is installed (scripts/setup: it compiles this library in about
+# 60 % of GCC's time); downstream projects also build with GCC, so the same consumer, which
+# includes every public header through optimark.hpp, is built with g++ too.
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  find_program(OPTIMARK_GCC_CXX NAMES g++ DOC "GCC, for the packaging consumer built with it")
+  if(OPTIMARK_GCC_CXX)
+    add_test(NAME packaging.find_package_gcc
+      COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test
+        ${CMAKE_CURRENT_SOURCE_DIR}/find_package ${_pkg}/find_package_gcc
+        --build-generator ${CMAKE_GENERATOR}
+        --build-options -DCMAKE_PREFIX_PATH=${_pkg}/prefix -DCMAKE_CXX_COMPILER=${OPTIMARK_GCC_CXX}
+                        -DCMAKE_CXX_FLAGS=-Wall\ -Wextra\ -Werror
+        --test-command consumer)
+    set_tests_properties(packaging.find_package_gcc PROPERTIES FIXTURES_REQUIRED optimark_installed
+      LABELS packaging)
+  endif()
+endif()
+
 add_test(NAME packaging.add_subdirectory
   COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test
     ${CMAKE_CURRENT_SOURCE_DIR}/add_subdirectory ${_pkg}/add_subdirectory
@@ -26,8 +44,8 @@ set_tests_properties(packaging.add_subdirectory PROPERTIES LABELS packaging)
 # header includes a later stage's (check_stages.py; the stage order is optimark.hpp's).
 # Compiled with clang when it is installed: it parses these Eigen-heavy headers several times
 # faster than GCC (the whole set: 165 s of CPU against 1800 s), and with the same libstdc++ it
-# proves the same thing, that each header includes what it uses. GCC compiles every header in
-# the build itself (optimark.hpp, the tests).
+# proves the same thing, that each header includes what it uses. GCC compiles every header
+# through optimark.hpp in packaging.find_package_gcc (or in the whole build, when it is GCC's).
 get_target_property(_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 find_program(OPTIMARK_HYGIENE_CXX NAMES clang++ clang++-14 DOC "compiler of the header-alone tests")
 if(NOT OPTIMARK_HYGIENE_CXX)
