@@ -121,10 +121,9 @@ struct OpenBlasCovariance {
 #endif
 
 template <typename Scalar, typename Kernel>
-void run(benchmark::State& state) {
+void run(benchmark::State& state, Kernel kernel = Kernel()) {
   const optimark::Index m = state.range(0), n = state.range(1);
   const auto sample = make_sample<Scalar>(m, n);
-  Kernel kernel;
   for (auto _ : state) {
     auto r = optimark::pearson_per_axis(sample, kernel);
     benchmark::DoNotOptimize(r[0].data());
@@ -164,6 +163,14 @@ void BM_CorrelationOpenBLAS(benchmark::State& state) {
 template <typename Scalar>
 void BM_CorrelationOptimized(benchmark::State& state) {
   run<Scalar, optimark::SimdCovariance>(state);
+}
+
+/// The optimised kernel with a team of state.range(2) threads (`--threads` of the tool), timed
+/// on the wall clock: the team's threads are not the caller's CPU time. The row with 1 thread
+/// is the baseline of the same binary (goal: 2 threads >= 1.8x one at 2048 x 6000).
+template <typename Scalar>
+void BM_CorrelationOptimizedThreads(benchmark::State& state) {
+  run<Scalar>(state, optimark::SimdCovariance(int(state.range(2))));
 }
 
 /// LayoutOptimizer's whole run (sample, correlate, cluster) with kernel `Kernel`, on one region
@@ -229,6 +236,12 @@ BENCHMARK_TEMPLATE(BM_CorrelationOpenBLAS, float)->Apply(shapes);
 #endif
 BENCHMARK_TEMPLATE(BM_CorrelationOptimized, double)->Apply(shapes);
 BENCHMARK_TEMPLATE(BM_CorrelationOptimized, float)->Apply(shapes);
+BENCHMARK_TEMPLATE(BM_CorrelationOptimizedThreads, double)
+    ->ArgNames({"markers", "frames", "threads"})
+    ->Args({25, 600, 2})  // smoke size
+    ->ArgsProduct({{141, 2048}, {6000}, {1, 2}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_LayoutOptimizer, optimark::RankUpdateCovariance)
     ->ArgNames({"markers", "frames"})
     ->Args({25, 600})  // smoke size

@@ -38,6 +38,14 @@ foreach(suite core fast clean rig eval io svg synth hardening)
   list(APPEND _library_sources ${_sources})
 endforeach()
 optimark_add_test_binary(optimark_tests library 300 ${_library_sources})
+# Unity files of 8 test files each: every test file compiles the library code it calls, and
+# most call the same (captures, layouts, the evaluation); compiled together, that code compiles
+# once per unity file. Four of them keep both cores of a 2-core machine busy. A developer
+# editing one test file may prefer -DOPTIMARK_UNITY_TESTS=OFF (one object per file).
+option(OPTIMARK_UNITY_TESTS "Build the library's tests as unity files of 8 test files" ON)
+if(OPTIMARK_UNITY_TESTS)
+  set_target_properties(optimark_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+endif()
 
 file(GLOB _cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 optimark_add_test_binary(optimark_tests_cli cli 900 ${_cli_sources})
