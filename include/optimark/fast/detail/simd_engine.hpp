@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <cstddef>
@@ -20,29 +21,49 @@ namespace optimark {
 namespace detail {
 namespace simd {
 
-/// A reusable barrier for a fixed team (C++17 has no std::barrier).
+/// A reusable barrier for a fixed team (C++17 has no std::barrier). The sweep meets it twice
+/// per block of frames and axis (144 times a call at 6000 frames): a waiter spins on the
+/// generation for a few microseconds before it sleeps on the condition variable, because a
+/// sleep and wake-up per meeting cost more than the block's work at face sizes (measured,
+/// BM_CorrelationOptimizedThreads at 141 x 6000: 2 threads took 6.5 ms against 5.4 ms for one
+/// with a sleeping barrier).
 class Barrier {
  public:
   explicit Barrier(int count) : count_(count) {}
   void wait() {
     if (count_ <= 1) return;
-    std::unique_lock<std::mutex> lock(mutex_);
-    const std::size_t generation = generation_;
-    if (++waiting_ == count_) {
-      waiting_ = 0;
-      ++generation_;
+    const std::size_t generation = generation_.load(std::memory_order_acquire);
+    if (waiting_.fetch_add(1, std::memory_order_acq_rel) + 1 == count_) {
+      waiting_.store(0, std::memory_order_relaxed);  // before the release below: the next round starts at 0
+      {
+        std::lock_guard<std::mutex> lock(mutex_);  // a sleeper checks the generation under it: no lost wake-up
+        generation_.fetch_add(1, std::memory_order_release);
+      }
       cv_.notify_all();
-    } else {
-      cv_.wait(lock, [&] { return generation_ != generation; });
+      return;
     }
+    for (int i = 0; i < spin_limit; ++i) {
+      if (generation_.load(std::memory_order_acquire) != generation) return;
+      pause();
+    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait(lock, [&] { return generation_.load(std::memory_order_acquire) != generation; });
   }
 
  private:
+  static constexpr int spin_limit = 1 << 14;  // ~ tens of microseconds of pause instructions
+  static void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+    __builtin_ia32_pause();
+#else
+    std::this_thread::yield();
+#endif
+  }
   std::mutex mutex_;
   std::condition_variable cv_;
-  int count_;
-  int waiting_ = 0;
-  std::size_t generation_ = 0;
+  const int count_;
+  std::atomic<int> waiting_{0};
+  std::atomic<std::size_t> generation_{0};
 };
 
 /// Runs body(thread_index) on `threads` threads (the caller is thread 0) and joins them.
