@@ -23,7 +23,7 @@ namespace simd {
 
 /// A reusable barrier for a fixed team (C++17 has no std::barrier). The sweep meets it twice
 /// per block of frames and axis (144 times a call at 6000 frames): a waiter spins on the
-/// generation for a few microseconds before it sleeps on the condition variable, because a
+/// generation (up to 2^14 pause instructions, a fraction of a millisecond) before it sleeps on the condition variable, because a
 /// sleep and wake-up per meeting cost more than the block's work at face sizes (measured,
 /// BM_CorrelationOptimizedThreads at 141 x 6000: 2 threads took 6.5 ms against 5.4 ms for one
 /// with a sleeping barrier).
@@ -51,7 +51,7 @@ class Barrier {
   }
 
  private:
-  static constexpr int spin_limit = 1 << 14;  // ~ tens of microseconds of pause instructions
+  static constexpr int spin_limit = 1 << 14;  // pause rounds before sleeping
   static void pause() {
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
