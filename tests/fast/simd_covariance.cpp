@@ -170,6 +170,34 @@ TEST_SUITE("simd_covariance") {
     }
   }
 
+  TEST_CASE_TEMPLATE("the blocked finalisation on a team: covariance and correlation above 512 markers", Scalar, double, float) {
+    // From 512 markers the results are written by the sweep's team in blocks of 8 rows (and
+    // advised into huge pages): both triangles, every entry, equal to one thread's bitwise and
+    // to the naive definition; m = 517 leaves partial blocks and a partial column tile.
+    const Index m = 517;
+    const auto s = random_sample<Scalar>(301, m, 250.0, 5);
+    for (Isa isa : isas()) {
+      CAPTURE(optimark::simd::isa_name(isa));
+      optimark::Matrix<Scalar> ref, c1, c2;
+      optimark::NaiveCovariance().compute(s.axis[1], ref);
+      optimark::SimdCovariance one(1, optimark::Accumulation::native, isa), two(2, optimark::Accumulation::native, isa);
+      one.compute(s.axis[1], c1);
+      two.compute(s.axis[1], c2);
+      CHECK(c1 == c2);
+      CHECK(c1 == c1.transpose());
+      const double scale = double(ref.cwiseAbs().maxCoeff());
+      CHECK(double((c1 - ref).cwiseAbs().maxCoeff()) / scale <= (std::is_same<Scalar, double>::value ? 1e-12 : 1e-5));
+      const auto r1 = optimark::pearson_per_axis(s, one), r2 = optimark::pearson_per_axis(s, two);
+      const auto rr = optimark::pearson_per_axis(s, optimark::NaiveCovariance());
+      for (std::size_t a = 0; a < 3; ++a) {
+        CHECK(r1[a] == r2[a]);
+        CHECK(r1[a] == r1[a].transpose());
+        CHECK(r1[a].diagonal().isOnes());
+      }
+      CHECK(max_error(r1, rr) <= (std::is_same<Scalar, double>::value ? 1e-10 : 2e-4));
+    }
+  }
+
   TEST_CASE("workspace reuse across sizes gives the same results as a fresh kernel") {
     optimark::SimdCovariance reused;
     for (Index m : {141, 7, 300, 1}) {

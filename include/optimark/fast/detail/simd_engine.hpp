@@ -17,6 +17,10 @@
 
 #include "simd_kernels.hpp"
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 namespace optimark {
 namespace detail {
 namespace simd {
@@ -65,6 +69,25 @@ class Barrier {
   std::atomic<int> waiting_{0};
   std::atomic<std::size_t> generation_{0};
 };
+
+/// Asks Linux for transparent huge pages on the not yet touched storage of a large result (a
+/// hint: where it is refused or unsupported nothing changes). Why: a correlation returns new
+/// matrices, and their first touch in 4 KiB pages is one page fault per 512 doubles. At 2048
+/// markers the three results are 96 MiB, 24,576 faults; on the 2-core VM of the README a fault
+/// costs about 11 us (a fresh 400 MB memset ran at 0.36 GB/s against 22 GB/s for touched
+/// memory), so the faults took longer than the products at 2048 x 600.
+inline void advise_huge_pages(void* data, std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t huge = std::uintptr_t(2) << 20;
+  if (bytes < 4 * huge) return;
+  const std::uintptr_t p = reinterpret_cast<std::uintptr_t>(data);
+  const std::uintptr_t b = (p + huge - 1) & ~(huge - 1), e = (p + bytes) & ~(huge - 1);
+  if (e > b) (void)madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);
+#else
+  (void)data;
+  (void)bytes;
+#endif
+}
 
 /// Runs body(thread_index) on `threads` threads (the caller is thread 0) and joins them.
 template <typename Body>
@@ -116,7 +139,7 @@ class Engine {
   template <typename Src>
   void sweep(const Src* const* data, const Index* ld, int axes, Index n, Index m, Isa isa, int threads) {
     ks_ = kernel_set<T>(isa);
-    n_ = n, m_ = m, axes_ = axes;
+    n_ = n, m_ = m, axes_ = axes, threads_ = std::max(1, threads);
     const int W = ks_.W, MR = ks_.MR, NC = ks_.NC;
     const Index mp = (m + NC - 1) / NC * NC, panels = mp / W, nct = mp / NC;
     const Index kc_max = std::max<Index>(8, block_frames);
@@ -181,7 +204,14 @@ class Engine {
                 // to zeros, sum 0, never non-zero), so it too takes the vector packer.
                 for (int c = 0; c < W; ++c)
                   if (col[c] == nullptr) col[c] = zeros;
-                ks_.pack_same(col, sh, kc, dst, su, nz);
+                // The packer prefetches the next panel's columns as it goes (see pack_same).
+                const Src* ahead[16];
+                if (p + 1 < p1)
+                  for (int c = 0; c < W; ++c) {
+                    const Index j = (p + 1) * W + c;
+                    ahead[c] = j < m ? data[a] + j * ld[a] + t0 : zeros;
+                  }
+                ks_.pack_same(col, sh, kc, dst, su, nz, p + 1 < p1 ? ahead : nullptr);
                 continue;
               }
             }
@@ -199,10 +229,11 @@ class Engine {
               // Rows at or past j0 + NC - W see only the tile's last W columns on or above the
               // diagonal (a tenth of the work at m = 141 lies in such half tiles).
               const Index tail_from = ks_.kernel_tail ? c * NC + NC - W : rows;
-              for (Index i0 = r0; i0 < r1; i0 += MR)
+              for (Index i0 = r0; i0 < r1; i0 += MR) {
                 (i0 >= tail_from ? ks_.kernel_tail : ks_.kernel)(
                     packed + std::size_t(i0 / W) * ps + std::size_t(i0 % W), cp, ps, kc,
                     tile + std::size_t(i0) * std::size_t(NC));
+              }
             }
           barrier.wait();
         }
@@ -214,9 +245,8 @@ class Engine {
   template <typename Scalar>
   void covariance(int a, Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& C) const {
     C.resize(m_, m_);
-    const double n = double(n_);
-    for_upper(a, [&](Index i, Index j, double cov) { C(i, j) = Scalar(cov); }, n);
-    mirror_upper(C);
+    advise_huge_pages(C.data(), std::size_t(C.size()) * sizeof(Scalar));
+    finalise(a, C, [](Index, Index, double cov) { return Scalar(cov); });
   }
 
   /// Pearson correlation of axis a with the zero-variance rule (a column whose samples are all
@@ -224,6 +254,7 @@ class Engine {
   template <typename Scalar>
   void correlation(int a, Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& R) const {
     R.resize(m_, m_);
+    advise_huge_pages(R.data(), std::size_t(R.size()) * sizeof(Scalar));
     const double n = double(n_);
     inv_.resize(std::size_t(m_));
     for (Index j = 0; j < m_; ++j) {
@@ -231,42 +262,70 @@ class Engine {
       inv_[std::size_t(j)] = (!nonzero_[a][std::size_t(j)] || !(v > 0)) ? 0.0 : 1.0 / std::sqrt(v);
     }
     const double* inv = inv_.data();
-    for_upper(a, [&](Index i, Index j, double cov) {
-      R(i, j) = i == j ? Scalar(1) : Scalar(std::clamp(cov * inv[i] * inv[j], -1.0, 1.0));
-    }, n);
-    mirror_upper(R);
+    finalise(a, R, [inv](Index i, Index j, double cov) {
+      return i == j ? Scalar(1) : Scalar(std::clamp(cov * inv[i] * inv[j], -1.0, 1.0));
+    });
   }
 
   const unsigned char* nonzero(int a) const { return nonzero_[a].data(); }
 
  private:
-  /// Calls f(i, j, cov_ij) for every i <= j < m in the tile store's order: column tile by
-  /// column tile, row by row, so the tile store is read contiguously and each of the NC
-  /// output columns is written sequentially (a naive j-then-i walk with an integer division
-  /// per entry took a tenth of the whole call at m = 2048).
-  template <typename F>
-  void for_upper(int a, F&& f, double n) const {
-    const Index NC = ks_.NC;
+  /// Writes both triangles of the m x m column-major `out`: out(i, j) = out(j, i) =
+  /// value(i, j, cov_ij) for i <= j, cov_ij = (S_ij - u_i u_j / n) / n.
+  ///
+  /// Why blocked: the tile store holds S by rows of NC columns, `out` is column-major. Written
+  /// entry by entry in either order, one side strides by m: at m = 2048 that is 16 KiB, so the
+  /// 16 (or 32) lines in flight all fall into one set of the L1 cache, more than its ways, and
+  /// every store missed (the old row-by-row pass plus a 32 x 32 mirror took 35 % of the call
+  /// at 2048 x 600, three times the products' share; perf, BM_CorrelationOptimized). Here 8 rows
+  /// x NC columns of a tile are evaluated into a small block, then written as NC column
+  /// segments of 8 (the upper triangle) and 8 column segments of NC (the lower): whole lines.
+  /// Column tiles are shared out over the sweep's team by their size (each entry is computed
+  /// by the same expression on any thread, so the output does not depend on the team). Small
+  /// matrices stay on the calling thread: starting a team costs more than they do.
+  template <typename Mat, typename Value>
+  void finalise(int a, Mat& out, Value&& value) const {
+    using Scalar = typename Mat::Scalar;
+    const Index NC = ks_.NC, m = m_, nct = (m + NC - 1) / NC;
+    const double n = double(n_);
     const double* u = sums_[a].data();
-    for (Index c = 0; c * NC < m_; ++c) {
-      const double* tile = tiles_[a].data() + offsets_[std::size_t(c)];
-      const Index j0 = c * NC, j1 = std::min(m_, j0 + NC);
-      for (Index i = 0; i < j1; ++i) {
-        const double* row = tile + std::size_t(i) * std::size_t(NC);
-        for (Index j = std::max(i, j0); j < j1; ++j) f(i, j, (row[j - j0] - u[i] * u[j] / n) / n);
+    const double* tiles = tiles_[a].data();
+    Scalar* o = out.data();
+    constexpr Index max_nc = 32;
+    const int team = m >= 512 ? int(std::max<Index>(1, std::min<Index>(threads_, nct))) : 1;
+    std::vector<Index> begin(std::size_t(team) + 1, nct);
+    {
+      const double total = double(offsets_[std::size_t(nct)]);
+      Index c = 0;
+      for (int th = 0; th < team; ++th) {
+        begin[std::size_t(th)] = c;
+        while (c < nct && double(offsets_[std::size_t(c) + 1]) <= total * (th + 1) / team + 0.5) ++c;
       }
+      begin[std::size_t(team)] = nct;
     }
-  }
-
-  /// Copies the upper triangle into the lower in 32 x 32 blocks (a column-by-column mirror
-  /// writes across m cache lines per column).
-  template <typename Mat>
-  static void mirror_upper(Mat& R) {
-    const Index m = R.rows(), B = 32;
-    for (Index jb = 0; jb < m; jb += B)
-      for (Index ib = 0; ib <= jb; ib += B)
-        for (Index j = jb; j < std::min(m, jb + B); ++j)
-          for (Index i = ib; i < std::min(j, ib + B); ++i) R(j, i) = R(i, j);
+    run_team(team, [&](int th) {
+      Scalar block[8][max_nc];
+      for (Index c = begin[std::size_t(th)]; c < begin[std::size_t(th) + 1]; ++c) {
+        const double* tile = tiles + offsets_[std::size_t(c)];
+        const Index j0 = c * NC, j1 = std::min(m, j0 + NC);
+        for (Index i0 = 0; i0 < j1; i0 += 8) {
+          const Index i1 = std::min(i0 + 8, j1);
+          for (Index i = i0; i < i1; ++i) {
+            const double* row = tile + std::size_t(i) * std::size_t(NC);
+            for (Index j = std::max(i, j0); j < j1; ++j)
+              block[i - i0][j - j0] = value(i, j, (row[j - j0] - u[i] * u[j] / n) / n);
+          }
+          for (Index j = std::max(i0, j0); j < j1; ++j) {  // upper: out(i0 .. min(i1, j + 1), j)
+            Scalar* col = o + std::size_t(j) * std::size_t(m);
+            for (Index i = i0, ie = std::min(i1, j + 1); i < ie; ++i) col[i] = block[i - i0][j - j0];
+          }
+          for (Index i = i0; i < i1; ++i) {  // lower: out(max(i + 1, j0) .. j1, i)
+            Scalar* col = o + std::size_t(i) * std::size_t(m);
+            for (Index j = std::max(i + 1, j0); j < j1; ++j) col[j] = block[i - i0][j - j0];
+          }
+        }
+      }
+    });
   }
 
   double cov(int a, Index i, Index j, double n) const {  // i <= j
@@ -278,6 +337,7 @@ class Engine {
   KernelSet<T> ks_;
   Index n_ = 0, m_ = 0;
   int axes_ = 0;
+  int threads_ = 1;                       // the sweep's thread count, reused by finalise
   AlignedBuffer<T> packed_;               // panels x KC x W, one axis at a time
   AlignedBuffer<T> zeros_;                // KC zeros, the source of padding columns
   std::vector<double> tiles_[3];          // per axis, upper-triangle tiles of S

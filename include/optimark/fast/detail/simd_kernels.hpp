@@ -115,6 +115,23 @@ inline void micro_kernel_generic(const T* rp, const T* cp, std::size_t ps, Index
     for (int q = 0; q < NC; ++q) tile[r * NC + q] += double(acc[r][q]);
 }
 
+/// Prefetches frame t of each of N columns (one cache line each) for a packer: the packers
+/// read 8 or 16 columns kc frames long, streams too short and too many for the hardware
+/// prefetcher to ramp up on, and waited on the loads (perf annotate at 141 x 6000: most of
+/// the packing's samples sat on its loads; the packing was 21 % of the call). Prefetching the
+/// next panel's columns while packing this one hides that latency behind this panel's work;
+/// prefetching the next phase's columns during the micro-kernels instead was slower (5.9 against
+/// 5.4 ms: the lines landed in L1, beside the kernels' operands).
+template <int N, typename T>
+inline void prefetch_ahead(const T* const* ahead, Index t) {
+#if defined(__GNUC__)
+  for (int c = 0; c < N; ++c) __builtin_prefetch(ahead[c] + t, 0, 3);
+#else
+  (void)ahead;
+  (void)t;
+#endif
+}
+
 #if OPTIMARK_SIMD_X86
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
@@ -216,15 +233,17 @@ OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_tail(const typename L::T*
 
 /// Packs a full panel of 8 double columns: 8x8 blocks transposed in registers (24 shuffles
 /// per 64 values), shifted, summed, non-zero flags as masks. Frames past the last multiple of
-/// 8 go through the portable loop.
+/// 8 go through the portable loop. `ahead` (or null): the next panel's 8 columns at the same
+/// frames, prefetched one line per column per 8 frames (see prefetch_ahead).
 OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_d(const double* const* col, const double* shift,
                                                        Index kc, double* dst, double* sums,
-                                                       unsigned char* nonzero) {
+                                                       unsigned char* nonzero, const double* const* ahead) {
   const __m512d sh = _mm512_loadu_pd(shift);
   __m512d sum = _mm512_setzero_pd();
   __mmask8 nz = 0;
   const Index k8 = kc - kc % 8;
   for (Index t = 0; t < k8; t += 8) {
+    if (ahead) prefetch_ahead<8>(ahead, t);
     const __m512d r0 = _mm512_loadu_pd(col[0] + t), r1 = _mm512_loadu_pd(col[1] + t);
     const __m512d r2 = _mm512_loadu_pd(col[2] + t), r3 = _mm512_loadu_pd(col[3] + t);
     const __m512d r4 = _mm512_loadu_pd(col[4] + t), r5 = _mm512_loadu_pd(col[5] + t);
@@ -281,12 +300,14 @@ OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_d(const double* const* col,
 /// blocks transposed in registers; sums in double, non-zero flags as masks.
 template <int W>
 OPTIMARK_TARGET_AVX2 inline void pack8_avx_f(const float* const* col, const float* shift, Index kc,
-                                             float* dst, double* sums, unsigned char* nonzero) {
+                                             float* dst, double* sums, unsigned char* nonzero,
+                                             const float* const* ahead) {
   const __m256 sh = _mm256_loadu_ps(shift);
   __m256d sum_lo = _mm256_setzero_pd(), sum_hi = sum_lo;
   int nz = 0;
   const Index k8 = kc - kc % 8;
   for (Index t = 0; t < k8; t += 8) {
+    if (ahead && t % 16 == 0) prefetch_ahead<8>(ahead, t);  // a line holds 16 floats
     __m256 r[8];
     for (int c = 0; c < 8; ++c) r[c] = _mm256_loadu_ps(col[c] + t);
     const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
@@ -329,16 +350,16 @@ OPTIMARK_TARGET_AVX2 inline void pack8_avx_f(const float* const* col, const floa
 /// Full panel of 16 float columns (AVX-512 float): two 8-column halves.
 OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_f(const float* const* col, const float* shift,
                                                        Index kc, float* dst, double* sums,
-                                                       unsigned char* nonzero) {
-  pack8_avx_f<16>(col, shift, kc, dst, sums, nonzero);
-  pack8_avx_f<16>(col + 8, shift + 8, kc, dst + 8, sums + 8, nonzero + 8);
+                                                       unsigned char* nonzero, const float* const* ahead) {
+  pack8_avx_f<16>(col, shift, kc, dst, sums, nonzero, ahead);
+  pack8_avx_f<16>(col + 8, shift + 8, kc, dst + 8, sums + 8, nonzero + 8, ahead ? ahead + 8 : nullptr);
 }
 
 /// Full panel of 8 float columns (AVX2 float).
 OPTIMARK_TARGET_AVX2 inline void pack_panel_avx2_f(const float* const* col, const float* shift,
                                                    Index kc, float* dst, double* sums,
-                                                   unsigned char* nonzero) {
-  pack8_avx_f<8>(col, shift, kc, dst, sums, nonzero);
+                                                   unsigned char* nonzero, const float* const* ahead) {
+  pack8_avx_f<8>(col, shift, kc, dst, sums, nonzero, ahead);
 }
 
 // ---- AVX2 + FMA --------------------------------------------------------------------------
@@ -406,7 +427,7 @@ struct KernelSet {
   /// lie wholly below the diagonal, i.e. i0 >= j0 + NC - W.
   void (*kernel_tail)(const T*, const T*, std::size_t, Index, double*) = nullptr;
   /// Full-panel packer from a T source; null = the portable loop.
-  void (*pack_same)(const T* const*, const T*, Index, T*, double*, unsigned char*) = nullptr;
+  void (*pack_same)(const T* const*, const T*, Index, T*, double*, unsigned char*, const T* const*) = nullptr;
 };
 
 template <typename T>
