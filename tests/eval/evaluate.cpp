@@ -279,9 +279,13 @@ TEST_SUITE("eval") {
     const NestedEvaluation r = nested_linear(d, per_fold);
     CHECK(asked == std::vector<Index>{0, 1, 2, 3, 4});
     double sse = 0;
+    REQUIRE(r.block_rmse.size() == std::size_t(p.folds));
     for (Index b = 0; b < p.folds; ++b) {
       CHECK(r.layouts[std::size_t(b)] == per_fold(b));
-      sse += definition_block_sse(d, r.layouts[std::size_t(b)], b, {b});
+      const double block = definition_block_sse(d, r.layouts[std::size_t(b)], b, {b});
+      sse += block;
+      // Each block's own RMSE: its 30 test frames, every marker.
+      CHECK(r.block_rmse[std::size_t(b)] == doctest::Approx(std::sqrt(block / double(30 * d.marker_count()))).epsilon(1e-8));
     }
     CHECK(r.rmse == doctest::Approx(std::sqrt(sse / double(d.frame_count() * d.marker_count()))).epsilon(1e-8));
     // The influence mapping, nested: a fixed layout and clusters give the plain error ...

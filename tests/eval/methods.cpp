@@ -240,6 +240,10 @@ TEST_SUITE("eval") {
     }
     CHECK(mean.nested_rmse == avg(a.nested_rmse, b.nested_rmse));
     CHECK(mean.nested_rmse_influence == avg(a.nested_rmse_influence, b.nested_rmse_influence));
+    REQUIRE(mean.nested_block_rmse.size() == 5);
+    REQUIRE(a.nested_block_rmse.size() == 5);
+    for (std::size_t blk = 0; blk < 5; ++blk)
+      CHECK(mean.nested_block_rmse[blk] == avg(a.nested_block_rmse[blk], b.nested_block_rmse[blk]));
     CHECK(mean.rmse_sd == doctest::Approx(std::abs(a.linear.overall.rmse_mm - b.linear.overall.rmse_mm) / std::sqrt(2.0)));
     // Random never looks at the motion: nested linear = plain.
     CHECK(a.nested_rmse == doctest::Approx(a.linear.overall.rmse_mm).epsilon(1e-9));

@@ -49,6 +49,7 @@ struct MethodRow {
   // nested (-1 when not asked): each fold's layout chosen without its block.
   double nested_rmse = -1, nested_rmse_influence = -1;
   std::vector<std::vector<Index>> nested_layouts;  // per block (run_draws: the first draw's)
+  std::vector<double> nested_block_rmse;           // per block, mm (run_draws: the mean over the draws)
 };
 
 /// Statistics averaged field by field (samples: the first's).
@@ -115,6 +116,11 @@ inline MethodRow mean_of_draws(const std::vector<MethodRow>& draws) {
   if (r.nested_rmse >= 0) {
     r.nested_rmse = mean(nl);
     r.nested_rmse_influence = mean(ni);
+    for (std::size_t b = 0; b < r.nested_block_rmse.size(); ++b) {
+      std::vector<double> v;
+      for (const MethodRow& d : draws) v.push_back(d.nested_block_rmse[b]);
+      r.nested_block_rmse[b] = mean(v);
+    }
   }
   return r;
 }
@@ -168,6 +174,7 @@ class MethodComparison {
           nested_linear(data_, [&](Index b) { return folds[std::size_t(b)][i].selected; }, &grams_);
       rows[i].nested_rmse = lin.rmse;
       rows[i].nested_layouts = lin.layouts;
+      rows[i].nested_block_rmse = lin.block_rmse;
       rows[i].nested_rmse_influence = nested_influence(data_, [&](Index b) { return folds[std::size_t(b)][i]; }).rmse;
     }
     return rows;

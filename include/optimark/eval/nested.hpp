@@ -65,6 +65,10 @@ inline EvaluationData training_data(const EvaluationData& d, Index b) {
 struct NestedEvaluation {
   double rmse = 0;                          // mm, over every block's test frames and every marker
   std::vector<std::vector<Index>> layouts;  // per block: the layout chosen without it
+  /// mm, per block: over its test frames and every marker (nested_linear only). A capture whose
+  /// blocks hold different expressions shows here which held-out motion the layouts miss: the
+  /// total is sqrt(sum_b n_b block_rmse_b^2 / sum_b n_b), n_b the block's frames.
+  std::vector<double> block_rmse;
 };
 
 /// The nested linear RMSE: `choose(b)` returns the layout of fold b (indices into d.markers),
@@ -83,7 +87,9 @@ NestedEvaluation nested_linear(const EvaluationData& d, Choose&& choose, const F
   for (Index b = 0; b < d.protocol.folds; ++b) {
     r.layouts.push_back(choose(b));
     detail::check_selection(d, r.layouts.back());
-    sse += linear_fold_sse(*grams, r.layouts.back(), std::size_t(b));
+    const double block = linear_fold_sse(*grams, r.layouts.back(), std::size_t(b));
+    sse += block;
+    r.block_rmse.push_back(std::sqrt(block / double(grams->count[std::size_t(b)] * d.marker_count())));
   }
   r.rmse = std::sqrt(sse / double(grams->total_count * d.marker_count()));
   return r;

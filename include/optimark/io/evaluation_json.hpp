@@ -7,7 +7,7 @@
 //         "per_region": [{"region", "rmse_mm", "rmse_mm_influence", "p95_mm", "max_mm"}],
 //         then what the method reports of its choice (details, flags, "note"), random's draw
 //         statistics, the constraints of the methods that honour them, and with nested
-//         "rmse_mm_nested", "rmse_mm_influence_nested", "nested_layouts"}.
+//         "rmse_mm_nested", "rmse_mm_influence_nested", "rmse_mm_nested_per_block", "nested_layouts"}.
 // This shape is a contract: fields may be added, never renamed or removed.
 #pragma once
 
@@ -78,6 +78,7 @@ inline nlohmann::ordered_json method_row_to_json(const MethodRow& r, const Evalu
     for (const auto& l : r.nested_layouts) layouts.push_back(names_of(l));
     row["rmse_mm_nested"] = r.nested_rmse;
     row["rmse_mm_influence_nested"] = r.nested_rmse_influence;
+    row["rmse_mm_nested_per_block"] = r.nested_block_rmse;
     if (r.method != "random") row["nested_layouts"] = layouts;
   }
   return row;
