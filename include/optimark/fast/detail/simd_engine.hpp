@@ -70,8 +70,8 @@ class Barrier {
   std::atomic<std::size_t> generation_{0};
 };
 
-/// Asks Linux for transparent huge pages on the not yet touched storage of a large result (a
-/// hint: where it is refused or unsupported nothing changes). Why: a correlation returns new
+/// Asks Linux for transparent huge pages on the not yet touched storage of a result of 8 MiB
+/// or more (a hint: where it is refused or unsupported nothing changes). Why: a correlation returns new
 /// matrices, and their first touch in 4 KiB pages is one page fault per 512 doubles. At 2048
 /// markers the three results are 96 MiB, 24,576 faults; on the 2-core VM of the README a fault
 /// costs about 11 us (a fresh 400 MB memset ran at 0.36 GB/s against 22 GB/s for touched
@@ -204,7 +204,7 @@ class Engine {
                 // to zeros, sum 0, never non-zero), so it too takes the vector packer.
                 for (int c = 0; c < W; ++c)
                   if (col[c] == nullptr) col[c] = zeros;
-                // The packer prefetches the next panel's columns as it goes (see pack_same).
+                // The packer prefetches the next panel's columns as it goes (see prefetch_ahead).
                 const Src* ahead[16];
                 if (p + 1 < p1)
                   for (int c = 0; c < W; ++c) {
@@ -229,11 +229,10 @@ class Engine {
               // Rows at or past j0 + NC - W see only the tile's last W columns on or above the
               // diagonal (a tenth of the work at m = 141 lies in such half tiles).
               const Index tail_from = ks_.kernel_tail ? c * NC + NC - W : rows;
-              for (Index i0 = r0; i0 < r1; i0 += MR) {
+              for (Index i0 = r0; i0 < r1; i0 += MR)
                 (i0 >= tail_from ? ks_.kernel_tail : ks_.kernel)(
                     packed + std::size_t(i0 / W) * ps + std::size_t(i0 % W), cp, ps, kc,
                     tile + std::size_t(i0) * std::size_t(NC));
-              }
             }
           barrier.wait();
         }
