@@ -167,17 +167,9 @@ class Engine {
     // Static partitions (the results do not depend on them: each tile and each panel is
     // owned by one thread and summed in frame order).
     const int team = int(std::max<Index>(1, std::min<Index>(threads, nct)));
-    std::vector<Index> col_begin(std::size_t(team) + 1, nct), panel_begin(std::size_t(team) + 1, panels);
-    {
-      const double total = double(offsets_.back());
-      Index c = 0;
-      for (int th = 0; th < team; ++th) {
-        col_begin[std::size_t(th)] = c;
-        panel_begin[std::size_t(th)] = panels * th / team;
-        while (c < nct && double(offsets_[std::size_t(c) + 1]) <= total * (th + 1) / team + 0.5) ++c;
-      }
-      col_begin[std::size_t(team)] = nct;
-    }
+    const std::vector<Index> col_begin = column_tile_split(team);
+    std::vector<Index> panel_begin(std::size_t(team) + 1, panels);
+    for (int th = 0; th < team; ++th) panel_begin[std::size_t(th)] = panels * th / team;
     // Row chunks of about 512 KiB of packed data stay in L2 while column tiles stream.
     const Index chunk = std::max<Index>(NC, Index(512 * 1024 / (sizeof(T) * std::size_t(kc_max))) / NC * NC);
 
@@ -269,6 +261,20 @@ class Engine {
   const unsigned char* nonzero(int a) const { return nonzero_[a].data(); }
 
  private:
+  /// The column tiles of each of `team` threads: [begin[th], begin[th + 1]), contiguous, each
+  /// thread's share of the tile store (the work of both the sweep and finalise) about equal.
+  std::vector<Index> column_tile_split(int team) const {
+    const Index nct = Index(offsets_.size()) - 1;
+    std::vector<Index> begin(std::size_t(team) + 1, nct);
+    const double total = double(offsets_.back());
+    Index c = 0;
+    for (int th = 0; th < team; ++th) {
+      begin[std::size_t(th)] = c;
+      while (c < nct && double(offsets_[std::size_t(c) + 1]) <= total * (th + 1) / team + 0.5) ++c;
+    }
+    return begin;
+  }
+
   /// Writes both triangles of the m x m column-major `out`: out(i, j) = out(j, i) =
   /// value(i, j, cov_ij) for i <= j, cov_ij = (S_ij - u_i u_j / n) / n.
   ///
@@ -292,16 +298,7 @@ class Engine {
     Scalar* o = out.data();
     constexpr Index max_nc = 32;
     const int team = m >= 512 ? int(std::max<Index>(1, std::min<Index>(threads_, nct))) : 1;
-    std::vector<Index> begin(std::size_t(team) + 1, nct);
-    {
-      const double total = double(offsets_[std::size_t(nct)]);
-      Index c = 0;
-      for (int th = 0; th < team; ++th) {
-        begin[std::size_t(th)] = c;
-        while (c < nct && double(offsets_[std::size_t(c) + 1]) <= total * (th + 1) / team + 0.5) ++c;
-      }
-      begin[std::size_t(team)] = nct;
-    }
+    const std::vector<Index> begin = column_tile_split(team);
     run_team(team, [&](int th) {
       Scalar block[8][max_nc];
       for (Index c = begin[std::size_t(th)]; c < begin[std::size_t(th) + 1]; ++c) {
