@@ -43,9 +43,12 @@
 // (the size of its cheapest unit - 1): exact without pairs and for a one-per-region rule.
 //
 // Complexity: the covariance O(n q^2); each greedy step O(q^2) for every unit's gain plus
-// O(q^2 p) for the conditioning, O(K q^2) in all; each exchange pass O(q^2 3K + K q^2 + U q^2)
-// for U candidate units (one residual per removed unit, every candidate's gain on it);
-// memory O(q^2). Deterministic: no threads, a fixed order everywhere.
+// O(q^2 p) for the conditioning, O(K q^2) in all; each exchange pass O(3K q^2) for the residual
+// given every chosen unit and its product with the removal directions, then O(1) per (removed,
+// candidate) pair of units (6 x 6 blocks at most; see select()). The residual of each removal
+// is never formed: that was a q x q copy and update per chosen unit, 84 % of the selection at
+// 468 markers (BM_SelectVariance/markers:468/frames:232/K:40 went from 2.43 s to 0.38-0.41 s, same
+// layouts). Memory O(q^2). Deterministic: no threads, a fixed order everywhere.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -250,14 +253,50 @@ class ConditionalVarianceSelector {
     }
     out.greedy_objective_mm2 = objective(markers_of(chosen));  // the direct formula, as every F below
     double f = out.greedy_objective_mm2;
-    // Exchange.
+    // Exchange. Per pass, with A the chosen columns, P = (S_AA + delta I)^{-1}, Y = S_{:,A} P and
+    // Full = S - Y S_{A,:} (R given every chosen unit): removing unit i gives
+    // R_i = Full + V_i V_i^T, V_i = Y_{:,c_i} L_i^{-T}, L_i L_i^T = P_{c_i c_i} (the partitioned
+    // inverse), and a candidate unit u (columns c) then gains tr((R_i,cc + delta I)^{-1} R_i,:c^T R_i,:c)
+    // with R_i,:c = Full_{:,c} + V_i V_i,c^T. So R_i is never formed: from Full_cc, the Gram
+    // Full_{:,c}^T Full_{:,c} of every unit (once per pass), H = Full V (one product) and
+    // N_i = V_i^T V_i, each (i, u) costs a few products of 6 x 6 matrices at most. (Forming R_i
+    // for every i cost a q x q copy and update each: 84 % of BM_SelectVariance at 468 markers.)
+    Eigen::MatrixXd full;
     for (Index pass = 0; pass < options_.max_exchange_passes && chosen.size() > fixed_units_.size(); ++pass) {
       const std::vector<Index> cols = unit_columns(chosen);
       Eigen::MatrixXd a = s_(cols, cols);
       a.diagonal().array() += delta_;
       const Eigen::MatrixXd p = Eigen::LLT<Eigen::MatrixXd>(a).solve(Eigen::MatrixXd::Identity(a.rows(), a.cols()));
       const Eigen::MatrixXd y = s_(Eigen::all, cols) * p;  // S_{:,A} (S_AA + delta I)^{-1}, [q, 3|A|]
-      const Eigen::MatrixXd full = s_ - y * s_(cols, Eigen::all);
+      const Eigen::MatrixXd s_a = s_(cols, Eigen::all);
+      full = s_;
+      full.noalias() -= y * s_a;
+      const double trace_full = full.trace();
+      // V = [V_i] for every chosen unit (fixed ones too: their columns are simply not used).
+      Eigen::MatrixXd v(y.rows(), y.cols());
+      for (Index at = 0, pos = 0; pos < Index(chosen.size()); ++pos) {
+        const Index pi = 3 * Index(units_[std::size_t(chosen[std::size_t(pos)])].size());
+        const Eigen::LLT<Eigen::MatrixXd> lp(p.block(at, at, pi, pi));
+        v.middleCols(at, pi) = lp.matrixL().solve(y.middleCols(at, pi).transpose()).transpose();  // Z L^{-T}
+        at += pi;
+      }
+      const Eigen::MatrixXd h = full * v;  // Full is symmetric: H_{c,:} = Full_{:,c}^T V
+      // Each candidate unit's Full_cc and Gram, [p, p] with p = 3 |u|.
+      std::vector<Small> full_cc(units_.size()), gram(units_.size());
+      for (Index u : free_units_) {
+        if (taken[std::size_t(u)]) continue;
+        const std::vector<Index> c = unit_columns({u});
+        const Index pu = Index(c.size());
+        Small& fc = full_cc[std::size_t(u)];
+        Small& g = gram[std::size_t(u)];
+        fc.resize(pu, pu);
+        g.resize(pu, pu);
+        for (Index r = 0; r < pu; ++r)
+          for (Index q = r; q < pu; ++q) {
+            fc(r, q) = fc(q, r) = full(c[std::size_t(r)], c[std::size_t(q)]);
+            g(r, q) = g(q, r) = full.col(c[std::size_t(r)]).dot(full.col(c[std::size_t(q)]));
+          }
+      }
       const Index current_cost = minimum ? cover_cost(count) : 0;
       double best_f = f * (1 - 1e-9);
       Index best_pos = -1, best_unit = -1;
@@ -268,25 +307,33 @@ class ConditionalVarianceSelector {
         const Index at = offset;
         offset += pi;
         if (pos < fixed_units_.size()) continue;
-        // Removing unit i from the conditioning: R_rest = R_full + Z P_cc^{-1} Z^T, Z = Y_{:,c},
-        // P = (S_AA + delta I)^{-1} (the partitioned inverse; nested.hpp's layouts are small).
-        const Eigen::MatrixXd z = y.middleCols(at, pi);
-        const Eigen::MatrixXd pcc = p.block(at, at, pi, pi);
-        const Eigen::LLT<Eigen::MatrixXd> lp(pcc);
-        const Eigen::MatrixXd v = lp.matrixL().solve(z.transpose()).transpose();  // Z L^{-T}
-        Eigen::MatrixXd rest = full;
-        rest.noalias() += v * v.transpose();
-        const double trace_rest = rest.trace();
+        const auto vi = v.middleCols(at, pi);
+        const auto hi = h.middleCols(at, pi);
+        const Eigen::MatrixXd ni = vi.transpose() * vi;
+        const double trace_rest = trace_full + ni.trace();
         std::vector<Index> count_rest = count;
         Index used_rest = used;
         add_counts(ui, count_rest, used_rest, -1);
         const Index slots = k - used_rest;
-        const Eigen::VectorXd g1 = single_gains(rest);
         for (Index uj : free_units_) {
           const Index size = Index(units_[std::size_t(uj)].size());
           if (taken[std::size_t(uj)] || size > slots) continue;
           if (minimum && swap_cost(count_rest, uj) > current_cost) continue;
-          const double fj = trace_rest - (size == 1 ? g1(units_[std::size_t(uj)][0]) : gain(rest, uj));
+          const std::vector<Index> c = unit_columns({uj});
+          const Index pu = Index(c.size());
+          Wide vc(pu, pi), hc(pu, pi);
+          for (Index r = 0; r < pu; ++r) {
+            vc.row(r) = vi.row(c[std::size_t(r)]);
+            hc.row(r) = hi.row(c[std::size_t(r)]);
+          }
+          Small rcc = full_cc[std::size_t(uj)];
+          rcc.noalias() += vc * vc.transpose();
+          rcc.diagonal().array() += delta_;
+          Small q = gram[std::size_t(uj)];
+          const Small hv = hc * vc.transpose();
+          q += hv + hv.transpose();
+          q.noalias() += vc * ni * vc.transpose();
+          const double fj = trace_rest - Eigen::LLT<Small>(rcc).solve(q).trace();
           if (fj < best_f) {
             best_f = fj;
             best_pos = Index(pos);
@@ -381,14 +428,21 @@ class ConditionalVarianceSelector {
     const Index m = data_.marker_count();
     Eigen::VectorXd g(m);
     for (Index j = 0; j < m; ++j) {
-      const auto c = r.middleCols(3 * j, 3);
-      const Eigen::Matrix3d ctc = c.transpose() * c;
+      // The 3 x 3 Gram as six column dot products: Eigen's general product on a q x 3 block
+      // costs more in set-up than in arithmetic.
+      Eigen::Matrix3d ctc;
+      for (Index a = 0; a < 3; ++a)
+        for (Index b = a; b < 3; ++b) ctc(a, b) = ctc(b, a) = r.col(3 * j + a).dot(r.col(3 * j + b));
       Eigen::Matrix3d rcc = r.block(3 * j, 3 * j, 3, 3);
       rcc.diagonal().array() += delta_;
       g(j) = Eigen::LLT<Eigen::Matrix3d>(rcc).solve(ctc).trace();
     }
     return g;
   }
+
+  /// A unit's block (3 or 6 columns) and a candidate's rows of V_i (3 or 6 x 3 or 6), on the stack.
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+  using Wide = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
 
   const EvaluationData& data_;
   ConditionalVarianceOptions options_;
