@@ -6,6 +6,7 @@
 #include <optimark/eval/gram_cv.hpp>
 #include <optimark/eval/greedy.hpp>
 
+#include <algorithm>
 #include <random>
 
 using namespace optimark;
@@ -56,6 +57,41 @@ TEST_SUITE("eval") {
           }
         }
         CHECK(layouts == 35);
+      }
+    }
+  }
+
+  TEST_CASE("greedy's one-call criterion of every extension equals sse() of each") {
+    // sse_extended(A, units) (the eigen-basis bordered form a greedy step uses) against sse(A + u)
+    // for every unit u: single markers and two pairs, after layouts of 0, 1 and 2 markers, on
+    // all blocks and on a fold's training blocks, with the protocol's ridge and one that matters.
+    for (double ridge : {1e-6, 0.1}) {
+      const EvaluationData d = moving_data(7, 45, 4, ridge);
+      const FoldGrams all = fold_grams(d);
+      const double tol = ridge < 1e-3 ? 1e-8 : 1e-10;
+      std::vector<std::vector<Index>> units;
+      for (Index j = 0; j < 7; ++j) units.push_back({j});
+      units.push_back({5, 6});
+      units.push_back({2, 4});
+      for (const FoldGrams& g : {all, without_block(all, 1)}) {
+        const GramCvCriterion criterion(g);
+        Index checked = 0;
+        for (const std::vector<Index>& sel : {std::vector<Index>{}, std::vector<Index>{3}, std::vector<Index>{1, 0}}) {
+          const std::vector<double> fast = criterion.sse_extended(sel, units);
+          REQUIRE(fast.size() == units.size());
+          for (std::size_t u = 0; u < units.size(); ++u) {
+            std::vector<Index> layout = sel;
+            bool repeats = false;
+            for (Index k : units[u]) {
+              repeats = repeats || std::find(sel.begin(), sel.end(), k) != sel.end();
+              layout.push_back(k);
+            }
+            if (repeats) continue;
+            CHECK(fast[u] == doctest::Approx(criterion.sse(layout)).epsilon(tol));
+            ++checked;
+          }
+        }
+        CHECK(checked == 9 + 8 + 7);  // 9 units; {3} leaves 8 (unit {3} repeats it), {1, 0} leaves 7
       }
     }
   }

@@ -26,11 +26,14 @@
 // Speed: the criterion is GramCvCriterion, linear_cv_sse (gram_cv.hpp) rewritten so that a
 // candidate layout of p = 3K coordinates costs O(p^3) per fold instead of O(p^2 q) (q = 3M): the
 // products of the training covariance with itself and with the test Gram are formed once per
-// fold (O(q^3), 4 [q, q] matrices held per fold). Same formula, same ridge; the two agree to
-// rounding (tests/eval/optimizer.cpp), so a pick can differ from linear_cv_sse's only on a
-// near-tie.
+// fold (O(q^3), 4 [q, q] matrices held per fold). A greedy step scores every candidate unit
+// in one call (GramCvCriterion::sse_extended): O(p^2 q) per fold for the step, then O(p^2) per
+// candidate, where sse() of each candidate cost O(p^3) (the nested greedy at 468 markers,
+// K = 10, 20, 40: 74 s -> 16 s of CPU). Same formula, same ridge; the forms agree to rounding
+// (tests/eval/greedy_criterion.cpp), so a pick can differ only on a near-tie.
 #pragma once
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -99,6 +102,109 @@ class GramCvCriterion {
       const double t4 = ta.dot(ai * cma) - ta.dot(mmx);
       const double t5 = Eigen::MatrixXd(f.t(cols, cols)).cwiseProduct(mm).sum();
       total += std::max(f.trace_t - 2 * c_ts - 2 * t2 + f.nt * c2 + 2 * t4 + t5, 0.0);
+    }
+    return total;
+  }
+
+  /// sse(selected + units[u]) for every u, in one call: what a greedy step asks. Same value as
+  /// sse() to rounding, in O(p^2 q) per fold for the call plus O(p^2) per unit instead of
+  /// O(p^3) per unit. How: with the test scatter about the training mean
+  /// Tz = T - t m^T - m t^T + n_t m m^T and G = Tz C, a fold's squared error is
+  ///   tr Tz - 2 tr(Ai' G_A'A') + tr(Ai' (C C)_A'A' Ai' Tz_A'A'),  A' = A + J (J the unit's columns).
+  /// C_AA = Q diag(L) Q^T once per call turns (C_AA + lambda' I)^-1 into Q D Q^T, D = 1/(L + lambda')
+  /// for the unit's own ridge lambda' (it depends on tr C_JJ); the bordered inverse is
+  /// Ai' = [Q D Q^T, 0; 0, 0] + W S^-1 W^T, W = [Q D b~; -I], b~ = Q^T C_AJ, S = C_JJ + lambda' I
+  /// - b~^T D b~, so every term is a trace over the p eigen-directions or a product of
+  /// [p, |J|] blocks of matrices rotated by Q once per call.
+  std::vector<double> sse_extended(const std::vector<Index>& selected, const std::vector<std::vector<Index>>& units) const {
+    std::vector<Index> a;
+    for (Index k : selected)
+      for (Index x = 0; x < 3; ++x) a.push_back(3 * k + x);
+    const Index p = Index(a.size());
+    std::vector<double> total(units.size(), 0.0);
+    using Mat = Eigen::MatrixXd;
+    for (const Fold& f : folds_) {
+      const Index q = f.c.rows();
+      // Rows A of Tz and G (and of G^T), each [p, q].
+      Mat tz_a(p, q), g_a(p, q), gt_a(p, q);
+      for (Index r = 0; r < p; ++r) {
+        const Index i = a[std::size_t(r)];
+        for (Index k = 0; k < q; ++k) {
+          tz_a(r, k) = f.t(i, k) - f.ts(i) * f.m(k) - f.m(i) * f.ts(k) + f.nt * f.m(i) * f.m(k);
+          g_a(r, k) = f.ct(k, i) - f.ts(i) * f.cm(k) - f.m(i) * f.cts(k) + f.nt * f.m(i) * f.cm(k);
+          gt_a(r, k) = f.ct(i, k) - f.ts(k) * f.cm(i) - f.m(k) * f.cts(i) + f.nt * f.m(k) * f.cm(i);
+        }
+      }
+      Eigen::VectorXd lam;
+      Mat qm, bq, ccq, tzq, gq, hq, cct, tzt, gtl;
+      double trace_caa = 0;
+      if (p > 0) {
+        const Mat caa = f.c(a, a);
+        trace_caa = caa.trace();
+        const Eigen::SelfAdjointEigenSolver<Mat> eig(caa);
+        lam = eig.eigenvalues();
+        qm = eig.eigenvectors();
+        bq.noalias() = qm.transpose() * f.c(a, Eigen::all);
+        ccq.noalias() = qm.transpose() * f.cc(a, Eigen::all);
+        tzq.noalias() = qm.transpose() * tz_a;
+        gq.noalias() = qm.transpose() * g_a;
+        hq.noalias() = qm.transpose() * gt_a;
+        cct.noalias() = ccq(Eigen::all, a) * qm;  // Q^T (C C)_AA Q
+        tzt.noalias() = tzq(Eigen::all, a) * qm;  // Q^T Tz_AA Q
+        gtl.noalias() = gq(Eigen::all, a) * qm;   // Q^T G_AA Q
+      }
+      const double trace_tz = f.trace_t - 2 * f.m_ts + f.nt * f.m_m;
+      for (std::size_t u = 0; u < units.size(); ++u) {
+        std::vector<Index> j;
+        for (Index k : units[u])
+          for (Index x = 0; x < 3; ++x) j.push_back(3 * k + x);
+        const Index pj = Index(j.size());
+        const Index pa = p + pj;
+        const Mat cjj = f.c(j, j);
+        const double tr = trace_caa + cjj.trace();
+        const double lambda = ridge_ * (tr > 0 ? tr / double(pa) : 1.0);
+        // The unit's own blocks: Tz_JJ, G_JJ, (C C)_JJ.
+        Mat tzjj(pj, pj), gjj(pj, pj);
+        for (Index r = 0; r < pj; ++r)
+          for (Index k = 0; k < pj; ++k) {
+            const Index i = j[std::size_t(r)], l = j[std::size_t(k)];
+            tzjj(r, k) = f.t(i, l) - f.ts(i) * f.m(l) - f.m(i) * f.ts(l) + f.nt * f.m(i) * f.m(l);
+            gjj(r, k) = f.ct(l, i) - f.ts(i) * f.cm(l) - f.m(i) * f.cts(l) + f.nt * f.m(i) * f.cm(l);
+          }
+        Mat s = cjj;
+        s.diagonal().array() += lambda;
+        Mat wgw = gjj, wcw = f.cc(j, j), wtw = tzjj, wxw = Mat::Zero(pj, pj);
+        double tr_mg = 0, tr_mcmt = 0;
+        if (p > 0) {
+          const Eigen::ArrayXd d = (lam.array() + lambda).inverse();
+          const Mat bt = bq(Eigen::all, j);            // b~ = Q^T C_AJ
+          const Mat uu = d.matrix().asDiagonal() * bt;  // u = D b~ (E = Q u)
+          s.noalias() -= bt.transpose() * uu;
+          const Mat ccj = ccq(Eigen::all, j), tzj = tzq(Eigen::all, j);
+          const Mat alpha = cct * uu, beta = tzt * uu, gamma = gtl * uu;
+          wgw.noalias() += uu.transpose() * gamma;
+          wgw.noalias() -= uu.transpose() * gq(Eigen::all, j);
+          wgw.noalias() -= hq(Eigen::all, j).transpose() * uu;
+          wcw.noalias() += uu.transpose() * alpha;
+          wcw.noalias() -= uu.transpose() * ccj;
+          wcw.noalias() -= ccj.transpose() * uu;
+          wtw.noalias() += uu.transpose() * beta;
+          wtw.noalias() -= uu.transpose() * tzj;
+          wtw.noalias() -= tzj.transpose() * uu;
+          const Mat dbeta = d.matrix().asDiagonal() * beta, dtzj = d.matrix().asDiagonal() * tzj;
+          wxw.noalias() += alpha.transpose() * dbeta;
+          wxw.noalias() -= alpha.transpose() * dtzj;
+          wxw.noalias() -= ccj.transpose() * dbeta;
+          wxw.noalias() += ccj.transpose() * dtzj;
+          tr_mg = (d * gtl.diagonal().array()).sum();
+          tr_mcmt = ((d.matrix() * d.matrix().transpose()).array() * cct.array() * tzt.array()).sum();
+        }
+        const Eigen::LLT<Mat> si(s);
+        const Mat sw = si.solve(wcw);  // S^-1 W^T CC W
+        const double term2 = tr_mg + si.solve(wgw).trace();
+        const double term3 = tr_mcmt + 2 * si.solve(wxw).trace() + (sw * si.solve(wtw)).trace();
+        total[u] += std::max(trace_tz - 2 * term2 + term3, 0.0);
+      }
     }
     return total;
   }
@@ -257,17 +363,19 @@ class GreedySelector {
   std::pair<std::size_t, double> best_unit(const std::vector<Index>& sel, Allowed allowed) const {
     std::size_t best = units_.size();
     double best_sse = std::numeric_limits<double>::infinity();
-    std::vector<Index> trial;
-    for (std::size_t u = 0; u < units_.size(); ++u) {
-      if (!allowed(u)) continue;
-      trial = sel;
-      trial.insert(trial.end(), units_[u].begin(), units_[u].end());
-      const double sse = criterion_.sse(trial);
-      if (sse < best_sse) {
-        best_sse = sse;
-        best = u;
+    std::vector<std::size_t> candidates;
+    std::vector<std::vector<Index>> trial_units;
+    for (std::size_t u = 0; u < units_.size(); ++u)
+      if (allowed(u)) {
+        candidates.push_back(u);
+        trial_units.push_back(units_[u]);
       }
-    }
+    const std::vector<double> sse = criterion_.sse_extended(sel, trial_units);
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+      if (sse[i] < best_sse) {
+        best_sse = sse[i];
+        best = candidates[i];
+      }
     return {best, std::sqrt(best_sse / double(grams_.total_count * data_.marker_count()))};
   }
   /// Computes the unconstrained path up to step `step` (inclusive) when possible.
