@@ -1,6 +1,7 @@
 // eval/greedy.hpp's GramCvCriterion: the O(p^3) rewrite of linear_cv_sse (gram_cv.hpp, itself
 // tested against the frame-by-frame definition in evaluate.cpp) agrees with it on every layout
-// of 1 to 3 markers of 7, on the training blocks of a fold too, and with a ridge that matters.
+// of 1 to 3 markers of 7, on the training blocks of a fold too, and with a ridge that matters;
+// and its one-call form for a greedy step (sse_extended) agrees with sse() of each extension.
 #include <doctest/doctest.h>
 
 #include <optimark/eval/gram_cv.hpp>

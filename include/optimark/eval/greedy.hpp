@@ -27,10 +27,14 @@
 // candidate layout of p = 3K coordinates costs O(p^3) per fold instead of O(p^2 q) (q = 3M): the
 // products of the training covariance with itself and with the test Gram are formed once per
 // fold (O(q^3), 4 [q, q] matrices held per fold). A greedy step scores every candidate unit
-// in one call (GramCvCriterion::sse_extended): O(p^2 q) per fold for the step, then O(p^2) per
-// candidate, where sse() of each candidate cost O(p^3) (the nested greedy at 468 markers,
-// K = 10, 20, 40: 74 s -> 16 s of CPU). Same formula, same ridge; the forms agree to rounding
-// (tests/eval/greedy_criterion.cpp), so a pick can differ only on a near-tie.
+// in one call (GramCvCriterion::sse_extended): O(p^2 q) per fold for the step, then O(p^2 |J|)
+// per fold and candidate unit (|J| = 3 or 6 columns), where sse() of each candidate cost O(p^3)
+// (the nested greedy at 468 markers, K = 10, 20, 40: 74 s -> 16 s of CPU). Same formula, same
+// ridge; the forms agree to rounding (tests/eval/greedy_criterion.cpp). Where C_AA is nearly
+// singular at the protocol's ridge that rounding reaches 1e-5 relative (both forms, against
+// linear_cv_sse), enough to turn over near-ties: on synthesize_dense(468, 232) the layouts at
+// K = 20 and 40 changed; on the built-in capture and the AnimFace takes none did. The CV RMSE a
+// step reports (GreedyResult::cv_rmse) is the same call's value.
 #pragma once
 
 #include <Eigen/Eigenvalues>
@@ -107,16 +111,18 @@ class GramCvCriterion {
   }
 
   /// sse(selected + units[u]) for every u, in one call: what a greedy step asks. Same value as
-  /// sse() to rounding, in O(p^2 q) per fold for the call plus O(p^2) per unit instead of
-  /// O(p^3) per unit. How: with the test scatter about the training mean
+  /// sse() to rounding, in O(p^2 q) per fold for the call plus O(p^2 |J|) per fold and unit
+  /// instead of O(p^3). How: with the test scatter about the training mean
   /// Tz = T - t m^T - m t^T + n_t m m^T and G = Tz C, a fold's squared error is
   ///   tr Tz - 2 tr(Ai' G_A'A') + tr(Ai' (C C)_A'A' Ai' Tz_A'A'),  A' = A + J (J the unit's columns).
   /// C_AA = Q diag(L) Q^T once per call turns (C_AA + lambda' I)^-1 into Q D Q^T, D = 1/(L + lambda')
   /// for the unit's own ridge lambda' (it depends on tr C_JJ); the bordered inverse is
   /// Ai' = [Q D Q^T, 0; 0, 0] + W S^-1 W^T, W = [Q D b~; -I], b~ = Q^T C_AJ, S = C_JJ + lambda' I
   /// - b~^T D b~, so every term is a trace over the p eigen-directions or a product of
-  /// [p, |J|] blocks of matrices rotated by Q once per call.
+  /// [p, |J|] blocks of matrices rotated by Q once per call. A unit must not repeat a marker of
+  /// `selected` (greedy's candidates never do).
   std::vector<double> sse_extended(const std::vector<Index>& selected, const std::vector<std::vector<Index>>& units) const {
+    if (units.empty()) return {};  // the last step of a path: nothing fits, nothing to set up
     std::vector<Index> a;
     for (Index k : selected)
       for (Index x = 0; x < 3; ++x) a.push_back(3 * k + x);

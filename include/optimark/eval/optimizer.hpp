@@ -309,7 +309,7 @@ class ConditionalVarianceSelector {
         if (pos < fixed_units_.size()) continue;
         const auto vi = v.middleCols(at, pi);
         const auto hi = h.middleCols(at, pi);
-        const Eigen::MatrixXd ni = vi.transpose() * vi;
+        const Small ni = vi.transpose() * vi;
         const double trace_rest = trace_full + ni.trace();
         std::vector<Index> count_rest = count;
         Index used_rest = used;
@@ -321,7 +321,7 @@ class ConditionalVarianceSelector {
           if (minimum && swap_cost(count_rest, uj) > current_cost) continue;
           const std::vector<Index> c = unit_columns({uj});
           const Index pu = Index(c.size());
-          Wide vc(pu, pi), hc(pu, pi);
+          Small vc(pu, pi), hc(pu, pi);
           for (Index r = 0; r < pu; ++r) {
             vc.row(r) = vi.row(c[std::size_t(r)]);
             hc.row(r) = hi.row(c[std::size_t(r)]);
@@ -440,9 +440,8 @@ class ConditionalVarianceSelector {
     return g;
   }
 
-  /// A unit's block (3 or 6 columns) and a candidate's rows of V_i (3 or 6 x 3 or 6), on the stack.
+  /// A unit's block (3 or 6 columns), a candidate's rows of V_i (3 or 6 x 3 or 6): on the stack.
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
-  using Wide = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
 
   const EvaluationData& data_;
   ConditionalVarianceOptions options_;
