@@ -87,9 +87,7 @@ class GramCvCriterion {
 
   /// Sum over the folds of the held-out squared 3D errors (mm^2), as linear_cv_sse.
   double sse(const std::vector<Index>& selected) const {
-    std::vector<Index> cols;
-    for (Index k : selected)
-      for (Index a = 0; a < 3; ++a) cols.push_back(3 * k + a);
+    const std::vector<Index> cols = coordinates(selected);
     const Index p = Index(cols.size());
     double total = 0;
     for (const Fold& f : folds_) {
@@ -123,9 +121,9 @@ class GramCvCriterion {
   /// `selected` (greedy's candidates never do).
   std::vector<double> sse_extended(const std::vector<Index>& selected, const std::vector<std::vector<Index>>& units) const {
     if (units.empty()) return {};  // the last step of a path: nothing fits, nothing to set up
-    std::vector<Index> a;
-    for (Index k : selected)
-      for (Index x = 0; x < 3; ++x) a.push_back(3 * k + x);
+    const std::vector<Index> a = coordinates(selected);
+    std::vector<std::vector<Index>> unit_cols;
+    for (const auto& u : units) unit_cols.push_back(coordinates(u));
     const Index p = Index(a.size());
     std::vector<double> total(units.size(), 0.0);
     using Mat = Eigen::MatrixXd;
@@ -136,9 +134,9 @@ class GramCvCriterion {
       for (Index r = 0; r < p; ++r) {
         const Index i = a[std::size_t(r)];
         for (Index k = 0; k < q; ++k) {
-          tz_a(r, k) = f.t(i, k) - f.ts(i) * f.m(k) - f.m(i) * f.ts(k) + f.nt * f.m(i) * f.m(k);
-          g_a(r, k) = f.ct(k, i) - f.ts(i) * f.cm(k) - f.m(i) * f.cts(k) + f.nt * f.m(i) * f.cm(k);
-          gt_a(r, k) = f.ct(i, k) - f.ts(k) * f.cm(i) - f.m(k) * f.cts(i) + f.nt * f.m(k) * f.cm(i);
+          tz_a(r, k) = f.tz(i, k);
+          g_a(r, k) = f.g(i, k);
+          gt_a(r, k) = f.g(k, i);
         }
       }
       Eigen::VectorXd lam;
@@ -161,9 +159,7 @@ class GramCvCriterion {
       }
       const double trace_tz = f.trace_t - 2 * f.m_ts + f.nt * f.m_m;
       for (std::size_t u = 0; u < units.size(); ++u) {
-        std::vector<Index> j;
-        for (Index k : units[u])
-          for (Index x = 0; x < 3; ++x) j.push_back(3 * k + x);
+        const std::vector<Index>& j = unit_cols[u];
         const Index pj = Index(j.size());
         const Index pa = p + pj;
         const Mat cjj = f.c(j, j);
@@ -173,9 +169,8 @@ class GramCvCriterion {
         Mat tzjj(pj, pj), gjj(pj, pj);
         for (Index r = 0; r < pj; ++r)
           for (Index k = 0; k < pj; ++k) {
-            const Index i = j[std::size_t(r)], l = j[std::size_t(k)];
-            tzjj(r, k) = f.t(i, l) - f.ts(i) * f.m(l) - f.m(i) * f.ts(l) + f.nt * f.m(i) * f.m(l);
-            gjj(r, k) = f.ct(l, i) - f.ts(i) * f.cm(l) - f.m(i) * f.cts(l) + f.nt * f.m(i) * f.cm(l);
+            tzjj(r, k) = f.tz(j[std::size_t(r)], j[std::size_t(k)]);
+            gjj(r, k) = f.g(j[std::size_t(r)], j[std::size_t(k)]);
           }
         Mat s = cjj;
         s.diagonal().array() += lambda;
@@ -220,7 +215,18 @@ class GramCvCriterion {
     Eigen::MatrixXd c, cc, ct, t;  // [q, q]: C, C C, C T, T
     Eigen::VectorXd m, ts, cm, cts;  // [q]: m, t, C m, C t
     double n = 0, nt = 0, trace_t = 0, m_ts = 0, m_m = 0;
+    /// Tz(i, k), Tz = T - t m^T - m t^T + n_t m m^T: the test scatter about the training mean.
+    double tz(Index i, Index k) const { return t(i, k) - ts(i) * m(k) - m(i) * ts(k) + nt * m(i) * m(k); }
+    /// G(i, k), G = Tz C = (C T)^T - t (C m)^T - m (C t)^T + n_t m (C m)^T.
+    double g(Index i, Index k) const { return ct(k, i) - ts(i) * cm(k) - m(i) * cts(k) + nt * m(i) * cm(k); }
   };
+  /// The 3 coordinates (columns 3k, 3k + 1, 3k + 2) of each marker k, in order.
+  static std::vector<Index> coordinates(const std::vector<Index>& markers) {
+    std::vector<Index> cols;
+    for (Index k : markers)
+      for (Index a = 0; a < 3; ++a) cols.push_back(3 * k + a);
+    return cols;
+  }
   double ridge_ = 0;
   std::vector<Fold> folds_;
 };

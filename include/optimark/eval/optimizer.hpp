@@ -281,11 +281,12 @@ class ConditionalVarianceSelector {
         at += pi;
       }
       const Eigen::MatrixXd h = full * v;  // Full is symmetric: H_{c,:} = Full_{:,c}^T V
-      // Each candidate unit's Full_cc and Gram, [p, p] with p = 3 |u|.
+      // Each candidate unit's columns, Full_cc and Gram, [p, p] with p = 3 |u|.
+      std::vector<std::vector<Index>> unit_cols(units_.size());
       std::vector<Small> full_cc(units_.size()), gram(units_.size());
       for (Index u : free_units_) {
         if (taken[std::size_t(u)]) continue;
-        const std::vector<Index> c = unit_columns({u});
+        const std::vector<Index>& c = unit_cols[std::size_t(u)] = unit_columns({u});
         const Index pu = Index(c.size());
         Small& fc = full_cc[std::size_t(u)];
         Small& g = gram[std::size_t(u)];
@@ -319,7 +320,7 @@ class ConditionalVarianceSelector {
           const Index size = Index(units_[std::size_t(uj)].size());
           if (taken[std::size_t(uj)] || size > slots) continue;
           if (minimum && swap_cost(count_rest, uj) > current_cost) continue;
-          const std::vector<Index> c = unit_columns({uj});
+          const std::vector<Index>& c = unit_cols[std::size_t(uj)];
           const Index pu = Index(c.size());
           Small vc(pu, pi), hc(pu, pi);
           for (Index r = 0; r < pu; ++r) {
