@@ -62,6 +62,23 @@ TEST_SUITE("eval") {
     }
   }
 
+  TEST_CASE("greedy's criterion gives the same value whatever it was asked before") {
+    // Its rows of C C and C T are computed when first needed and kept: a criterion that has
+    // already scored other layouts (and cached their rows) must give bit for bit the value of a
+    // fresh one, for sse() and for a greedy step's sse_extended(), pairs included.
+    const EvaluationData d = moving_data(7, 45, 4, 1e-6);
+    const FoldGrams g = fold_grams(d);
+    const GramCvCriterion warmed(g);
+    for (Index a = 0; a < 7; ++a) (void)warmed.sse({a, (a + 3) % 7});
+    (void)warmed.sse_extended({6}, {{0}, {1, 2}});
+    const std::vector<std::vector<Index>> units{{0}, {4}, {5, 6}, {2, 4}};
+    const std::vector<Index> sel{1, 3};
+    CHECK(GramCvCriterion(g).sse({5, 1, 2}) == warmed.sse({5, 1, 2}));
+    const std::vector<double> fresh = GramCvCriterion(g).sse_extended(sel, units), again = warmed.sse_extended(sel, units);
+    REQUIRE(fresh.size() == units.size());
+    for (std::size_t u = 0; u < units.size(); ++u) CHECK(fresh[u] == again[u]);
+  }
+
   TEST_CASE("greedy's one-call criterion of every extension equals sse() of each") {
     // sse_extended(A, units) (the eigen-basis bordered form a greedy step uses) against sse(A + u)
     // for every unit u: single markers and two pairs, after layouts of 0, 1 and 2 markers, on

@@ -24,23 +24,28 @@
 // grams), tested on the held-out block.
 //
 // Speed: the criterion is GramCvCriterion, linear_cv_sse (gram_cv.hpp) rewritten so that a
-// candidate layout of p = 3K coordinates costs O(p^3) per fold instead of O(p^2 q) (q = 3M): the
-// products of the training covariance with itself and with the test Gram are formed once per
-// fold (O(q^3), 4 [q, q] matrices held per fold). A greedy step scores every candidate unit
-// in one call (GramCvCriterion::sse_extended): O(p^2 q) per fold for the step, then O(p^2 |J|)
-// per fold and candidate unit (|J| = 3 or 6 columns), where sse() of each candidate cost O(p^3)
-// (the nested greedy at 468 markers, K = 10, 20, 40: 74 s -> 16 s of CPU). Same formula, same
-// ridge; the forms agree to rounding (tests/eval/greedy_criterion.cpp). Where C_AA is nearly
-// singular at the protocol's ridge that rounding reaches 1e-5 relative (both forms, against
-// linear_cv_sse), enough to turn over near-ties: on synthesize_dense(468, 232) the layouts at
-// K = 20 and 40 changed; on the built-in capture and the AnimFace takes none did. The CV RMSE a
-// step reports (GreedyResult::cv_rmse) is the same call's value.
+// candidate layout of p = 3K coordinates costs O(p^3) per fold instead of O(p^2 q) (q = 3M). It
+// needs the rows of C C and C T (C the training covariance, T the test Gram) at the layout's
+// coordinates: they are computed when a coordinate is first asked for and kept, O(q^2) each,
+// so a greedy path of K markers costs O(K q^2) per fold in set-up and holds [3K, q] rows (the
+// whole products, formed per fold up to bb47357, cost O(q^3) and two [q, q] matrices per fold;
+// the nested greedy at 468 markers, K = 10, 20, 40: see the closing numbers in
+// docs/evaluation.md). A greedy step scores every candidate unit in one call
+// (GramCvCriterion::sse_extended): O(p^2 q) per fold for the step, then O(p^2 |J|) per fold and
+// candidate unit (|J| = 3 or 6 columns), where sse() of each candidate cost O(p^3) (the nested
+// greedy at 468 markers, K = 10, 20, 40: 74 s -> 16 s of CPU). Same formula, same ridge; the
+// forms agree to rounding (tests/eval/greedy_criterion.cpp). Where C_AA is nearly singular at
+// the protocol's ridge that rounding reaches 1e-5 relative (both forms, against linear_cv_sse),
+// enough to turn over near-ties: on synthesize_dense(468, 232) the layouts at K = 20 and 40
+// changed; on the built-in capture and the AnimFace takes none did. The CV RMSE a step reports
+// (GreedyResult::cv_rmse) is the same call's value.
 #pragma once
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -54,14 +59,24 @@
 
 namespace optimark {
 
-/// linear_cv_sse(grams, selected) in O(folds p^3) per layout after an O(folds q^3) set-up (see
-/// the top). Per fold b, with C the training covariance Gram (centred, [q, q]), m the training
-/// mean, T, t the test block's Gram and sum, A the layout's coordinates, Ai = (C_AA + lambda I)^-1
-/// and M = Ai (C C)_AA Ai, the squared error of linear_fold_sse expands to
+/// linear_cv_sse(grams, selected) in O(folds p^3) per layout (see the top). Per fold b, with C
+/// the training covariance Gram (centred, [q, q]), m the training mean, T, t the test block's
+/// Gram and sum, A the layout's coordinates, Ai = (C_AA + lambda I)^-1 and M = Ai (C C)_AA Ai,
+/// the squared error of linear_fold_sse expands to
 ///   tr T - 2 (m.t - (Ai m_A).(C t)_A) - 2 sum(Ai o (C T)_AA) + n_t |c|^2
 ///   + 2 (t_A.(Ai (C m)_A) - t_A.(M m_A)) + sum(T_AA o M),
 ///   |c|^2 = |m|^2 - 2 (Ai m_A).(C m)_A + m_A.(M m_A),
 /// c the intercept, o the elementwise product.
+///
+/// The products C C and C T are never formed whole: a criterion reads only their rows (and C T's
+/// columns) at the coordinates of layouts it is asked about, and their small blocks within a
+/// unit. Rows are computed the first time a coordinate is asked for, a batch at a time (one
+/// [q, q] x [q, s] product per matrix), and kept; a marker's own 3 x 3 blocks are formed with the
+/// fold, a left/right pair's cross blocks on first use. A greedy path of K markers so costs
+/// O(K q^2) per fold where the whole products cost O(q^3) (at 468 markers, K = 40: a tenth), and
+/// holds [3K, q] rows where they held two [q, q] matrices. The caches make a criterion unsafe to
+/// call from two threads at once. Its values do not depend on the order of the calls: every
+/// cached entry is the same dot product whichever call computes it.
 class GramCvCriterion {
  public:
   explicit GramCvCriterion(const FoldGrams& g) : ridge_(g.ridge) {
@@ -72,8 +87,6 @@ class GramCvCriterion {
       f.m = (g.total_sum - g.sum[b]) / f.n;
       f.c = g.total_gram - g.gram[b];
       f.c.noalias() -= f.n * f.m * f.m.transpose();
-      f.cc.noalias() = f.c * f.c;
-      f.ct.noalias() = f.c * g.gram[b];
       f.t = g.gram[b];
       f.ts = g.sum[b];
       f.cm.noalias() = f.c * f.m;
@@ -81,6 +94,18 @@ class GramCvCriterion {
       f.trace_t = f.t.trace();
       f.m_ts = f.m.dot(f.ts);
       f.m_m = f.m.squaredNorm();
+      const Index q = f.c.rows();
+      f.own_cc.resize(3, q);
+      f.own_ct.resize(3, q);
+      for (Index i = 0; i < q; ++i)
+        for (Index s = 0; s < 3; ++s) {
+          const Index k = 3 * (i / 3) + s;
+          f.own_cc(s, i) = f.c.col(i).dot(f.c.col(k));
+          f.own_ct(s, i) = f.c.col(i).dot(f.t.col(k));
+        }
+      f.cc_row.resize(std::size_t(q));
+      f.ct_row.resize(std::size_t(q));
+      f.ct_col.resize(std::size_t(q));
       folds_.push_back(std::move(f));
     }
   }
@@ -91,16 +116,22 @@ class GramCvCriterion {
     const Index p = Index(cols.size());
     double total = 0;
     for (const Fold& f : folds_) {
-      Eigen::MatrixXd cxx = f.c(cols, cols);
+      f.ensure_rows(cols);
+      Eigen::MatrixXd cxx = f.c(cols, cols), ccaa(p, p), ctaa(p, p);
+      for (Index r = 0; r < p; ++r)
+        for (Index s = 0; s < p; ++s) {
+          ccaa(r, s) = f.cc_row[std::size_t(cols[std::size_t(r)])](cols[std::size_t(s)]);
+          ctaa(r, s) = f.ct_row[std::size_t(cols[std::size_t(r)])](cols[std::size_t(s)]);
+        }
       const double tr = cxx.trace();
       cxx.diagonal().array() += ridge_ * (tr > 0 ? tr / double(p) : 1.0);
       const Eigen::MatrixXd ai = cxx.ldlt().solve(Eigen::MatrixXd::Identity(p, p));
-      const Eigen::MatrixXd mm = ai * Eigen::MatrixXd(f.cc(cols, cols)) * ai;
+      const Eigen::MatrixXd mm = ai * ccaa * ai;
       const Eigen::VectorXd ma = f.m(cols), ta = f.ts(cols), cma = f.cm(cols), ctsa = f.cts(cols);
       const Eigen::VectorXd u = ai * ma, mmx = mm * ma;
       const double c_ts = f.m_ts - u.dot(ctsa);
       const double c2 = f.m_m - 2 * u.dot(cma) + ma.dot(mmx);
-      const double t2 = ai.cwiseProduct(Eigen::MatrixXd(f.ct(cols, cols))).sum();
+      const double t2 = ai.cwiseProduct(ctaa).sum();
       const double t4 = ta.dot(ai * cma) - ta.dot(mmx);
       const double t5 = Eigen::MatrixXd(f.t(cols, cols)).cwiseProduct(mm).sum();
       total += std::max(f.trace_t - 2 * c_ts - 2 * t2 + f.nt * c2 + 2 * t4 + t5, 0.0);
@@ -129,15 +160,16 @@ class GramCvCriterion {
     using Mat = Eigen::MatrixXd;
     for (const Fold& f : folds_) {
       const Index q = f.c.rows();
-      // Rows A of Tz and G (and of G^T), each [p, q].
-      Mat tz_a(p, q), g_a(p, q), gt_a(p, q);
+      f.ensure_rows(a);
+      // Rows A of Tz, G, G^T and C C, each [p, q].
+      Mat tz_a(p, q), g_a(p, q), gt_a(p, q), cc_a(p, q);
       for (Index r = 0; r < p; ++r) {
         const Index i = a[std::size_t(r)];
-        for (Index k = 0; k < q; ++k) {
-          tz_a(r, k) = f.tz(i, k);
-          g_a(r, k) = f.g(i, k);
-          gt_a(r, k) = f.g(k, i);
-        }
+        const double mi = f.m(i), ti = f.ts(i), ci = f.cm(i), si = f.cts(i);
+        tz_a.row(r) = (f.t.col(i) - ti * f.m - mi * f.ts + (f.nt * mi) * f.m).transpose();
+        g_a.row(r) = (f.ct_col[std::size_t(i)] - ti * f.cm - mi * f.cts + (f.nt * mi) * f.cm).transpose();
+        gt_a.row(r) = (f.ct_row[std::size_t(i)] - ci * f.ts - si * f.m + (f.nt * ci) * f.m).transpose();
+        cc_a.row(r) = f.cc_row[std::size_t(i)].transpose();
       }
       Eigen::VectorXd lam;
       Mat qm, bq, ccq, tzq, gq, hq, cct, tzt, gtl;
@@ -149,7 +181,7 @@ class GramCvCriterion {
         lam = eig.eigenvalues();
         qm = eig.eigenvectors();
         bq.noalias() = qm.transpose() * f.c(a, Eigen::all);
-        ccq.noalias() = qm.transpose() * f.cc(a, Eigen::all);
+        ccq.noalias() = qm.transpose() * cc_a;
         tzq.noalias() = qm.transpose() * tz_a;
         gq.noalias() = qm.transpose() * g_a;
         hq.noalias() = qm.transpose() * gt_a;
@@ -166,15 +198,17 @@ class GramCvCriterion {
         const double tr = trace_caa + cjj.trace();
         const double lambda = ridge_ * (tr > 0 ? tr / double(pa) : 1.0);
         // The unit's own blocks: Tz_JJ, G_JJ, (C C)_JJ.
-        Mat tzjj(pj, pj), gjj(pj, pj);
+        Mat tzjj(pj, pj), gjj(pj, pj), ccjj(pj, pj);
         for (Index r = 0; r < pj; ++r)
           for (Index k = 0; k < pj; ++k) {
-            tzjj(r, k) = f.tz(j[std::size_t(r)], j[std::size_t(k)]);
-            gjj(r, k) = f.g(j[std::size_t(r)], j[std::size_t(k)]);
+            const Index jr = j[std::size_t(r)], jk = j[std::size_t(k)];
+            tzjj(r, k) = f.tz(jr, jk);
+            gjj(r, k) = f.ct_at(jk, jr) - f.ts(jr) * f.cm(jk) - f.m(jr) * f.cts(jk) + f.nt * f.m(jr) * f.cm(jk);
+            ccjj(r, k) = f.cc_at(jr, jk);
           }
         Mat s = cjj;
         s.diagonal().array() += lambda;
-        Mat wgw = gjj, wcw = f.cc(j, j), wtw = tzjj, wxw = Mat::Zero(pj, pj);
+        Mat wgw = gjj, wcw = ccjj, wtw = tzjj, wxw = Mat::Zero(pj, pj);
         double tr_mg = 0, tr_mcmt = 0;
         if (p > 0) {
           const Eigen::ArrayXd d = (lam.array() + lambda).inverse();
@@ -212,13 +246,74 @@ class GramCvCriterion {
 
  private:
   struct Fold {
-    Eigen::MatrixXd c, cc, ct, t;  // [q, q]: C, C C, C T, T
+    Eigen::MatrixXd c, t;            // [q, q]: C, T
     Eigen::VectorXd m, ts, cm, cts;  // [q]: m, t, C m, C t
     double n = 0, nt = 0, trace_t = 0, m_ts = 0, m_m = 0;
+    /// Each marker's own 3 x 3 blocks: own_cc(s, i) = (C C)(i, 3 (i / 3) + s), own_ct likewise for C T.
+    Eigen::Matrix<double, 3, Eigen::Dynamic> own_cc, own_ct;
+    /// Computed on first use (empty until then), per coordinate i: (C C)(i, :) (= C c_i, C being
+    /// symmetric), (C T)(i, :) (= T c_i) and (C T)(:, i) (= C t_i).
+    mutable std::vector<Eigen::VectorXd> cc_row, ct_row, ct_col;
+    /// A left/right pair's cross blocks, markers lo < hi: cc(r, s) = (C C)(3 lo + r, 3 hi + s),
+    /// lohi(r, s) = (C T)(3 lo + r, 3 hi + s), hilo(r, s) = (C T)(3 hi + r, 3 lo + s).
+    struct Cross {
+      Eigen::Matrix3d cc, lohi, hilo;
+    };
+    mutable std::map<std::pair<Index, Index>, Cross> cross;
+
     /// Tz(i, k), Tz = T - t m^T - m t^T + n_t m m^T: the test scatter about the training mean.
     double tz(Index i, Index k) const { return t(i, k) - ts(i) * m(k) - m(i) * ts(k) + nt * m(i) * m(k); }
-    /// G(i, k), G = Tz C = (C T)^T - t (C m)^T - m (C t)^T + n_t m (C m)^T.
-    double g(Index i, Index k) const { return ct(k, i) - ts(i) * cm(k) - m(i) * cts(k) + nt * m(i) * cm(k); }
+
+    /// Computes the rows of the coordinates `cols` not yet held, in one pass over C and one over
+    /// T. C and T are symmetric, so each entry is a dot product of two columns: (C C)(i, k) =
+    /// c_i . c_k, (C T)(i, k) = t_k . c_i, (C T)(k, i) = c_k . t_i. (An Eigen product with so few
+    /// columns spends most of its time packing the whole [q, q] operand, call after call; the
+    /// dots read each column of C and T once per batch, and an entry's value does not depend on
+    /// the batch it was computed in.)
+    void ensure_rows(const std::vector<Index>& cols) const {
+      std::vector<Index> missing;
+      for (Index i : cols)
+        if (cc_row[std::size_t(i)].size() == 0 && std::find(missing.begin(), missing.end(), i) == missing.end())
+          missing.push_back(i);
+      if (missing.empty()) return;
+      const Index q = c.rows();
+      for (Index i : missing) {
+        cc_row[std::size_t(i)].resize(q);
+        ct_row[std::size_t(i)].resize(q);
+        ct_col[std::size_t(i)].resize(q);
+      }
+      for (Index k = 0; k < q; ++k) {
+        const auto ck = c.col(k), tk = t.col(k);
+        for (Index i : missing) {
+          cc_row[std::size_t(i)](k) = ck.dot(c.col(i));
+          ct_row[std::size_t(i)](k) = tk.dot(c.col(i));
+          ct_col[std::size_t(i)](k) = ck.dot(t.col(i));
+        }
+      }
+    }
+    const Cross& cross_of(Index lo, Index hi) const {
+      auto it = cross.find({lo, hi});
+      if (it != cross.end()) return it->second;
+      Cross x;
+      for (Index r = 0; r < 3; ++r)
+        for (Index s = 0; s < 3; ++s) {
+          x.cc(r, s) = c.col(3 * lo + r).dot(c.col(3 * hi + s));
+          x.lohi(r, s) = c.col(3 * lo + r).dot(t.col(3 * hi + s));
+          x.hilo(r, s) = c.col(3 * hi + r).dot(t.col(3 * lo + s));
+        }
+      return cross.emplace(std::make_pair(lo, hi), x).first->second;
+    }
+    /// (C C)(i, k) and (C T)(i, k) for two coordinates of one unit.
+    double cc_at(Index i, Index k) const {
+      const Index a = i / 3, b = k / 3;
+      if (a == b) return own_cc(k % 3, i);
+      return a < b ? cross_of(a, b).cc(i % 3, k % 3) : cross_of(b, a).cc(k % 3, i % 3);
+    }
+    double ct_at(Index i, Index k) const {
+      const Index a = i / 3, b = k / 3;
+      if (a == b) return own_ct(k % 3, i);
+      return a < b ? cross_of(a, b).lohi(i % 3, k % 3) : cross_of(b, a).hilo(i % 3, k % 3);
+    }
   };
   /// The 3 coordinates (columns 3k, 3k + 1, 3k + 2) of each marker k, in order.
   static std::vector<Index> coordinates(const std::vector<Index>& markers) {
