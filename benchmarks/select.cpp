@@ -11,10 +11,12 @@
 //
 // BM_CvCriterion{Reference,Fast}: one evaluation of greedy's criterion on a layout of K markers,
 // linear_cv_sse (gram_cv.hpp, O(p^2 q) per fold) against GramCvCriterion::sse (greedy.hpp,
-// O(p^3) per fold after its set-up, which is not timed); greedy calls it once per candidate.
+// O(p^3) per fold after its set-up, which is not timed: the criterion and the rows of C C and
+// C T it caches for the layout's coordinates on the first call). Greedy itself scores a step's
+// candidates in one call, sse_extended.
 //
 // Shapes: the built-in capture's size (141 markers; 600 frames) and a 468-point face tracker's
-// (468 markers, 232 frames; greedy only at K = 10 there: it takes minutes beyond).
+// (468 markers, 232 frames).
 #include <benchmark/benchmark.h>
 
 #include <optimark/eval/comparison.hpp>
@@ -108,6 +110,7 @@ void BM_CvCriterionFast(benchmark::State& state) {
   const optimark::EvaluationData d = prepared(state.range(0), state.range(1));
   const optimark::GramCvCriterion c(optimark::fold_grams(d));
   const auto sel = first_markers(state.range(2));
+  benchmark::DoNotOptimize(c.sse(sel));  // caches the layout's rows: set-up, not timed
   for (auto _ : state) benchmark::DoNotOptimize(c.sse(sel));
 }
 
@@ -135,13 +138,7 @@ void selection_shapes(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_SelectVariance)->Apply(selection_shapes);
 BENCHMARK(BM_SelectOptimized)->Apply(selection_shapes);
-BENCHMARK(BM_SelectGreedy)
-    ->ArgNames({"markers", "frames", "K"})
-    ->Args({41, 200, 6})
-    ->Args({141, 600, 6})
-    ->Args({141, 600, 20})
-    ->Args({468, 232, 10})
-    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SelectGreedy)->Apply(selection_shapes);
 
 // All methods, nested, at K = 6, 10, 15, 20 (the built-in capture's shape) ...
 BENCHMARK(BM_EvaluateNested)

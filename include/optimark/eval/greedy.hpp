@@ -26,14 +26,12 @@
 // Speed: the criterion is GramCvCriterion, linear_cv_sse (gram_cv.hpp) rewritten so that a
 // candidate layout of p = 3K coordinates costs O(p^3) per fold instead of O(p^2 q) (q = 3M). It
 // needs the rows of C C and C T (C the training covariance, T the test Gram) at the layout's
-// coordinates: they are computed when a coordinate is first asked for and kept, O(q^2) each,
-// so a greedy path of K markers costs O(K q^2) per fold in set-up and holds [3K, q] rows (the
-// whole products, formed per fold up to bb47357, cost O(q^3) and two [q, q] matrices per fold;
-// the nested greedy at 468 markers, K = 10, 20, 40: see the closing numbers in
-// docs/evaluation.md). A greedy step scores every candidate unit in one call
+// coordinates only: each is computed when its coordinate is first asked for and kept, O(q^2),
+// so a greedy path of K markers costs O(K q^2) per fold in set-up, not the O(q^3) of the whole
+// products. A greedy step scores every candidate unit in one call
 // (GramCvCriterion::sse_extended): O(p^2 q) per fold for the step, then O(p^2 |J|) per fold and
-// candidate unit (|J| = 3 or 6 columns), where sse() of each candidate cost O(p^3) (the nested
-// greedy at 468 markers, K = 10, 20, 40: 74 s -> 16 s of CPU). Same formula, same ridge; the
+// candidate unit (|J| = 3 or 6 columns), where sse() of each candidate cost O(p^3).
+// docs/evaluation.md has the measured times. Same formula, same ridge; the
 // forms agree to rounding (tests/eval/greedy_criterion.cpp). Where C_AA is nearly singular at
 // the protocol's ridge that rounding reaches 1e-5 relative (both forms, against linear_cv_sse),
 // enough to turn over near-ties: on synthesize_dense(468, 232) the layouts at K = 20 and 40
@@ -59,7 +57,8 @@
 
 namespace optimark {
 
-/// linear_cv_sse(grams, selected) in O(folds p^3) per layout (see the top). Per fold b, with C
+/// linear_cv_sse(grams, selected) in O(folds p^3) per layout (see the top), plus O(q^2) per fold
+/// for each of its coordinates not asked for before. Per fold b, with C
 /// the training covariance Gram (centred, [q, q]), m the training mean, T, t the test block's
 /// Gram and sum, A the layout's coordinates, Ai = (C_AA + lambda I)^-1 and M = Ai (C C)_AA Ai,
 /// the squared error of linear_fold_sse expands to
@@ -70,13 +69,14 @@ namespace optimark {
 ///
 /// The products C C and C T are never formed whole: a criterion reads only their rows (and C T's
 /// columns) at the coordinates of layouts it is asked about, and their small blocks within a
-/// unit. Rows are computed the first time a coordinate is asked for, a batch at a time (one
-/// [q, q] x [q, s] product per matrix), and kept; a marker's own 3 x 3 blocks are formed with the
-/// fold, a left/right pair's cross blocks on first use. A greedy path of K markers so costs
-/// O(K q^2) per fold where the whole products cost O(q^3) (at 468 markers, K = 40: a tenth), and
-/// holds [3K, q] rows where they held two [q, q] matrices. The caches make a criterion unsafe to
-/// call from two threads at once. Its values do not depend on the order of the calls: every
-/// cached entry is the same dot product whichever call computes it.
+/// unit. Rows are computed as column dot products the first time a coordinate is asked for, and
+/// kept; a marker's own 3 x 3 blocks are formed with the fold, a left/right pair's cross blocks
+/// on first use. A greedy path of K markers so costs 3 x 3K q^2 multiply-adds per fold where the
+/// whole products cost 2 q^3 (at 468 markers, K = 40: an eighth), and holds three [q] rows per
+/// coordinate ever asked for (3K of them on one greedy path) where the products held two [q, q]
+/// matrices. The caches make a criterion unsafe to call from two threads at once (const calls,
+/// GreedySelector::cv_rmse included, fill them). Its values do not depend on the order of the
+/// calls: every cached entry is the same dot product whichever call computes it.
 class GramCvCriterion {
  public:
   explicit GramCvCriterion(const FoldGrams& g) : ridge_(g.ridge) {
@@ -198,13 +198,13 @@ class GramCvCriterion {
         const double tr = trace_caa + cjj.trace();
         const double lambda = ridge_ * (tr > 0 ? tr / double(pa) : 1.0);
         // The unit's own blocks: Tz_JJ, G_JJ, (C C)_JJ.
-        Mat tzjj(pj, pj), gjj(pj, pj), ccjj(pj, pj);
+        Mat tzjj(pj, pj), gjj(pj, pj), ccjj(pj, pj), ctjj(pj, pj);
+        f.unit_blocks(j, ccjj, ctjj);
         for (Index r = 0; r < pj; ++r)
           for (Index k = 0; k < pj; ++k) {
             const Index jr = j[std::size_t(r)], jk = j[std::size_t(k)];
             tzjj(r, k) = f.tz(jr, jk);
-            gjj(r, k) = f.ct_at(jk, jr) - f.ts(jr) * f.cm(jk) - f.m(jr) * f.cts(jk) + f.nt * f.m(jr) * f.cm(jk);
-            ccjj(r, k) = f.cc_at(jr, jk);
+            gjj(r, k) = ctjj(k, r) - f.ts(jr) * f.cm(jk) - f.m(jr) * f.cts(jk) + f.nt * f.m(jr) * f.cm(jk);
           }
         Mat s = cjj;
         s.diagonal().array() += lambda;
@@ -276,19 +276,30 @@ class GramCvCriterion {
         if (cc_row[std::size_t(i)].size() == 0 && std::find(missing.begin(), missing.end(), i) == missing.end())
           missing.push_back(i);
       if (missing.empty()) return;
-      const Index q = c.rows();
-      for (Index i : missing) {
-        cc_row[std::size_t(i)].resize(q);
-        ct_row[std::size_t(i)].resize(q);
-        ct_col[std::size_t(i)].resize(q);
-      }
+      const Index q = c.rows(), s = Index(missing.size());
+      // Filled aside and moved in whole: a non-empty cc_row marks a coordinate as held, so an
+      // allocation failure part-way must leave no row half-computed.
+      Eigen::MatrixXd cc_new(q, s), ct_row_new(q, s), ct_col_new(q, s);
       for (Index k = 0; k < q; ++k) {
         const auto ck = c.col(k), tk = t.col(k);
-        for (Index i : missing) {
-          cc_row[std::size_t(i)](k) = ck.dot(c.col(i));
-          ct_row[std::size_t(i)](k) = tk.dot(c.col(i));
-          ct_col[std::size_t(i)](k) = ck.dot(t.col(i));
+        for (Index x = 0; x < s; ++x) {
+          const Index i = missing[std::size_t(x)];
+          cc_new(k, x) = ck.dot(c.col(i));
+          ct_row_new(k, x) = tk.dot(c.col(i));
+          ct_col_new(k, x) = ck.dot(t.col(i));
         }
+      }
+      std::vector<Eigen::VectorXd> rows(3 * std::size_t(s));
+      for (Index x = 0; x < s; ++x) {
+        rows[3 * std::size_t(x)] = cc_new.col(x);
+        rows[3 * std::size_t(x) + 1] = ct_row_new.col(x);
+        rows[3 * std::size_t(x) + 2] = ct_col_new.col(x);
+      }
+      for (Index x = 0; x < s; ++x) {  // moves: no allocation, no throw
+        const std::size_t i = std::size_t(missing[std::size_t(x)]);
+        ct_row[i] = std::move(rows[3 * std::size_t(x) + 1]);
+        ct_col[i] = std::move(rows[3 * std::size_t(x) + 2]);
+        cc_row[i] = std::move(rows[3 * std::size_t(x)]);
       }
     }
     const Cross& cross_of(Index lo, Index hi) const {
@@ -303,16 +314,31 @@ class GramCvCriterion {
         }
       return cross.emplace(std::make_pair(lo, hi), x).first->second;
     }
-    /// (C C)(i, k) and (C T)(i, k) for two coordinates of one unit.
-    double cc_at(Index i, Index k) const {
-      const Index a = i / 3, b = k / 3;
-      if (a == b) return own_cc(k % 3, i);
-      return a < b ? cross_of(a, b).cc(i % 3, k % 3) : cross_of(b, a).cc(k % 3, i % 3);
-    }
-    double ct_at(Index i, Index k) const {
-      const Index a = i / 3, b = k / 3;
-      if (a == b) return own_ct(k % 3, i);
-      return a < b ? cross_of(a, b).lohi(i % 3, k % 3) : cross_of(b, a).hilo(i % 3, k % 3);
+    /// A unit's blocks cc(r, k) = (C C)(j_r, j_k) and ct(r, k) = (C T)(j_r, j_k) (j: its
+    /// coordinates, three per marker, one or two markers).
+    void unit_blocks(const std::vector<Index>& j, Eigen::MatrixXd& cc, Eigen::MatrixXd& ct) const {
+      const Index pj = Index(j.size());
+      const Cross* x = nullptr;  // a pair's cross blocks, looked up once
+      Index lo = -1;
+      if (pj > 3) {
+        const Index a = j.front() / 3, b = j.back() / 3;
+        lo = std::min(a, b);
+        x = &cross_of(lo, std::max(a, b));
+      }
+      for (Index r = 0; r < pj; ++r)
+        for (Index k = 0; k < pj; ++k) {
+          const Index i = j[std::size_t(r)], l = j[std::size_t(k)], a = i / 3, b = l / 3;
+          if (a == b) {
+            cc(r, k) = own_cc(l % 3, i);
+            ct(r, k) = own_ct(l % 3, i);
+          } else if (a == lo) {
+            cc(r, k) = x->cc(i % 3, l % 3);
+            ct(r, k) = x->lohi(i % 3, l % 3);
+          } else {
+            cc(r, k) = x->cc(l % 3, i % 3);
+            ct(r, k) = x->hilo(i % 3, l % 3);
+          }
+        }
     }
   };
   /// The 3 coordinates (columns 3k, 3k + 1, 3k + 2) of each marker k, in order.

@@ -39,11 +39,11 @@ struct MethodSettings {
 /// The candidates of `optimized`, in tie-break order: the conditional-variance optimiser, QR
 /// pivoting, k-medoids and farthest-point sampling, each the best of the baselines somewhere in
 /// docs/evaluation.md (together they hold the lowest nested error of every cell measured there).
-/// Not candidates: greedy (O(M) refits per step: minutes at 468 markers, nested, and never the
-/// best nested), the seed method (never the best), random (an average, not a layout), a ten
-/// times stronger shrinkage of the optimiser (ridge_relative 0.1: on the built-in capture its
-/// inner error was below the default ridge's at 1 of 4 counts, K = 6, 1.163 against 1.184 mm,
-/// for a third more time).
+/// Not candidates: greedy (never the best nested, and the slowest: about 15 s of the 34-41 s
+/// that all eight methods take nested at 468 markers, docs/evaluation.md), the seed method
+/// (never the best), random (an average, not a layout), a ten times stronger shrinkage of the
+/// optimiser (ridge_relative 0.1: on the built-in capture its inner error was below the default
+/// ridge's at 1 of 4 counts, K = 6, 1.163 against 1.184 mm, for a third more time).
 /// (Templates over the settings type only so that the units that never build a method do not
 /// compile the methods' decompositions: see BasicQrMethod.)
 template <typename Settings = MethodSettings>
