@@ -69,9 +69,8 @@ namespace optimark {
 ///
 /// The products C C and C T are never formed whole: a criterion reads only their rows (and C T's
 /// columns) at the coordinates of layouts it is asked about, and their small blocks within a
-/// unit. Rows are computed as column dot products the first time a coordinate is asked for, and
-/// kept; a marker's own 3 x 3 blocks are formed with the fold, a left/right pair's cross blocks
-/// on first use. A greedy path of K markers so costs 3 x 3K q^2 multiply-adds per fold where the
+/// unit. Rows and a unit's 3 x 3 blocks are computed as column dot products the first time they
+/// are asked for, and kept. A greedy path of K markers so costs 3 x 3K q^2 multiply-adds per fold where the
 /// whole products cost 2 q^3 (at 468 markers, K = 40: an eighth), and holds three [q] rows per
 /// coordinate ever asked for (3K of them on one greedy path) where the products held two [q, q]
 /// matrices. The caches make a criterion unsafe to call from two threads at once (const calls,
@@ -95,14 +94,6 @@ class GramCvCriterion {
       f.m_ts = f.m.dot(f.ts);
       f.m_m = f.m.squaredNorm();
       const Index q = f.c.rows();
-      f.own_cc.resize(3, q);
-      f.own_ct.resize(3, q);
-      for (Index i = 0; i < q; ++i)
-        for (Index s = 0; s < 3; ++s) {
-          const Index k = 3 * (i / 3) + s;
-          f.own_cc(s, i) = f.c.col(i).dot(f.c.col(k));
-          f.own_ct(s, i) = f.c.col(i).dot(f.t.col(k));
-        }
       f.cc_row.resize(std::size_t(q));
       f.ct_row.resize(std::size_t(q));
       f.ct_col.resize(std::size_t(q));
@@ -163,6 +154,8 @@ class GramCvCriterion {
       f.ensure_rows(a);
       // Rows A of Tz, G, G^T and C C, each [p, q].
       Mat tz_a(p, q), g_a(p, q), gt_a(p, q), cc_a(p, q);
+      // (Fold::tz and Fold::g vectorised over k. Evaluated entry by entry instead, the compiler
+      // fuses their multiply-adds differently and the reported CV RMSE moves in its 13th digit.)
       for (Index r = 0; r < p; ++r) {
         const Index i = a[std::size_t(r)];
         const double mi = f.m(i), ti = f.ts(i), ci = f.cm(i), si = f.cts(i);
@@ -204,7 +197,7 @@ class GramCvCriterion {
           for (Index k = 0; k < pj; ++k) {
             const Index jr = j[std::size_t(r)], jk = j[std::size_t(k)];
             tzjj(r, k) = f.tz(jr, jk);
-            gjj(r, k) = ctjj(k, r) - f.ts(jr) * f.cm(jk) - f.m(jr) * f.cts(jk) + f.nt * f.m(jr) * f.cm(jk);
+            gjj(r, k) = f.g(jr, jk, ctjj(k, r));
           }
         Mat s = cjj;
         s.diagonal().array() += lambda;
@@ -249,95 +242,81 @@ class GramCvCriterion {
     Eigen::MatrixXd c, t;            // [q, q]: C, T
     Eigen::VectorXd m, ts, cm, cts;  // [q]: m, t, C m, C t
     double n = 0, nt = 0, trace_t = 0, m_ts = 0, m_m = 0;
-    /// Each marker's own 3 x 3 blocks: own_cc(s, i) = (C C)(i, 3 (i / 3) + s), own_ct likewise for C T.
-    Eigen::Matrix<double, 3, Eigen::Dynamic> own_cc, own_ct;
     /// Computed on first use (empty until then), per coordinate i: (C C)(i, :) (= C c_i, C being
     /// symmetric), (C T)(i, :) (= T c_i) and (C T)(:, i) (= C t_i).
     mutable std::vector<Eigen::VectorXd> cc_row, ct_row, ct_col;
-    /// A left/right pair's cross blocks, markers lo < hi: cc(r, s) = (C C)(3 lo + r, 3 hi + s),
-    /// lohi(r, s) = (C T)(3 lo + r, 3 hi + s), hilo(r, s) = (C T)(3 hi + r, 3 lo + s).
-    struct Cross {
+    /// The 3 x 3 blocks of markers lo <= hi that a unit reads (a marker's own, lo = hi, or a
+    /// left/right pair's): cc(r, s) = (C C)(3 lo + r, 3 hi + s), lohi(r, s) = (C T)(3 lo + r,
+    /// 3 hi + s), hilo(r, s) = (C T)(3 hi + r, 3 lo + s). Computed on first use.
+    struct Block {
       Eigen::Matrix3d cc, lohi, hilo;
     };
-    mutable std::map<std::pair<Index, Index>, Cross> cross;
+    mutable std::map<std::pair<Index, Index>, Block> blocks;
 
+    /// (C C)(i, k) and (C T)(i, k): C and T are symmetric, so each entry is a dot product of two
+    /// columns. Every cached entry is computed by one of these.
+    double cc_entry(Index i, Index k) const { return c.col(i).dot(c.col(k)); }
+    double ct_entry(Index i, Index k) const { return c.col(i).dot(t.col(k)); }
     /// Tz(i, k), Tz = T - t m^T - m t^T + n_t m m^T: the test scatter about the training mean.
     double tz(Index i, Index k) const { return t(i, k) - ts(i) * m(k) - m(i) * ts(k) + nt * m(i) * m(k); }
+    /// G(i, k), G = Tz C = (C T)^T - t (C m)^T - m (C t)^T + n_t m (C m)^T, given ct_ki = (C T)(k, i).
+    double g(Index i, Index k, double ct_ki) const { return ct_ki - ts(i) * cm(k) - m(i) * cts(k) + nt * m(i) * cm(k); }
 
-    /// Computes the rows of the coordinates `cols` not yet held, in one pass over C and one over
-    /// T. C and T are symmetric, so each entry is a dot product of two columns: (C C)(i, k) =
-    /// c_i . c_k, (C T)(i, k) = t_k . c_i, (C T)(k, i) = c_k . t_i. (An Eigen product with so few
-    /// columns spends most of its time packing the whole [q, q] operand, call after call; the
-    /// dots read each column of C and T once per batch, and an entry's value does not depend on
-    /// the batch it was computed in.)
+    /// Computes the rows of the coordinates `cols` not yet held, in one pass over C and T: (C C)(i, :),
+    /// (C T)(i, :) and (C T)(:, i). (An Eigen product with so few columns spends most of its time
+    /// packing the whole [q, q] operand, call after call; the dots read each column of C and T
+    /// once per batch, and an entry's value does not depend on the batch it was computed in.)
     void ensure_rows(const std::vector<Index>& cols) const {
       std::vector<Index> missing;
       for (Index i : cols)
         if (cc_row[std::size_t(i)].size() == 0 && std::find(missing.begin(), missing.end(), i) == missing.end())
           missing.push_back(i);
       if (missing.empty()) return;
-      const Index q = c.rows(), s = Index(missing.size());
+      const Index q = c.rows();
+      const std::size_t s = missing.size();
       // Filled aside and moved in whole: a non-empty cc_row marks a coordinate as held, so an
       // allocation failure part-way must leave no row half-computed.
-      Eigen::MatrixXd cc_new(q, s), ct_row_new(q, s), ct_col_new(q, s);
-      for (Index k = 0; k < q; ++k) {
-        const auto ck = c.col(k), tk = t.col(k);
-        for (Index x = 0; x < s; ++x) {
-          const Index i = missing[std::size_t(x)];
-          cc_new(k, x) = ck.dot(c.col(i));
-          ct_row_new(k, x) = tk.dot(c.col(i));
-          ct_col_new(k, x) = ck.dot(t.col(i));
+      std::vector<Eigen::VectorXd> cc_new(s, Eigen::VectorXd(q)), ct_row_new = cc_new, ct_col_new = cc_new;
+      for (Index k = 0; k < q; ++k)
+        for (std::size_t x = 0; x < s; ++x) {
+          const Index i = missing[x];
+          cc_new[x](k) = cc_entry(k, i);
+          ct_row_new[x](k) = ct_entry(i, k);
+          ct_col_new[x](k) = ct_entry(k, i);
         }
-      }
-      std::vector<Eigen::VectorXd> rows(3 * std::size_t(s));
-      for (Index x = 0; x < s; ++x) {
-        rows[3 * std::size_t(x)] = cc_new.col(x);
-        rows[3 * std::size_t(x) + 1] = ct_row_new.col(x);
-        rows[3 * std::size_t(x) + 2] = ct_col_new.col(x);
-      }
-      for (Index x = 0; x < s; ++x) {  // moves: no allocation, no throw
-        const std::size_t i = std::size_t(missing[std::size_t(x)]);
-        ct_row[i] = std::move(rows[3 * std::size_t(x) + 1]);
-        ct_col[i] = std::move(rows[3 * std::size_t(x) + 2]);
-        cc_row[i] = std::move(rows[3 * std::size_t(x)]);
+      for (std::size_t x = 0; x < s; ++x) {  // moves: no allocation, no throw
+        const std::size_t i = std::size_t(missing[x]);
+        ct_row[i] = std::move(ct_row_new[x]);
+        ct_col[i] = std::move(ct_col_new[x]);
+        cc_row[i] = std::move(cc_new[x]);
       }
     }
-    const Cross& cross_of(Index lo, Index hi) const {
-      auto it = cross.find({lo, hi});
-      if (it != cross.end()) return it->second;
-      Cross x;
+    const Block& block(Index lo, Index hi) const {
+      auto it = blocks.find({lo, hi});
+      if (it != blocks.end()) return it->second;
+      Block x;
       for (Index r = 0; r < 3; ++r)
         for (Index s = 0; s < 3; ++s) {
-          x.cc(r, s) = c.col(3 * lo + r).dot(c.col(3 * hi + s));
-          x.lohi(r, s) = c.col(3 * lo + r).dot(t.col(3 * hi + s));
-          x.hilo(r, s) = c.col(3 * hi + r).dot(t.col(3 * lo + s));
+          x.cc(r, s) = cc_entry(3 * lo + r, 3 * hi + s);
+          x.lohi(r, s) = ct_entry(3 * lo + r, 3 * hi + s);
+          x.hilo(r, s) = ct_entry(3 * hi + r, 3 * lo + s);
         }
-      return cross.emplace(std::make_pair(lo, hi), x).first->second;
+      return blocks.emplace(std::make_pair(lo, hi), x).first->second;
     }
     /// A unit's blocks cc(r, k) = (C C)(j_r, j_k) and ct(r, k) = (C T)(j_r, j_k) (j: its
-    /// coordinates, three per marker, one or two markers).
+    /// coordinates, the three of each of its one or two markers in turn), one look-up per pair
+    /// of its markers.
     void unit_blocks(const std::vector<Index>& j, Eigen::MatrixXd& cc, Eigen::MatrixXd& ct) const {
-      const Index pj = Index(j.size());
-      const Cross* x = nullptr;  // a pair's cross blocks, looked up once
-      Index lo = -1;
-      if (pj > 3) {
-        const Index a = j.front() / 3, b = j.back() / 3;
-        lo = std::min(a, b);
-        x = &cross_of(lo, std::max(a, b));
-      }
-      for (Index r = 0; r < pj; ++r)
-        for (Index k = 0; k < pj; ++k) {
-          const Index i = j[std::size_t(r)], l = j[std::size_t(k)], a = i / 3, b = l / 3;
-          if (a == b) {
-            cc(r, k) = own_cc(l % 3, i);
-            ct(r, k) = own_ct(l % 3, i);
-          } else if (a == lo) {
-            cc(r, k) = x->cc(i % 3, l % 3);
-            ct(r, k) = x->lohi(i % 3, l % 3);
-          } else {
-            cc(r, k) = x->cc(l % 3, i % 3);
-            ct(r, k) = x->hilo(i % 3, l % 3);
-          }
+      const Index n = Index(j.size()) / 3;
+      for (Index x = 0; x < n; ++x)
+        for (Index y = 0; y < n; ++y) {
+          const Index a = j[std::size_t(3 * x)] / 3, b = j[std::size_t(3 * y)] / 3;
+          const Block& blk = block(std::min(a, b), std::max(a, b));
+          for (Index r = 0; r < 3; ++r)
+            for (Index s = 0; s < 3; ++s) {
+              cc(3 * x + r, 3 * y + s) = a <= b ? blk.cc(r, s) : blk.cc(s, r);
+              ct(3 * x + r, 3 * y + s) = a <= b ? blk.lohi(r, s) : blk.hilo(r, s);
+            }
         }
     }
   };

@@ -292,11 +292,9 @@ class ConditionalVarianceSelector {
         Small& g = gram[std::size_t(u)];
         fc.resize(pu, pu);
         g.resize(pu, pu);
-        for (Index r = 0; r < pu; ++r)
-          for (Index q = r; q < pu; ++q) {
-            fc(r, q) = fc(q, r) = full(c[std::size_t(r)], c[std::size_t(q)]);
-            g(r, q) = g(q, r) = full.col(c[std::size_t(r)]).dot(full.col(c[std::size_t(q)]));
-          }
+        for (Index r = 0; r < pu; ++r)  // Full's upper triangle on both sides: fc exactly symmetric
+          for (Index q = r; q < pu; ++q) fc(r, q) = fc(q, r) = full(c[std::size_t(r)], c[std::size_t(q)]);
+        column_gram(full, c.data(), pu, g);
       }
       const Index current_cost = minimum ? cover_cost(count) : 0;
       double best_f = f * (1 - 1e-9);
@@ -429,16 +427,22 @@ class ConditionalVarianceSelector {
     const Index m = data_.marker_count();
     Eigen::VectorXd g(m);
     for (Index j = 0; j < m; ++j) {
-      // The 3 x 3 Gram as six column dot products: Eigen's general product on a q x 3 block
-      // costs more in set-up than in arithmetic.
+      const Index c[3] = {3 * j, 3 * j + 1, 3 * j + 2};
       Eigen::Matrix3d ctc;
-      for (Index a = 0; a < 3; ++a)
-        for (Index b = a; b < 3; ++b) ctc(a, b) = ctc(b, a) = r.col(3 * j + a).dot(r.col(3 * j + b));
+      column_gram(r, c, 3, ctc);
       Eigen::Matrix3d rcc = r.block(3 * j, 3 * j, 3, 3);
       rcc.diagonal().array() += delta_;
       g(j) = Eigen::LLT<Eigen::Matrix3d>(rcc).solve(ctc).trace();
     }
     return g;
+  }
+
+  /// g = R_{:,c}^T R_{:,c} for the n columns c, [n, n], as column dot products, each pair once:
+  /// Eigen's general product on a q x 3 or q x 6 block costs more in set-up than in arithmetic.
+  template <typename Gram>
+  static void column_gram(const Eigen::MatrixXd& r, const Index* c, Index n, Gram& g) {
+    for (Index a = 0; a < n; ++a)
+      for (Index b = a; b < n; ++b) g(a, b) = g(b, a) = r.col(c[a]).dot(r.col(c[b]));
   }
 
   /// A unit's block (3 or 6 columns), a candidate's rows of V_i (3 or 6 x 3 or 6): on the stack.
