@@ -78,7 +78,10 @@ namespace optimark {
 /// calls: every cached entry is the same dot product whichever call computes it.
 class GramCvCriterion {
  public:
-  explicit GramCvCriterion(const FoldGrams& g) : ridge_(g.ridge) {
+  explicit GramCvCriterion(const FoldGrams& g) : GramCvCriterion(FoldGrams(g)) {}
+  /// Takes the block Grams over as the folds' test Grams T instead of copying them: at 468
+  /// markers each is a 16 MB [q, q] matrix, and a selector needs them no more once built.
+  explicit GramCvCriterion(FoldGrams&& g) : ridge_(g.ridge) {
     for (std::size_t b = 0; b < g.gram.size(); ++b) {
       Fold f;
       f.n = double(g.total_count - g.count[b]);
@@ -86,7 +89,7 @@ class GramCvCriterion {
       f.m = (g.total_sum - g.sum[b]) / f.n;
       f.c = g.total_gram - g.gram[b];
       f.c.noalias() -= f.n * f.m * f.m.transpose();
-      f.t = g.gram[b];
+      f.t = std::move(g.gram[b]);  // after its last read above
       f.ts = g.sum[b];
       f.cm.noalias() = f.c * f.m;
       f.cts.noalias() = f.c * f.ts;
@@ -355,7 +358,7 @@ class GreedySelector {
   /// Selection on the blocks of `grams` only (e.g. without_block(fold_grams(data), b): the
   /// training blocks of fold b, for a nested evaluation).
   GreedySelector(const EvaluationData& data, FoldGrams grams, GreedyOptions options)
-      : data_(data), options_(std::move(options)), grams_(std::move(grams)), criterion_(grams_) {
+      : data_(data), options_(std::move(options)), frames_(grams.total_count), criterion_(std::move(grams)) {
     const Index m = data.marker_count();
     units_ = selection_units(m, options_.pairs, options_.symmetric);
     cheapest_.assign(data.regions.size(), std::numeric_limits<Index>::max());
@@ -371,7 +374,7 @@ class GreedySelector {
 
   /// Cross-validated RMSE (mm) of the linear map on `selected`, over the selector's blocks.
   double cv_rmse(const std::vector<Index>& selected) const {
-    return std::sqrt(criterion_.sse(selected) / double(grams_.total_count * data_.marker_count()));
+    return std::sqrt(criterion_.sse(selected) / double(frames_ * data_.marker_count()));
   }
 
   /// K markers (see the top of this header).
@@ -488,7 +491,7 @@ class GreedySelector {
         best_sse = sse[i];
         best = candidates[i];
       }
-    return {best, std::sqrt(best_sse / double(grams_.total_count * data_.marker_count()))};
+    return {best, std::sqrt(best_sse / double(frames_ * data_.marker_count()))};
   }
   /// Computes the unconstrained path up to step `step` (inclusive) when possible.
   void extend_path(std::size_t step) {
@@ -507,8 +510,8 @@ class GreedySelector {
 
   const EvaluationData& data_;
   GreedyOptions options_;
-  FoldGrams grams_;
-  GramCvCriterion criterion_;  // after grams_: built from it
+  Index frames_;               // rows of every block together
+  GramCvCriterion criterion_;  // owns the block Grams
   std::vector<std::vector<Index>> units_;
   std::vector<Index> cheapest_;                      // per region: its cheapest unit's size
   std::vector<std::pair<std::size_t, double>> path_;  // the unconstrained path: unit, CV RMSE
