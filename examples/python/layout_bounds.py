@@ -3,7 +3,7 @@
 
     optimark evaluate --input take.csv --counts 6,10,15,20 --nested --json take.json
     PYTHONPATH=build/python python3 examples/python/layout_bounds.py --json take.json \\
-        [--capture take.csv | --builtin] [--methods variance,qr,kmedoids,farthest]
+        [--capture take.csv | --builtin] [--methods variance,qr,kmedoids,farthest] [-q]
 
 Both bounds answer "is a method that beats the best baseline by 10 % out there?" without being
 such a method: each looks at the held-out block, which no layout method may.
@@ -139,6 +139,7 @@ def main():
     ap.add_argument("--methods", default="variance,qr,kmedoids,farthest",
                     help="the methods the selection bound chooses among (default: optimized's candidates)")
     ap.add_argument("--restarts", type=int, default=8, help="random starts of the peeking search per fold (default 8)")
+    ap.add_argument("-q", "--quiet", action="store_true", help="no progress messages on stderr")
     args = ap.parse_args()
 
     doc = json.load(open(args.json))
@@ -187,6 +188,8 @@ def main():
         if d is not None:
             sse = []
             for b in range(folds):
+                if not args.quiet:  # the search takes minutes per K on a hundred markers or more
+                    print(f"layout_bounds: peeking search, K = {k}, fold {b + 1} of {folds}", file=sys.stderr, flush=True)
                 starts = [[evaluated.index(x) for x in t[m]["nested_layouts"][b]] for m in t
                           if "nested_layouts" in t[m] and len(t[m]["nested_layouts"][b]) == k]
                 sse.append(peeking_fold(errs[b], k, markers, starts, args.restarts, seed=1000 * k + b)[1])

@@ -58,6 +58,7 @@ def test_bounds_on_an_evaluate_json(cli, tmp_path):
     res = subprocess.run([sys.executable, str(SCRIPT), "--json", str(out), "--capture", str(capture),
                           "--methods", "variance,qr,farthest", "--restarts", "2"], capture_output=True, text=True, check=True)
     assert "protocol check: variance K = 3" in res.stdout
+    assert "peeking search, K = 5, fold 5 of 5" in res.stderr  # progress, on stderr only
     doc = read_json(out)
     table = lb.rows_by_count(doc)
     lines = [l.split() for l in res.stdout.splitlines() if l.split() and l.split()[0] in ("3", "5")]
