@@ -167,11 +167,12 @@ def main():
             sys.exit(f"layout_bounds: the capture gives {d.shape[0]} frames x {d.shape[1] // 3} markers, "
                      f"the JSON {n} x {markers}: not the capture the JSON was made from")
         errs = [FoldError(d, fb[b], fb[b + 1], proto["ridge_relative"]) for b in range(folds)]
+        column = {name: j for j, name in enumerate(evaluated)}  # a JSON layout's names -> d's markers
         # The two implementations of the protocol against each other: one method's nested error.
         k0 = min(table)
         m0 = next(m for m in methods + list(table[k0]) if m in table[k0] and "nested_layouts" in table[k0][m])
         row = table[k0][m0]
-        mine = pooled_rmse([errs[b]([evaluated.index(x) for x in row["nested_layouts"][b]]) for b in range(folds)],
+        mine = pooled_rmse([errs[b]([column[x] for x in row["nested_layouts"][b]]) for b in range(folds)],
                            sizes, markers)
         if abs(mine - row["rmse_mm_nested"]) > 1e-6 * row["rmse_mm_nested"]:
             sys.exit(f"layout_bounds: {m0} K = {k0} nested {mine:.9f} mm recomputed here, {row['rmse_mm_nested']:.9f} "
@@ -190,7 +191,7 @@ def main():
             for b in range(folds):
                 if not args.quiet:  # the search takes minutes per K on a hundred markers or more
                     print(f"layout_bounds: peeking search, K = {k}, fold {b + 1} of {folds}", file=sys.stderr, flush=True)
-                starts = [[evaluated.index(x) for x in t[m]["nested_layouts"][b]] for m in t
+                starts = [[column[x] for x in t[m]["nested_layouts"][b]] for m in t
                           if "nested_layouts" in t[m] and len(t[m]["nested_layouts"][b]) == k]
                 sse.append(peeking_fold(errs[b], k, markers, starts, args.restarts, seed=1000 * k + b)[1])
             peek = pooled_rmse(sse, sizes, markers)

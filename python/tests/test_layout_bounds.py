@@ -1,7 +1,6 @@
 """examples/python/layout_bounds.py: its two bounds against hand-derived values, a naive fit, and
 their ordering on a real evaluate JSON."""
 import importlib.util
-import json
 import math
 import subprocess
 import sys
