@@ -1,9 +1,10 @@
 // optimark: the command-line tool over the library. One file per command (cmd_*.cpp); this
 // one registers them, parses, and turns errors into one line on stderr.
 //
-// Exit codes: 0 success, 2 bad input or usage (one line on stderr saying what is wrong),
-// 1 an unexpected internal error.
+// Exit codes: 0 success, 2 bad input or usage (one line on stderr saying what is wrong; running
+// out of memory is one: [optimark.memory.too_large]), 1 an unexpected internal error.
 #include <cstdio>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"optimark " + std::string(optimark::version_string) +
                ": optimized facial motion-capture marker layouts from a dense capture"};
+  app.set_version_flag("--version", std::string("optimark ") + optimark::version_string);
   app.require_subcommand(1);
   const std::vector<optimark_cli::Command> commands = {
       optimark_cli::add_layout_command(app),
@@ -40,6 +42,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "optimark: error: %s (see optimark --help)\n", e.what());
     return 2;
@@ -52,6 +56,13 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const optimark::io_error& e) {
     std::fprintf(stderr, "optimark: error: %s\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    // An allocation no estimate foresaw (optimark/memory.hpp guards the large ones first): the
+    // input is too large for this machine, not a bug, so it is a usage error with the same id.
+    std::fprintf(stderr,
+                 "optimark: error: [optimark.memory.too_large] ran out of memory (std::bad_alloc); use a larger "
+                 "--stride, fewer markers or methods, or a machine with more memory\n");
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "optimark: internal error: %s\n", e.what());

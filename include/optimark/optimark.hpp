@@ -37,6 +37,7 @@
 
 #include "version.hpp"
 #include "errors.hpp"
+#include "memory.hpp"
 #include "types.hpp"
 #include "regions.hpp"
 #include "sample.hpp"
