@@ -21,6 +21,7 @@
 #include "eval/baselines.hpp"
 #include "eval/comparison.hpp"
 #include "eval/constraints.hpp"
+#include "eval/fold_error.hpp"
 #include "eval/gram_cv.hpp"
 #include "eval/greedy.hpp"
 #include "eval/influence_error.hpp"

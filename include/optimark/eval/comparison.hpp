@@ -24,6 +24,7 @@
 #include "../errors.hpp"
 #include "../types.hpp"
 #include "constraints.hpp"
+#include "fold_error.hpp"
 #include "gram_cv.hpp"
 #include "influence_error.hpp"
 #include "linear_map.hpp"
@@ -131,7 +132,7 @@ class MethodComparison {
   /// once here and shared by every method.
   MethodComparison(const EvaluationData& data, bool nested) : data_(data), nested_(nested) {
     if (nested_) {
-      grams_ = fold_grams(data_);
+      grams_ = std::make_unique<FoldErrors>(data_);
       for (Index b = 0; b < data_.protocol.folds; ++b) train_.push_back(training_data(data_, b));
     }
   }
@@ -171,7 +172,7 @@ class MethodComparison {
     }
     for (std::size_t i = 0; i < counts.size(); ++i) {
       const NestedEvaluation lin =
-          nested_linear(data_, [&](Index b) { return folds[std::size_t(b)][i].selected; }, &grams_);
+          nested_linear(data_, [&](Index b) { return folds[std::size_t(b)][i].selected; }, grams_.get());
       rows[i].nested_rmse = lin.rmse;
       rows[i].nested_layouts = lin.layouts;
       rows[i].nested_block_rmse = lin.block_rmse;
@@ -210,7 +211,7 @@ class MethodComparison {
 
   const EvaluationData& data_;
   bool nested_;
-  FoldGrams grams_;
+  std::unique_ptr<FoldErrors> grams_;  // nested only
   std::vector<EvaluationData> train_;
 };
 

@@ -1,6 +1,6 @@
 // What a layout must respect, as users have them (PySensors' fixed and forbidden sensors are
 // the model): markers that must be in it, markers that may not be, per-region minimum counts,
-// left/right pairs chosen whole. The optimiser (eval/optimizer.hpp) honours all of them; the
+// left/right pairs chosen whole, a minimum spacing between chosen markers. The optimiser (eval/optimizer.hpp) honours all of them; the
 // method seam (eval/method.hpp) refuses a request a method cannot honour instead of ignoring it.
 #pragma once
 
@@ -30,13 +30,17 @@ struct SelectionConstraints {
   /// with `symmetric` a pair is chosen whole or not at all. default = none, false.
   std::vector<std::pair<Index, Index>> pairs;
   bool symmetric = false;
+  /// No two chosen markers closer than this at rest (EvaluationData::rest, mm): real markers are
+  /// 2-4 mm dots that must sit about 10 mm apart to be told apart, where a dense mesh's vertices
+  /// are 1-2 mm apart. Fixed markers must respect it too. default = 0 (none).
+  double min_spacing_mm = 0;
 
   /// True when the request goes beyond "any K markers": fixed or forbidden markers, explicit
   /// region minimums, or pairs chosen whole. (one_per_region is a preference a method may
   /// drop for a small K, so it does not count.)
   bool restricts() const {
     return !fixed_names.empty() || !fixed.empty() || !forbidden_names.empty() || !forbidden.empty() ||
-           !region_minimum.empty() || (symmetric && !pairs.empty());
+           !region_minimum.empty() || (symmetric && !pairs.empty()) || min_spacing_mm > 0;
   }
 };
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "../errors.hpp"
+#include "../memory.hpp"
 #include "../types.hpp"
 #include "protocol.hpp"
 
@@ -31,6 +32,10 @@ inline FoldGrams fold_grams(const EvaluationData& d) {
   FoldGrams g;
   g.ridge = d.protocol.ridge;
   const Index q = d.displacement.cols();
+  require_memory(double(d.protocol.folds + 1) * double(q) * double(q) * 8.0,
+                 "the per-block Gram matrices [3M, 3M] of " + std::to_string(d.protocol.folds) + " blocks at " +
+                     std::to_string(q / 3) + " markers (the dense form)",
+                 "use fewer markers, or the frame-space form (EvaluationForm::frame_space), which needs none");
   g.total_gram.setZero(q, q);
   g.total_sum.setZero(q);
   for (Index b = 0; b < d.protocol.folds; ++b) {

@@ -44,6 +44,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -529,17 +530,18 @@ using NestedGreedyResult = NestedEvaluation;
 class NestedGreedy {
  public:
   explicit NestedGreedy(const EvaluationData& data, const GreedyOptions& options = {})
-      : data_(data), all_(fold_grams(data)) {
-    for (std::size_t b = 0; b < all_.gram.size(); ++b) inner_.emplace_back(data, without_block(all_, b), options);
+      : data_(data), all_(std::make_shared<const FoldGrams>(fold_grams(data))), errors_(all_) {
+    for (std::size_t b = 0; b < all_->gram.size(); ++b) inner_.emplace_back(data, without_block(*all_, b), options);
   }
 
   NestedGreedyResult select(Index k) {
-    return nested_linear(data_, [&](Index b) { return inner_[std::size_t(b)].select(k).markers; }, &all_);
+    return nested_linear(data_, [&](Index b) { return inner_[std::size_t(b)].select(k).markers; }, &errors_);
   }
 
  private:
   const EvaluationData& data_;
-  FoldGrams all_;
+  std::shared_ptr<const FoldGrams> all_;
+  FoldErrors errors_;
   std::vector<GreedySelector> inner_;
 };
 

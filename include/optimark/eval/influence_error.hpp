@@ -49,10 +49,12 @@ inline ReconstructionReport evaluate_weights(const EvaluationData& d, const std:
 
 /// Each evaluated marker's cluster for a layout without clusters: the selected marker it
 /// correlates with most (R = d.similarity; ties: the earlier in `selected`); a selected marker
-/// is its own. Returns, per marker, a position in `selected`.
+/// is its own. Returns, per marker, a position in `selected`. Reads the layout's K columns of R
+/// only (similarity_columns), so it runs in either form.
 inline std::vector<Index> assign_by_correlation(const EvaluationData& d, const std::vector<Index>& selected) {
   detail::check_selection(d, selected);
   std::vector<Index> owner(std::size_t(d.marker_count()), -1);
+  const Eigen::MatrixXd r = similarity_columns(d, selected);  // [M, K]: only the layout's columns
   for (Index j = 0; j < d.marker_count(); ++j) {
     Index best = 0;
     for (std::size_t k = 0; k < selected.size(); ++k) {
@@ -60,7 +62,7 @@ inline std::vector<Index> assign_by_correlation(const EvaluationData& d, const s
         best = Index(k);
         break;
       }
-      if (d.similarity(j, selected[k]) > d.similarity(j, selected[std::size_t(best)])) best = Index(k);
+      if (r(j, Index(k)) > r(j, best)) best = Index(k);
     }
     owner[std::size_t(j)] = best;
   }

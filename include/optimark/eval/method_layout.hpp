@@ -59,16 +59,18 @@ inline LayoutResult method_layout(const Capture& capture, const RegionMap& regio
                                                      "', so its markers have no cluster; ask for more markers, or "
                                                      "a method that keeps one per region (optimized, variance)");
     Eigen::VectorXd displacement(m);
-    double mu = 0;
+    std::vector<Index> members(static_cast<std::size_t>(m));
     for (Index j = 0; j < m; ++j) {
       double largest = 0;
       for (Index t = 0; t < d.frame_count(); ++t)
         largest = std::max(largest, d.displacement.block<1, 3>(t, 3 * (offset + j)).norm());
       displacement(j) = largest;
-      for (Index i = 0; i < m; ++i)
-        if (i != j) mu += d.similarity(offset + i, offset + j);
+      members[std::size_t(j)] = offset + j;
     }
-    mu = m > 1 ? mu / double(m * (m - 1)) : 0.0;
+    const double mu = mean_similarity(d, members);
+    std::vector<Index> rep_markers;
+    for (Index rep : reps) rep_markers.push_back(offset + rep);
+    const Eigen::MatrixXd rep_r = similarity_columns(d, rep_markers);  // [M, reps]
     RegionLayout region = detail::region_layout(capture, r.name, r.markers, sampled, d.frames, mu, 0.0, displacement);
     region.clustering.assignment.assign(std::size_t(m), -1);
     for (Index rep : reps) {
@@ -79,8 +81,7 @@ inline LayoutResult method_layout(const Capture& capture, const RegionMap& regio
       if (region.clustering.assignment[std::size_t(j)] >= 0) continue;
       Index best = 0;
       for (Index k = 1; k < Index(reps.size()); ++k)
-        if (d.similarity(offset + j, offset + reps[std::size_t(k)]) >
-            d.similarity(offset + j, offset + reps[std::size_t(best)]))
+        if (rep_r(offset + j, k) > rep_r(offset + j, best))
           best = k;
       region.clustering.assignment[std::size_t(j)] = best;
     }

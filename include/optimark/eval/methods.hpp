@@ -4,7 +4,7 @@
 //              stride-th kept frame); its clusters are its own
 //   random     K markers drawn uniformly (baselines.hpp random_markers), seeded
 //   farthest   farthest-point sampling on the rest pose (baselines.hpp)
-//   kmedoids   k-medoids on the correlation distance 1 - R/3 (baselines.hpp)
+//   kmedoids   k-medoids on the correlation distance 1 - R/3 (baselines.hpp; CLARA in frame space)
 //   qr         QR pivoting on the top 3K right singular vectors (baselines.hpp, PySensors' recipe)
 //   greedy     greedy forward selection on the cross-validated error (greedy.hpp)
 //   variance   conditional-variance greedy + exchange (optimizer.hpp), honours every constraint
@@ -15,6 +15,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -106,11 +107,50 @@ class FarthestMethod : public LayoutMethod {
   }
 };
 
-/// k-medoids on the correlation distance 1 - R/3 of the training frames.
+/// CLARA (L. Kaufman, P. J. Rousseeuw, "Finding groups in data", 1990, ch. 3): k-medoids
+/// (baselines.hpp) on samples of the markers, the medoids of each sample judged by their total
+/// correlation distance over every marker; the best of `samples` samples of min(M, 40 + 2K)
+/// markers. Sample 0 is drawn with random_markers(seed), each later sample (seed + s) holds the
+/// best medoids so far and a fresh draw of the other markers, so the cost never rises. Ties:
+/// the earlier sample. Memory O(sample^2 + M K), time O(samples (sample^2 N + M K N)).
+/// Deterministic (splitmix64). Returns the medoids in ascending order.
+inline std::vector<Index> clara_medoids(const EvaluationData& d, Index k, Index samples = 5, std::uint64_t seed = 1) {
+  const Index m = d.marker_count();
+  detail::check_count(k, m, "k-medoids");
+  const Index size = std::min(m, 40 + 2 * k);
+  std::vector<Index> best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (Index s = 0; s < samples; ++s) {
+    std::vector<Index> sample = best, others;
+    std::vector<bool> in(std::size_t(m), false);
+    for (Index j : best) in[std::size_t(j)] = true;
+    for (Index j = 0; j < m; ++j)
+      if (!in[std::size_t(j)]) others.push_back(j);
+    for (Index i : random_markers(Index(others.size()), size - Index(best.size()), seed + std::uint64_t(s)))
+      sample.push_back(others[std::size_t(i)]);
+    std::sort(sample.begin(), sample.end());
+    const Eigen::MatrixXd distance = (1.0 - similarity_block(d, sample, sample).array() / 3.0).matrix();
+    std::vector<Index> med;
+    for (Index i : k_medoids(distance, k).medoids) med.push_back(sample[std::size_t(i)]);
+    const Eigen::MatrixXd r = similarity_columns(d, med);  // [M, K]
+    double cost = 0;
+    for (Index j = 0; j < m; ++j) cost += 1.0 - r.row(j).maxCoeff() / 3.0;
+    if (cost < best_cost) {
+      best_cost = cost;
+      best = med;
+    }
+    if (size == m) break;  // the sample is every marker: PAM itself
+  }
+  return best;
+}
+
+/// k-medoids on the correlation distance 1 - R/3 of the training frames: PAM on the whole
+/// [M, M] distance in the dense form, CLARA (clara_medoids) in frame space.
 class KMedoidsMethod : public LayoutMethod {
  public:
   std::string name() const override { return "kmedoids"; }
   ClusteredLayout choose(const EvaluationData& training, Index k, const SelectionConstraints&) const override {
+    if (training.frame_space) return with_clusters(training, clara_medoids(training, k));
     const Eigen::MatrixXd distance = (1.0 - training.similarity.array() / 3.0).matrix();
     return with_clusters(training, k_medoids(distance, k).medoids);
   }

@@ -32,6 +32,7 @@
 
 #include "../errors.hpp"
 #include "../types.hpp"
+#include "fold_error.hpp"
 #include "gram_cv.hpp"
 #include "method.hpp"
 #include "nested.hpp"
@@ -107,8 +108,8 @@ class InnerCvSelection : public PreparedMethod {
       cut.protocol.folds = inner_folds;
       cut.fold_begin.clear();
       for (Index b = 0; b <= inner_folds; ++b) cut.fold_begin.push_back(b * data.frame_count() / inner_folds);
-      const FoldGrams grams = fold_grams(cut);
-      const double samples = double(grams.total_count * data.marker_count());
+      const FoldErrors grams(cut);
+      const double samples = double(grams.total_count() * data.marker_count());
       // sse[c][i]: candidate c's inner nested squared error at counts[i].
       std::vector<std::vector<double>> sse(eligible.size(), std::vector<double>(counts.size(), 0.0));
       for (Index b = 0; b < inner_folds; ++b) {
@@ -117,7 +118,7 @@ class InnerCvSelection : public PreparedMethod {
           const std::vector<ClusteredLayout> layouts = eligible[c]->prepare(inner, constraints)->choose_all(counts);
           for (std::size_t i = 0; i < counts.size(); ++i) {
             check_layout(*eligible[c], inner, counts[i], layouts[i]);
-            sse[c][i] += linear_fold_sse(grams, layouts[i].selected, std::size_t(b));
+            sse[c][i] += grams.sse(layouts[i].selected, std::size_t(b));
           }
         }
       }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "../correlation.hpp"
 #include "../errors.hpp"
 #include "../types.hpp"
+#include "fold_error.hpp"
 #include "gram_cv.hpp"
 #include "influence_error.hpp"
 #include "linear_map.hpp"
@@ -44,6 +46,11 @@ inline EvaluationData training_data(const EvaluationData& d, Index b) {
   t.displacement = detail::rows_outside(d.displacement, b0, b1);
   for (Index c = 0; c <= d.protocol.folds; ++c)
     if (c != b + 1) t.fold_begin.push_back(d.fold_begin[std::size_t(c)] - (c > b ? b1 - b0 : 0));
+  if (d.frame_space) {  // the column statistics of these rows, their block of the frame Gram
+    t.frame_space = true;
+    detail::frame_statistics_of_rows(t, d.frame_gram, b0, b1);
+    return t;
+  }
   // PearsonSum of the positions on these rows (a displacement is a position shifted by the
   // rest pose, which no correlation sees).
   RegionSample<double> s;
@@ -73,25 +80,25 @@ struct NestedEvaluation {
 
 /// The nested linear RMSE: `choose(b)` returns the layout of fold b (indices into d.markers),
 /// chosen without block b (typically from training_data(d, b)); the linear map is fitted on
-/// the other blocks and tested on b, as in evaluate_linear. `grams` = fold_grams(d), computed
+/// the other blocks and tested on b, as in evaluate_linear. `grams` = FoldErrors(d), computed
 /// when null (pass it to share it across calls).
 template <typename Choose>
-NestedEvaluation nested_linear(const EvaluationData& d, Choose&& choose, const FoldGrams* grams = nullptr) {
-  FoldGrams own;
+NestedEvaluation nested_linear(const EvaluationData& d, Choose&& choose, const FoldErrors* grams = nullptr) {
+  std::unique_ptr<FoldErrors> own;
   if (!grams) {
-    own = fold_grams(d);
-    grams = &own;
+    own = std::make_unique<FoldErrors>(d);
+    grams = own.get();
   }
   NestedEvaluation r;
   double sse = 0;
   for (Index b = 0; b < d.protocol.folds; ++b) {
     r.layouts.push_back(choose(b));
     detail::check_selection(d, r.layouts.back());
-    const double block = linear_fold_sse(*grams, r.layouts.back(), std::size_t(b));
+    const double block = grams->sse(r.layouts.back(), std::size_t(b));
     sse += block;
-    r.block_rmse.push_back(std::sqrt(block / double(grams->count[std::size_t(b)] * d.marker_count())));
+    r.block_rmse.push_back(std::sqrt(block / double(grams->count(std::size_t(b)) * d.marker_count())));
   }
-  r.rmse = std::sqrt(sse / double(grams->total_count * d.marker_count()));
+  r.rmse = std::sqrt(sse / double(grams->total_count() * d.marker_count()));
   return r;
 }
 

@@ -35,6 +35,14 @@
 // K is NP-hard; F is not submodular in general, so the greedy bound of Krause et al. is a
 // guide, not a guarantee here).
 //
+// Minimum spacing (SelectionConstraints::min_spacing_mm > 0): a unit may be taken only when each
+// of its markers is at least that far (at rest) from every chosen marker and from its own partner;
+// an exchange candidate only when it is that far from every chosen marker but the removed unit's.
+// Fixed markers closer than the spacing are refused (invalid_input "select.min_spacing"), and so
+// is a K the greedy cannot place at that spacing, with the most it placed and a bound: by
+// farthest-point sampling (D_K, its K-th distance), no K markers are ever 2 D_K apart, so a
+// spacing above 2 D_K is refused before any work.
+//
 // Region minimum: with SelectionConstraints::region_minimum given, region r must hold at least
 // region_minimum[r] markers (refused when it cannot); otherwise, with one_per_region, at least
 // one marker per region when K allows (dropped for a K too small, as greedy.hpp does;
@@ -49,18 +57,31 @@
 // is never formed: that was a q x q copy and update per chosen unit, 84 % of the selection at
 // 468 markers (BM_SelectVariance/markers:468/frames:232/K:40 went from 2.43 s to 0.38-0.41 s, same
 // layouts). Memory O(q^2). Deterministic: no threads, a fixed order everywhere.
+//
+// Frame space (EvaluationData::frame_space, eval/protocol.hpp): with Y = (X - mu) / sqrt(n)
+// [n, q], S = Y^T Y has rank at most n, and every residual is R = Y^T P Y for an n x n matrix P
+// (P = I before any conditioning; conditioning with the ridge is a rank-p update of P). The
+// selector then holds Y, G = Y Y^T and, while selecting, W = P Y and G W ([n, q] each) instead of
+// S and R: a greedy step costs O(p n q) for the conditioning and O(n) per marker for its gain, an
+// exchange pass O(n^2 q + n q |A|) for its set-up and the same O(1) per (removed, candidate) pair
+// as the dense form (FrameResidual). Memory O(n q + q |A|): at 35,709 markers x 67 frames and
+// K = 40 about 0.4 GB where S alone would be 91 GB. Same algorithm, same ties; its sums are
+// formed in another order, so F agrees with the dense form's to rounding and the layouts are the
+// same but for near-ties within it (tests/eval/frame_space.cpp).
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "../errors.hpp"
+#include "../memory.hpp"
 #include "../types.hpp"
 #include "constraints.hpp"
 #include "protocol.hpp"
@@ -93,7 +114,7 @@ class ConditionalVarianceSelector {
  public:
   explicit ConditionalVarianceSelector(const EvaluationData& data, SelectionConstraints constraints = {},
                                        ConditionalVarianceOptions options = {})
-      : data_(data), options_(options) {
+      : data_(data), options_(options), frame_(data.frame_space) {
     const Index m = data.marker_count();
     if (m < 1 || data.frame_count() < 1 || data.displacement.rows() != data.frame_count() ||
         data.displacement.cols() != 3 * m)
@@ -145,6 +166,24 @@ class ConditionalVarianceSelector {
       units_.push_back(u);
     }
     for (Index u : fixed_units_) fixed_count_ += Index(units_[std::size_t(u)].size());
+    spacing_ = constraints.min_spacing_mm;
+    if (!(spacing_ >= 0) || !std::isfinite(spacing_))
+      throw invalid_input("select.min_spacing", "the minimum spacing must be a finite number of mm >= 0, got " +
+                                                    std::to_string(spacing_));
+    if (spacing_ > 0) {
+      std::vector<Index> fixed_markers;
+      for (Index u : fixed_units_)
+        for (Index j : units_[std::size_t(u)]) fixed_markers.push_back(j);
+      for (std::size_t a = 0; a < fixed_markers.size(); ++a)
+        for (std::size_t b = 0; b < a; ++b) {
+          const double dist = distance(fixed_markers[a], fixed_markers[b]);
+          if (dist < spacing_)
+            throw invalid_input("select.min_spacing", "fixed markers '" + data.markers[std::size_t(fixed_markers[b])] +
+                                                          "' and '" + data.markers[std::size_t(fixed_markers[a])] +
+                                                          "' are " + mm(dist) + " mm apart at rest, closer than the "
+                                                          "minimum spacing " + mm(spacing_) + " mm");
+        }
+    }
     allowed_count_ = 0;
     for (const auto& u : units_) allowed_count_ += Index(u.size());
     // Region requirements and each region's cheapest unit.
@@ -176,18 +215,35 @@ class ConditionalVarianceSelector {
       if (constraints.one_per_region)
         for (std::size_t r = 0; r < g; ++r) need_[r] = available[r] > 0 ? 1 : 0;
     }
-    // Covariance of the displacements, centred on their mean.
+    // Covariance of the displacements, centred on their mean: S itself (dense), or its factor
+    // Y = (X - mu) / sqrt(n), S = Y^T Y, and G = Y Y^T (frame space).
+    const Index q = 3 * m;
     const Eigen::RowVectorXd mu = data.displacement.colwise().mean();
-    const Eigen::MatrixXd xc = data.displacement.rowwise() - mu;
-    s_ = xc.transpose() * xc / double(data.frame_count());
-    delta_ = options.ridge_relative * s_.trace() / double(s_.rows());
+    if (frame_) {
+      y_ = (data.displacement.rowwise() - mu) / std::sqrt(double(data.frame_count()));
+      g_.setZero(y_.rows(), y_.rows());
+      g_.selfadjointView<Eigen::Lower>().rankUpdate(y_);
+      g_.triangularView<Eigen::StrictlyUpper>() = g_.transpose();
+      trace_s_ = y_.squaredNorm();
+    } else {
+      require_memory(3.0 * double(q) * double(q) * 8.0,
+                     "the conditional-variance optimiser's covariance and residual [3M, 3M] at " + std::to_string(m) +
+                         " markers (the dense form)",
+                     "use fewer markers, or the frame-space form (EvaluationForm::frame_space)");
+      const Eigen::MatrixXd xc = data.displacement.rowwise() - mu;
+      s_ = xc.transpose() * xc / double(data.frame_count());
+      trace_s_ = s_.trace();
+    }
+    delta_ = options.ridge_relative * trace_s_ / double(q);
     if (!(delta_ > 0)) delta_ = options.ridge_relative;  // a capture that does not move: any ridge
   }
 
   const EvaluationData& data() const { return data_; }
   const ConditionalVarianceOptions& options() const { return options_; }
-  /// S, size = [3M, 3M] (mm^2), column 3j + a.
+  /// S, size = [3M, 3M] (mm^2), column 3j + a; empty in frame space (frame_space()).
   const Eigen::MatrixXd& covariance() const { return s_; }
+  /// Whether the selector works in frame space (the data's form, eval/protocol.hpp).
+  bool frame_space() const { return frame_; }
   /// delta (mm^2).
   double ridge() const { return delta_; }
   /// The units (marker lists) a layout is built of, forbidden ones dropped.
@@ -196,7 +252,15 @@ class ConditionalVarianceSelector {
   /// F(markers) (mm^2) by its direct formula; any markers (duplicates refused).
   double objective(const std::vector<Index>& markers) const {
     const std::vector<Index> c = columns(markers);
-    if (c.empty()) return s_.trace();
+    if (c.empty()) return trace_s_;
+    if (frame_) {  // S_AA = Y_A^T Y_A, S_{A,:} S_{:,A} = Y_A^T G Y_A
+      const Eigen::MatrixXd ya = y_(Eigen::all, c);
+      Eigen::MatrixXd a = ya.transpose() * ya;
+      a.diagonal().array() += delta_;
+      const Eigen::MatrixXd sc = ya.transpose() * (g_ * ya);
+      const Eigen::LLT<Eigen::MatrixXd> llt(a);
+      return trace_s_ - sc.cwiseProduct(llt.solve(Eigen::MatrixXd::Identity(a.rows(), a.cols()))).sum();
+    }
     Eigen::MatrixXd a = s_(c, c);
     a.diagonal().array() += delta_;
     const Eigen::MatrixXd sc = s_(Eigen::all, c);
@@ -206,6 +270,22 @@ class ConditionalVarianceSelector {
 
   /// K markers (see the top of this header).
   OptimizedLayout select(Index k) const {
+    if (frame_) {
+      FrameResidual r(*this);
+      return run(r, k);
+    }
+    DenseResidual r(*this);
+    return run(r, k);
+  }
+
+ private:
+  /// The greedy and the exchange (see the top), over either form of the residual R: DenseResidual
+  /// holds R [q, q]; FrameResidual holds it as R = Y^T P Y with P [n, n] (see the frame-space
+  /// paragraph at the top). Both offer: condition(u), single_gains(), gain(u), objective(markers),
+  /// and per exchange pass begin_pass(chosen units, candidate units) -> tr(Full),
+  /// begin_removal(at, p_i) -> tr(R_i) and swap(u) -> F with the removed unit replaced by u.
+  template <typename Residual>
+  OptimizedLayout run(Residual& res, Index k) const {
     if (k < 1 || k > allowed_count_)
       throw invalid_input("select.count", "marker count " + std::to_string(k) + " outside [1, " +
                                               std::to_string(allowed_count_) + "] (the markers that may be chosen)");
@@ -223,23 +303,33 @@ class ConditionalVarianceSelector {
                                                          std::to_string(k) + " markers and the fixed ones");
       minimum = false;  // the one-per-region rule, dropped for this K
     }
-    Eigen::MatrixXd r = s_;
-    for (Index u : chosen) condition(r, u);
+    if (spacing_ > 0) check_spacing_bound(k);
+    // Per marker: how many chosen markers lie closer than the spacing (0 everywhere without one).
+    std::vector<Index> crowd(std::size_t(data_.marker_count()), 0);
+    const auto crowd_add = [&](Index u, Index sign) {
+      if (spacing_ > 0)
+        for (Index j : units_[std::size_t(u)])
+          for (Index i = 0; i < data_.marker_count(); ++i)
+            if (distance(i, j) < spacing_) crowd[std::size_t(i)] += sign;
+    };
+    for (Index u : chosen) crowd_add(u, +1);
+    for (Index u : chosen) res.condition(u);
     std::vector<bool> taken(units_.size(), false);
     for (Index u : chosen) taken[std::size_t(u)] = true;
     OptimizedLayout out;
-    out.total_variance_mm2 = s_.trace();
+    out.total_variance_mm2 = trace_s_;
     // Greedy.
     for (;;) {
       const Index remaining = k - used;
       Index best = -1;
       double best_score = -std::numeric_limits<double>::infinity();
-      const Eigen::VectorXd g1 = single_gains(r);
+      const Eigen::VectorXd g1 = res.single_gains();
       for (Index u : free_units_) {
         const Index size = Index(units_[std::size_t(u)].size());
         if (taken[std::size_t(u)] || size > remaining) continue;
         if (minimum && !fits(count, u, remaining - size)) continue;
-        const double score = (size == 1 ? g1(units_[std::size_t(u)][0]) : gain(r, u)) / double(size);
+        if (spacing_ > 0 && !spaced(u, crowd)) continue;
+        const double score = (size == 1 ? g1(units_[std::size_t(u)][0]) : res.gain(u)) / double(size);
         if (best < 0 || score > best_score * (1 + 1e-12)) {
           best = u;
           best_score = score;
@@ -249,53 +339,25 @@ class ConditionalVarianceSelector {
       taken[std::size_t(best)] = true;
       chosen.push_back(best);
       add_counts(best, count, used, +1);
-      condition(r, best);
+      crowd_add(best, +1);
+      res.condition(best);
     }
-    out.greedy_objective_mm2 = objective(markers_of(chosen));  // the direct formula, as every F below
+    if (spacing_ > 0 && used < k) {  // stopped by the spacing, unless only pairs were left for one slot
+      bool fits_budget = false;
+      for (Index u : free_units_) fits_budget = fits_budget || (!taken[std::size_t(u)] && Index(units_[std::size_t(u)].size()) <= k - used);
+      if (fits_budget)
+        throw invalid_input("select.min_spacing", "only " + std::to_string(used) + " of the " + std::to_string(k) +
+                                                      " markers asked for could be placed " + mm(spacing_) +
+                                                      " mm apart (greedily); ask for fewer markers or a smaller spacing");
+    }
+    out.greedy_objective_mm2 = res.objective(markers_of(chosen));  // the direct formula, as every F below
     double f = out.greedy_objective_mm2;
-    // Exchange. Per pass, with A the chosen columns, P = (S_AA + delta I)^{-1}, Y = S_{:,A} P and
-    // Full = S - Y S_{A,:} (R given every chosen unit): removing unit i gives
-    // R_i = Full + V_i V_i^T, V_i = Y_{:,c_i} L_i^{-T}, L_i L_i^T = P_{c_i c_i} (the partitioned
-    // inverse), and a candidate unit u (columns c) then gains tr((R_i,cc + delta I)^{-1} R_i,:c^T R_i,:c)
-    // with R_i,:c = Full_{:,c} + V_i V_i,c^T. So R_i is never formed: from Full_cc, the Gram
-    // Full_{:,c}^T Full_{:,c} of every unit (once per pass), H = Full V (one product) and
-    // N_i = V_i^T V_i, each (i, u) costs a few products of 6 x 6 matrices at most. (Forming R_i
-    // for every i cost a q x q copy and update each: 84 % of BM_SelectVariance at 468 markers.)
-    Eigen::MatrixXd full;
+    // Exchange (the residual's begin_pass / begin_removal / swap; see DenseResidual for the algebra).
     for (Index pass = 0; pass < options_.max_exchange_passes && chosen.size() > fixed_units_.size(); ++pass) {
-      const std::vector<Index> cols = unit_columns(chosen);
-      Eigen::MatrixXd a = s_(cols, cols);
-      a.diagonal().array() += delta_;
-      const Eigen::MatrixXd p = Eigen::LLT<Eigen::MatrixXd>(a).solve(Eigen::MatrixXd::Identity(a.rows(), a.cols()));
-      const Eigen::MatrixXd y = s_(Eigen::all, cols) * p;  // S_{:,A} (S_AA + delta I)^{-1}, [q, 3|A|]
-      const Eigen::MatrixXd s_a = s_(cols, Eigen::all);
-      full = s_;
-      full.noalias() -= y * s_a;
-      const double trace_full = full.trace();
-      // V = [V_i] for every chosen unit (fixed ones too: their columns are simply not used).
-      Eigen::MatrixXd v(y.rows(), y.cols());
-      for (Index at = 0, pos = 0; pos < Index(chosen.size()); ++pos) {
-        const Index pi = 3 * Index(units_[std::size_t(chosen[std::size_t(pos)])].size());
-        const Eigen::LLT<Eigen::MatrixXd> lp(p.block(at, at, pi, pi));
-        v.middleCols(at, pi) = lp.matrixL().solve(y.middleCols(at, pi).transpose()).transpose();  // Z L^{-T}
-        at += pi;
-      }
-      const Eigen::MatrixXd h = full * v;  // Full is symmetric: H_{c,:} = Full_{:,c}^T V
-      // Each candidate unit's columns, Full_cc and Gram, [p, p] with p = 3 |u|.
-      std::vector<std::vector<Index>> unit_cols(units_.size());
-      std::vector<Small> full_cc(units_.size()), gram(units_.size());
-      for (Index u : free_units_) {
-        if (taken[std::size_t(u)]) continue;
-        const std::vector<Index>& c = unit_cols[std::size_t(u)] = unit_columns({u});
-        const Index pu = Index(c.size());
-        Small& fc = full_cc[std::size_t(u)];
-        Small& g = gram[std::size_t(u)];
-        fc.resize(pu, pu);
-        g.resize(pu, pu);
-        for (Index r = 0; r < pu; ++r)  // Full's upper triangle on both sides: fc exactly symmetric
-          for (Index q = r; q < pu; ++q) fc(r, q) = fc(q, r) = full(c[std::size_t(r)], c[std::size_t(q)]);
-        column_gram(full, c.data(), pu, g);
-      }
+      std::vector<Index> candidates;
+      for (Index u : free_units_)
+        if (!taken[std::size_t(u)]) candidates.push_back(u);
+      res.begin_pass(chosen, candidates);
       const Index current_cost = minimum ? cover_cost(count) : 0;
       double best_f = f * (1 - 1e-9);
       Index best_pos = -1, best_unit = -1;
@@ -306,33 +368,17 @@ class ConditionalVarianceSelector {
         const Index at = offset;
         offset += pi;
         if (pos < fixed_units_.size()) continue;
-        const auto vi = v.middleCols(at, pi);
-        const auto hi = h.middleCols(at, pi);
-        const Small ni = vi.transpose() * vi;
-        const double trace_rest = trace_full + ni.trace();
+        res.begin_removal(at, pi);
         std::vector<Index> count_rest = count;
         Index used_rest = used;
         add_counts(ui, count_rest, used_rest, -1);
         const Index slots = k - used_rest;
-        for (Index uj : free_units_) {
+        for (Index uj : candidates) {
           const Index size = Index(units_[std::size_t(uj)].size());
-          if (taken[std::size_t(uj)] || size > slots) continue;
+          if (size > slots) continue;
           if (minimum && swap_cost(count_rest, uj) > current_cost) continue;
-          const std::vector<Index>& c = unit_cols[std::size_t(uj)];
-          const Index pu = Index(c.size());
-          Small vc(pu, pi), hc(pu, pi);
-          for (Index r = 0; r < pu; ++r) {
-            vc.row(r) = vi.row(c[std::size_t(r)]);
-            hc.row(r) = hi.row(c[std::size_t(r)]);
-          }
-          Small rcc = full_cc[std::size_t(uj)];
-          rcc.noalias() += vc * vc.transpose();
-          rcc.diagonal().array() += delta_;
-          Small q = gram[std::size_t(uj)];
-          const Small hv = hc * vc.transpose();
-          q += hv + hv.transpose();
-          q.noalias() += vc * ni * vc.transpose();
-          const double fj = trace_rest - Eigen::LLT<Small>(rcc).solve(q).trace();
+          if (spacing_ > 0 && !spaced_without(uj, ui, crowd)) continue;
+          const double fj = res.swap(uj);
           if (fj < best_f) {
             best_f = fj;
             best_pos = Index(pos);
@@ -346,9 +392,11 @@ class ConditionalVarianceSelector {
       taken[std::size_t(best_unit)] = true;
       add_counts(out_unit, count, used, -1);
       add_counts(best_unit, count, used, +1);
+      crowd_add(out_unit, -1);
+      crowd_add(best_unit, +1);
       chosen[std::size_t(best_pos)] = best_unit;
       ++out.exchanges;
-      f = objective(markers_of(chosen));  // afresh, so that no rounding accumulates over passes
+      f = res.objective(markers_of(chosen));  // afresh, so that no rounding accumulates over passes
     }
     out.markers = markers_of(chosen);
     out.objective_mm2 = f;
@@ -356,7 +404,233 @@ class ConditionalVarianceSelector {
     return out;
   }
 
- private:
+  /// A unit's block (3 or 6 columns), a candidate's rows of V_i (3 or 6 x 3 or 6): on the stack.
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+
+  /// F with the removed unit i replaced by candidate u, from the pass's blocks (both forms): u's
+  /// Full_cc and Gram Full_{:,c}^T Full_{:,c}, its rows vc of V_i and hc of H_i = Full V_i, and
+  /// N_i = V_i^T V_i. R_i = Full + V_i V_i^T, so R_i,cc = Full_cc + vc vc^T and
+  /// R_i,:c^T R_i,:c = Gram + hc vc^T + vc hc^T + vc N_i vc^T.
+  static double swap_objective(double trace_rest, double delta, const Small& full_cc, const Small& gram,
+                               const Small& vc, const Small& hc, const Small& ni) {
+    Small rcc = full_cc;
+    rcc.noalias() += vc * vc.transpose();
+    rcc.diagonal().array() += delta;
+    Small q = gram;
+    const Small hv = hc * vc.transpose();
+    q += hv + hv.transpose();
+    q.noalias() += vc * ni * vc.transpose();
+    return trace_rest - Eigen::LLT<Small>(rcc).solve(q).trace();
+  }
+
+  /// R as a [q, q] matrix (the dense form).
+  struct DenseResidual {
+    const ConditionalVarianceSelector& sel;
+    Eigen::MatrixXd r;
+    // The exchange pass: Full, V, H, each candidate's columns, Full_cc and Gram; the removal's blocks.
+    Eigen::MatrixXd full, v, h;
+    std::vector<std::vector<Index>> unit_cols;
+    std::vector<Small> full_cc, gram;
+    double trace_full = 0, trace_rest = 0;
+    Index at = 0, pi = 0;
+    Small ni;
+
+    explicit DenseResidual(const ConditionalVarianceSelector& s) : sel(s), r(s.s_) {}
+    void condition(Index u) { sel.condition(r, u); }
+    Eigen::VectorXd single_gains() const { return sel.single_gains(r); }
+    double gain(Index u) const { return sel.gain(r, u); }
+    double objective(const std::vector<Index>& markers) const { return sel.objective(markers); }
+
+    // Per pass, with A the chosen columns, P = (S_AA + delta I)^{-1}, Y = S_{:,A} P and
+    // Full = S - Y S_{A,:} (R given every chosen unit): removing unit i gives
+    // R_i = Full + V_i V_i^T, V_i = Y_{:,c_i} L_i^{-T}, L_i L_i^T = P_{c_i c_i} (the partitioned
+    // inverse), and a candidate unit u (columns c) then gains tr((R_i,cc + delta I)^{-1} R_i,:c^T R_i,:c)
+    // with R_i,:c = Full_{:,c} + V_i V_i,c^T. So R_i is never formed: from Full_cc, the Gram
+    // Full_{:,c}^T Full_{:,c} of every unit (once per pass), H = Full V (one product) and
+    // N_i = V_i^T V_i, each (i, u) costs a few products of 6 x 6 matrices at most. (Forming R_i
+    // for every i cost a q x q copy and update each: 84 % of BM_SelectVariance at 468 markers.)
+    void begin_pass(const std::vector<Index>& chosen, const std::vector<Index>& candidates) {
+      const Eigen::MatrixXd& s_ = sel.s_;
+      const std::vector<Index> cols = sel.unit_columns(chosen);
+      Eigen::MatrixXd a = s_(cols, cols);
+      a.diagonal().array() += sel.delta_;
+      const Eigen::MatrixXd p = Eigen::LLT<Eigen::MatrixXd>(a).solve(Eigen::MatrixXd::Identity(a.rows(), a.cols()));
+      const Eigen::MatrixXd y = s_(Eigen::all, cols) * p;  // S_{:,A} (S_AA + delta I)^{-1}, [q, 3|A|]
+      const Eigen::MatrixXd s_a = s_(cols, Eigen::all);
+      full = s_;
+      full.noalias() -= y * s_a;
+      trace_full = full.trace();
+      // V = [V_i] for every chosen unit (fixed ones too: their columns are simply not used).
+      v.resize(y.rows(), y.cols());
+      for (Index col = 0, pos = 0; pos < Index(chosen.size()); ++pos) {
+        const Index width = 3 * Index(sel.units_[std::size_t(chosen[std::size_t(pos)])].size());
+        const Eigen::LLT<Eigen::MatrixXd> lp(p.block(col, col, width, width));
+        v.middleCols(col, width) = lp.matrixL().solve(y.middleCols(col, width).transpose()).transpose();  // Z L^{-T}
+        col += width;
+      }
+      h = full * v;  // Full is symmetric: H_{c,:} = Full_{:,c}^T V
+      // Each candidate unit's columns, Full_cc and Gram, [p, p] with p = 3 |u|.
+      unit_cols.assign(sel.units_.size(), {});
+      full_cc.assign(sel.units_.size(), Small());
+      gram.assign(sel.units_.size(), Small());
+      for (Index u : candidates) {
+        const std::vector<Index>& c = unit_cols[std::size_t(u)] = sel.unit_columns({u});
+        const Index pu = Index(c.size());
+        Small& fc = full_cc[std::size_t(u)];
+        Small& g = gram[std::size_t(u)];
+        fc.resize(pu, pu);
+        g.resize(pu, pu);
+        for (Index r = 0; r < pu; ++r)  // Full's upper triangle on both sides: fc exactly symmetric
+          for (Index q = r; q < pu; ++q) fc(r, q) = fc(q, r) = full(c[std::size_t(r)], c[std::size_t(q)]);
+        column_gram(full, c.data(), pu, g);
+      }
+    }
+    void begin_removal(Index at_, Index pi_) {
+      at = at_;
+      pi = pi_;
+      const auto vi = v.middleCols(at, pi);
+      ni = vi.transpose() * vi;
+      trace_rest = trace_full + ni.trace();
+    }
+    double swap(Index uj) const {
+      const std::vector<Index>& c = unit_cols[std::size_t(uj)];
+      const Index pu = Index(c.size());
+      const auto vi = v.middleCols(at, pi);
+      const auto hi = h.middleCols(at, pi);
+      Small vc(pu, pi), hc(pu, pi);
+      for (Index r = 0; r < pu; ++r) {
+        vc.row(r) = vi.row(c[std::size_t(r)]);
+        hc.row(r) = hi.row(c[std::size_t(r)]);
+      }
+      return swap_objective(trace_rest, sel.delta_, full_cc[std::size_t(uj)], gram[std::size_t(uj)], vc, hc, ni);
+    }
+  };
+
+  /// R = Y^T P Y in frame space (see the top): Y the centred displacements / sqrt(n) [n, q],
+  /// G = Y Y^T [n, n]; it holds W = P Y and GW = G W [n, q], so that R_cc = Y_c^T W_c and
+  /// R_{:,c}^T R_{:,c} = W_c^T GW_c are O(n) per entry. Conditioning on unit c (p columns) with
+  /// M = R_cc + delta I = L L^T, a = W_c L^{-T}: W <- W - a (a^T Y), GW <- GW - (G a)(a^T Y),
+  /// O(p n q). The exchange pass recomputes P = delta (Y_A Y_A^T + delta I)^{-1} afresh; removing
+  /// unit i gives P_i = P + z_i z_i^T, z_i = W_{c_i} L_i^{-T} / sqrt(delta),
+  /// L_i L_i^T = I - Y_{c_i}^T W_{c_i} / delta (Woodbury), hence V_i = Y^T z_i, H_i = GW^T z_i,
+  /// N_i = z_i^T G z_i, and the dense form's per-pair algebra (swap_objective) applies.
+  struct FrameResidual {
+    const ConditionalVarianceSelector& sel;
+    Eigen::MatrixXd w, gw;  // P Y, G P Y: [n, q]
+    Eigen::MatrixXd v, h;   // the pass's V = Y^T Z, H = GW^T Z: [q, 3|A|]
+    std::vector<Small> full_cc, gram;
+    double trace_full = 0, trace_rest = 0;
+    Index at = 0, pi = 0;
+    Small ni;
+    Eigen::MatrixXd gz;  // G Z [n, 3|A|]
+    Eigen::MatrixXd z;
+
+    explicit FrameResidual(const ConditionalVarianceSelector& s) : sel(s), w(s.y_), gw(s.g_ * s.y_) {}
+
+    /// R_cc (from W) and R_{:,c}^T R_{:,c} (from GW) of the columns c.
+    template <typename Out>
+    void blocks(const Index* c, Index n, Out& rcc, Out& ctc) const {
+      for (Index a = 0; a < n; ++a)
+        for (Index b = a; b < n; ++b) {
+          rcc(a, b) = rcc(b, a) = sel.y_.col(c[a]).dot(w.col(c[b]));
+          ctc(a, b) = ctc(b, a) = w.col(c[a]).dot(gw.col(c[b]));
+        }
+    }
+    void condition(Index u) {
+      const std::vector<Index> c = sel.unit_columns({u});
+      const Index p = Index(c.size());
+      Eigen::MatrixXd m(p, p), unused(p, p);
+      blocks(c.data(), p, m, unused);
+      m.diagonal().array() += sel.delta_;
+      const Eigen::LLT<Eigen::MatrixXd> llt(m);
+      const Eigen::MatrixXd a = llt.matrixL().solve(Eigen::MatrixXd(w(Eigen::all, c)).transpose()).transpose();  // [n, p]
+      const Eigen::MatrixXd ay = a.transpose() * sel.y_;  // [p, q]
+      const Eigen::MatrixXd ga = sel.g_ * a;
+      w.noalias() -= a * ay;
+      gw.noalias() -= ga * ay;
+    }
+    double gain(Index u) const {
+      const std::vector<Index> c = sel.unit_columns({u});
+      const Index p = Index(c.size());
+      Small rcc(p, p), ctc(p, p);
+      blocks(c.data(), p, rcc, ctc);
+      rcc.diagonal().array() += sel.delta_;
+      return Eigen::LLT<Small>(rcc).solve(ctc).trace();
+    }
+    Eigen::VectorXd single_gains() const {
+      const Index m = sel.data_.marker_count();
+      Eigen::VectorXd g(m);
+      for (Index j = 0; j < m; ++j) {
+        const Index c[3] = {3 * j, 3 * j + 1, 3 * j + 2};
+        Eigen::Matrix3d rcc, ctc;
+        blocks(c, 3, rcc, ctc);
+        rcc.diagonal().array() += sel.delta_;
+        g(j) = Eigen::LLT<Eigen::Matrix3d>(rcc).solve(ctc).trace();
+      }
+      return g;
+    }
+    double objective(const std::vector<Index>& markers) const { return sel.objective(markers); }
+
+    void begin_pass(const std::vector<Index>& chosen, const std::vector<Index>& candidates) {
+      const Eigen::MatrixXd& y = sel.y_;
+      const double delta = sel.delta_;
+      const Index n = y.rows();
+      const std::vector<Index> cols = sel.unit_columns(chosen);
+      const Eigen::MatrixXd ya = y(Eigen::all, cols);
+      Eigen::MatrixXd qm = Eigen::MatrixXd::Identity(n, n) * delta;
+      qm.selfadjointView<Eigen::Lower>().rankUpdate(ya);
+      const Eigen::MatrixXd p =
+          delta * Eigen::MatrixXd(qm.selfadjointView<Eigen::Lower>()).llt().solve(Eigen::MatrixXd::Identity(n, n));
+      w.noalias() = p * y;
+      gw.noalias() = sel.g_ * w;
+      trace_full = y.cwiseProduct(w).sum();
+      z.resize(n, Index(cols.size()));
+      for (Index at_ = 0, pos = 0; pos < Index(chosen.size()); ++pos) {
+        const Index pi_ = 3 * Index(sel.units_[std::size_t(chosen[std::size_t(pos)])].size());
+        Eigen::MatrixXd mi = Eigen::MatrixXd::Identity(pi_, pi_);
+        const std::vector<Index> ci(cols.begin() + at_, cols.begin() + at_ + pi_);
+        mi.noalias() -= Eigen::MatrixXd(y(Eigen::all, ci)).transpose() * Eigen::MatrixXd(w(Eigen::all, ci)) / delta;
+        mi = (mi + mi.transpose()).eval() * 0.5;
+        const Eigen::LLT<Eigen::MatrixXd> li(mi);
+        z.middleCols(at_, pi_) =
+            li.matrixL().solve(Eigen::MatrixXd(w(Eigen::all, ci)).transpose()).transpose() / std::sqrt(delta);
+        at_ += pi_;
+      }
+      v.noalias() = y.transpose() * z;
+      h.noalias() = gw.transpose() * z;
+      gz.noalias() = sel.g_ * z;
+      full_cc.assign(sel.units_.size(), Small());
+      gram.assign(sel.units_.size(), Small());
+      for (Index u : candidates) {
+        const std::vector<Index> c = sel.unit_columns({u});
+        const Index pu = Index(c.size());
+        Small& fc = full_cc[std::size_t(u)];
+        Small& g = gram[std::size_t(u)];
+        fc.resize(pu, pu);
+        g.resize(pu, pu);
+        blocks(c.data(), pu, fc, g);
+      }
+    }
+    void begin_removal(Index at_, Index pi_) {
+      at = at_;
+      pi = pi_;
+      ni = z.middleCols(at, pi).transpose() * gz.middleCols(at, pi);
+      ni = (ni + ni.transpose()).eval() * 0.5;
+      trace_rest = trace_full + ni.trace();
+    }
+    double swap(Index uj) const {
+      const std::vector<Index>& units = sel.units_[std::size_t(uj)];
+      const Index pu = 3 * Index(units.size());
+      Small vc(pu, pi), hc(pu, pi);
+      for (Index r = 0; r < pu; ++r) {
+        const Index col = 3 * units[std::size_t(r / 3)] + r % 3;
+        vc.row(r) = v.block(col, at, 1, pi);
+        hc.row(r) = h.block(col, at, 1, pi);
+      }
+      return swap_objective(trace_rest, sel.delta_, full_cc[std::size_t(uj)], gram[std::size_t(uj)], vc, hc, ni);
+    }
+  };
+
   std::vector<Index> columns(const std::vector<Index>& markers) const {
     std::vector<Index> c;
     std::vector<bool> seen(std::size_t(data_.marker_count()), false);
@@ -379,6 +653,55 @@ class ConditionalVarianceSelector {
       for (Index j : units_[std::size_t(u)])
         for (Index a = 0; a < 3; ++a) c.push_back(3 * j + a);
     return c;
+  }
+  /// Rest-pose distance of markers i and j (mm).
+  double distance(Index i, Index j) const { return (data_.rest.row(i) - data_.rest.row(j)).norm(); }
+  static std::string mm(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.3g", v);
+    return buf;
+  }
+  /// Unit u keeps the spacing from every chosen marker (crowd) and within itself.
+  bool spaced(Index u, const std::vector<Index>& crowd) const {
+    const std::vector<Index>& m = units_[std::size_t(u)];
+    for (Index j : m)
+      if (crowd[std::size_t(j)] > 0) return false;
+    return m.size() < 2 || distance(m[0], m[1]) >= spacing_;
+  }
+  /// As spaced(u), with unit `removed` taken out of the chosen markers.
+  bool spaced_without(Index u, Index removed, const std::vector<Index>& crowd) const {
+    const std::vector<Index>& m = units_[std::size_t(u)];
+    for (Index j : m) {
+      Index near = crowd[std::size_t(j)];
+      for (Index r : units_[std::size_t(removed)]) near -= distance(j, r) < spacing_ ? 1 : 0;
+      if (near > 0) return false;
+    }
+    return m.size() < 2 || distance(m[0], m[1]) >= spacing_;
+  }
+  /// Refuses a spacing no K markers can keep: above 2 D_K, D_K the K-th farthest-point distance
+  /// (the greedy max-min placement is within a factor 2 of the best).
+  void check_spacing_bound(Index k) const {
+    const Index m = data_.marker_count();
+    if (k < 2) return;
+    std::vector<double> nearest(std::size_t(m), std::numeric_limits<double>::infinity());
+    Index next = 0;
+    double dk = 0;
+    for (Index step = 0; step < k; ++step) {
+      const Index at = next;
+      dk = step == 0 ? std::numeric_limits<double>::infinity() : nearest[std::size_t(at)];
+      double far = -1;
+      for (Index i = 0; i < m; ++i) {
+        nearest[std::size_t(i)] = std::min(nearest[std::size_t(i)], distance(i, at));
+        if (nearest[std::size_t(i)] > far) {
+          far = nearest[std::size_t(i)];
+          next = i;
+        }
+      }
+    }
+    if (spacing_ > 2 * dk)
+      throw invalid_input("select.min_spacing", std::to_string(k) + " markers cannot sit " + mm(spacing_) +
+                                                    " mm apart on this capture: any " + std::to_string(k) +
+                                                    " of its markers have two within " + mm(2 * dk) + " mm of each other");
   }
   void add_counts(Index u, std::vector<Index>& count, Index& used, Index sign) const {
     for (Index j : units_[std::size_t(u)]) count[std::size_t(data_.region[std::size_t(j)])] += sign;
@@ -445,8 +768,6 @@ class ConditionalVarianceSelector {
       for (Index b = a; b < n; ++b) g(a, b) = g(b, a) = r.col(c[a]).dot(r.col(c[b]));
   }
 
-  /// A unit's block (3 or 6 columns), a candidate's rows of V_i (3 or 6 x 3 or 6): on the stack.
-  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
 
   const EvaluationData& data_;
   ConditionalVarianceOptions options_;
@@ -456,7 +777,11 @@ class ConditionalVarianceSelector {
   std::vector<Index> need_;      // per region: the minimum count
   std::vector<Index> cheapest_;  // per region: its cheapest unit's size
   bool explicit_minimum_ = false;
-  Eigen::MatrixXd s_;
+  double spacing_ = 0;  // min_spacing_mm
+  bool frame_ = false;
+  Eigen::MatrixXd s_;      // dense: S [q, q]
+  Eigen::MatrixXd y_, g_;  // frame space: Y [n, q], G = Y Y^T [n, n]
+  double trace_s_ = 0;     // tr S
   double delta_ = 0;
 };
 

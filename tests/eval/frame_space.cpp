@@ -1,0 +1,175 @@
+// The two forms of the evaluation data (eval/protocol.hpp "Two forms"): frame space against
+// the dense form on the same captures, on both sides of the automatic threshold, and frame
+// space's pieces against their definitions.
+#include <doctest/doctest.h>
+
+#include <optimark/eval.hpp>
+#include <optimark/synth/dense.hpp>
+#include <optimark/synth/face.hpp>
+
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "eval/eval_support.hpp"
+
+using namespace optimark;
+
+namespace {
+EvaluationData prepared(const Capture& c, const RegionMap& regions, EvaluationForm form, Index stride = 1,
+                        Index limit = 2048) {
+  EvaluationProtocol p;
+  p.stride = stride;
+  p.form = form;
+  p.dense_marker_limit = limit;
+  return prepare_evaluation(c, regions, p);
+}
+RegionMap one_region(const Capture& c) {
+  RegionMap map;
+  map.regions.push_back(Region{"all", c.marker_names});
+  return map;
+}
+}  // namespace
+
+TEST_SUITE("eval") {
+  TEST_CASE("frame space: the automatic form by size, and nothing of size M x M") {
+    const Capture c = synthesize_dense(60, 40, 3);
+    const EvaluationData small = prepared(c, one_region(c), EvaluationForm::automatic);
+    CHECK_FALSE(small.frame_space);
+    CHECK(small.similarity.rows() == 60);
+    // 60 markers above a limit of 50 and 40 frames < 180 coordinates: frame space.
+    const EvaluationData large = prepared(c, one_region(c), EvaluationForm::automatic, 1, 50);
+    CHECK(large.frame_space);
+    CHECK(large.similarity.size() == 0);
+    CHECK(large.frame_gram.rows() == 40);
+    CHECK(large.column_scale.size() == 180);
+    // Many frames: N >= 3M keeps the dense form whatever the limit.
+    const Capture tall = synthesize_dense(10, 40, 3);
+    CHECK_FALSE(prepared(tall, one_region(tall), EvaluationForm::automatic, 1, 5).frame_space);
+  }
+
+  TEST_CASE("frame space: similarity columns, blocks and region means equal the dense matrix's") {
+    SynthCapture s = synthesize_face();
+    // A constant marker: the zero-variance rule (0 off the diagonal, 3 on it).
+    for (Index t = 0; t < s.capture.frames(); ++t)
+      for (Index a = 0; a < 3; ++a) s.capture.positions(t, 3 * 5 + a) = 7.0 + double(a);
+    const EvaluationData dense = prepared(s.capture, s.regions, EvaluationForm::dense, 50);
+    const EvaluationData frame = prepared(s.capture, s.regions, EvaluationForm::frame_space, 50);
+    REQUIRE(frame.frame_space);
+    const Index five = frame.find(s.capture.marker_names[5]);
+    const std::vector<Index> cols = {0, five, 17, 40, frame.marker_count() - 1};
+    const Eigen::MatrixXd a = similarity_columns(dense, cols), b = similarity_columns(frame, cols);
+    CHECK((a - b).cwiseAbs().maxCoeff() < 1e-11);
+    CHECK(b(five, 1) == 3.0);
+    CHECK(b(0, 1) == 0.0);
+    const std::vector<Index> rows = {3, five, 9, 77};
+    CHECK((similarity_block(dense, rows, cols) - similarity_block(frame, rows, cols)).cwiseAbs().maxCoeff() < 1e-11);
+    std::vector<Index> region0;
+    for (Index j = 0; j < frame.marker_count(); ++j)
+      if (frame.region[std::size_t(j)] == 0) region0.push_back(j);
+    CHECK(mean_similarity(frame, region0) == doctest::Approx(mean_similarity(dense, region0)).epsilon(1e-12));
+    CHECK(assign_by_correlation(frame, cols) == assign_by_correlation(dense, cols));
+    // A fold's training data keeps the form, its Gram the block of the whole one.
+    const EvaluationData t = training_data(frame, 2), td = training_data(dense, 2);
+    CHECK(t.frame_space);
+    CHECK((t.frame_gram - t.displacement * t.displacement.transpose()).cwiseAbs().maxCoeff() <
+          1e-9 * t.frame_gram.cwiseAbs().maxCoeff());
+    CHECK((similarity_columns(t, cols) - similarity_columns(td, cols)).cwiseAbs().maxCoeff() < 1e-11);
+  }
+
+  TEST_CASE("frame space: the held-out error of a block equals the definition and the dense Grams'") {
+    const Capture c = eval_support::combination_capture(90, 20, 5, 0.3);
+    const EvaluationData dense = prepared(c, one_region(c), EvaluationForm::dense);
+    const EvaluationData frame = prepared(c, one_region(c), EvaluationForm::frame_space);
+    const FoldErrors fd(dense), ff(frame);
+    REQUIRE(ff.blocks() == 5);
+    CHECK(ff.total_count() == 90);
+    for (const std::vector<Index>& sel : {std::vector<Index>{0}, {4, 1}, {0, 1, 2, 9, 14}})
+      for (std::size_t b = 0; b < ff.blocks(); ++b) {
+        const double truth = eval_support::definition_block_sse(frame, sel, Index(b), {Index(b)});
+        CHECK(ff.sse(sel, b) == doctest::Approx(truth).epsilon(1e-9));
+        CHECK(fd.sse(sel, b) == doctest::Approx(truth).epsilon(1e-9));
+      }
+  }
+
+  TEST_CASE("frame space: the conditional-variance optimiser's objective and layouts are the dense form's") {
+    // Both sides of the automatic threshold: each capture run in both forms.
+    for (const auto& shape : {std::tuple<Index, Index, std::uint64_t>{40, 30, 1}, {150, 40, 2}, {120, 400, 4}}) {
+      const Index markers = std::get<0>(shape);
+      CAPTURE(markers);
+      const Capture c = synthesize_dense(markers, std::get<1>(shape), std::get<2>(shape));
+      const EvaluationData dense = prepared(c, one_region(c), EvaluationForm::dense);
+      const EvaluationData frame = prepared(c, one_region(c), EvaluationForm::frame_space);
+      const ConditionalVarianceSelector sd(dense), sf(frame);
+      CHECK(sf.frame_space());
+      const std::vector<Index> some = {0, 7, 3};
+      CHECK(sf.objective(some) == doctest::Approx(sd.objective(some)).epsilon(1e-10));
+      for (Index k : {1, 5, 12}) {
+        CAPTURE(k);
+        const OptimizedLayout a = sd.select(k), b = sf.select(k);
+        CHECK(a.markers == b.markers);
+        CHECK(a.exchanges == b.exchanges);
+        CHECK(b.objective_mm2 == doctest::Approx(a.objective_mm2).epsilon(1e-9));
+        CHECK(b.greedy_objective_mm2 == doctest::Approx(a.greedy_objective_mm2).epsilon(1e-9));
+      }
+    }
+  }
+
+  TEST_CASE("frame space: constraints and pairs choose as in the dense form") {
+    SynthCapture s = synthesize_face();
+    const EvaluationData dense = prepared(s.capture, s.regions, EvaluationForm::dense, 50);
+    const EvaluationData frame = prepared(s.capture, s.regions, EvaluationForm::frame_space, 50);
+    SelectionConstraints con;
+    con.fixed = {3};
+    con.forbidden = {10, 11, 12};
+    con.pairs = {{20, 30}, {21, 31}};
+    con.symmetric = true;
+    const ConditionalVarianceSelector sd(dense, con), sf(frame, con);
+    for (Index k : {6, 15}) CHECK(sd.select(k).markers == sf.select(k).markers);
+  }
+
+  TEST_CASE("frame space: every method of the registry chooses as in the dense form, plain and nested") {
+    SynthCapture s = synthesize_face();
+    const EvaluationData dense = prepared(s.capture, s.regions, EvaluationForm::dense, 50);
+    const EvaluationData frame = prepared(s.capture, s.regions, EvaluationForm::frame_space, 50);
+    MethodSettings settings;
+    settings.capture = &s.capture;
+    settings.regions = s.regions;
+    const std::vector<Index> counts = {6, 10};
+    const MethodComparison cd(dense, true), cf(frame, true);
+    for (const std::string& name : {"seed", "random", "farthest", "qr", "variance", "optimized"}) {
+      CAPTURE(name);
+      const auto method = make_method(name, settings);
+      const std::vector<MethodRow> a = cd.run(*method, counts), b = cf.run(*method, counts);
+      for (std::size_t i = 0; i < counts.size(); ++i) {
+        CHECK(a[i].layout.selected == b[i].layout.selected);
+        CHECK(a[i].layout.owner == b[i].layout.owner);
+        CHECK(a[i].nested_layouts == b[i].nested_layouts);
+        CHECK(b[i].nested_rmse == doctest::Approx(a[i].nested_rmse).epsilon(1e-9));
+        CHECK(b[i].linear.overall.rmse_mm == doctest::Approx(a[i].linear.overall.rmse_mm).epsilon(1e-9));
+      }
+    }
+  }
+
+  TEST_CASE("frame space: k-medoids by CLARA is PAM where the sample is every marker, and never costs more than its first sample") {
+    const Capture c = synthesize_dense(30, 40, 6);
+    const EvaluationData dense = prepared(c, one_region(c), EvaluationForm::dense);
+    const EvaluationData frame = prepared(c, one_region(c), EvaluationForm::frame_space);
+    // 30 markers < 40 + 2K: the sample is the whole set, so CLARA is PAM on the whole matrix.
+    const Eigen::MatrixXd distance = (1.0 - dense.similarity.array() / 3.0).matrix();
+    for (Index k : {2, 5}) CHECK(clara_medoids(frame, k) == k_medoids(distance, k).medoids);
+    // 300 markers: samples of 50; more samples never cost more (each holds the best medoids).
+    const Capture big = synthesize_dense(300, 40, 7);
+    const EvaluationData f2 = prepared(big, one_region(big), EvaluationForm::frame_space);
+    const auto cost = [&](const std::vector<Index>& med) {
+      const Eigen::MatrixXd r = similarity_columns(f2, med);
+      double total = 0;
+      for (Index j = 0; j < r.rows(); ++j) total += 1 - r.row(j).maxCoeff() / 3;
+      return total;
+    };
+    const std::vector<Index> one = clara_medoids(f2, 5, 1), five = clara_medoids(f2, 5, 5);
+    CHECK(cost(five) <= cost(one));
+    CHECK(five == clara_medoids(f2, 5, 5));  // deterministic
+    CHECK(five.size() == 5);
+  }
+}
