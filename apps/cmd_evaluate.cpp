@@ -34,7 +34,7 @@ struct EvalArgs {
   std::string inputs, credit, counts = "6,10,15,20", methods = "seed,random,farthest,kmedoids,qr,greedy,variance,optimized", json_out,
       svg_out, fixed, forbidden;
   Index stride = 5, folds = 5, draws = 20, max_count = 60;
-  double ridge = 1e-6, max_rmse = 0;
+  double ridge = 1e-6, max_rmse = 0, min_spacing = 0;
   std::uint64_t seed = 1;
   int threads = 1;  // set by add_threads_option: all cores
   bool no_symmetry = false, no_region_minimum = false, nested = false, quiet = false;
@@ -121,14 +121,17 @@ int run(const EvalArgs& a) {
   q.greedy_region_minimum = !a.no_region_minimum;
   q.constraints.fixed_names = split_names(a.fixed);
   q.constraints.forbidden_names = split_names(a.forbidden);
+  q.constraints.min_spacing_mm = a.min_spacing;
   q.constraints.symmetric = a.optimized_pairs;
   q.constraints.one_per_region = a.optimized_region_minimum;
   q.threads = threads;
   const auto has = [&](const char* name) { return std::find(methods.begin(), methods.end(), name) != methods.end(); };
-  if ((!q.constraints.fixed_names.empty() || !q.constraints.forbidden_names.empty()) && !has("optimized") &&
-      !has("variance"))
-    throw optimark::invalid_input("cli.constraints", "--fixed and --forbidden apply to the methods that honour them "
-                                                     "(optimized, variance); name one in --methods");
+  if ((!q.constraints.fixed_names.empty() || !q.constraints.forbidden_names.empty() || a.min_spacing > 0) &&
+      !has("optimized") && !has("variance"))
+    throw optimark::invalid_input("cli.constraints", "--fixed, --forbidden and --min-spacing apply to the methods that "
+                                                     "honour them (optimized, variance); name one in --methods");
+  if (!(a.min_spacing >= 0) || !std::isfinite(a.min_spacing))
+    throw optimark::invalid_input("cli.min_spacing", "--min-spacing must be a number of mm >= 0");
   optimark::EvaluationRun run = optimark::evaluation_setup(in.capture, in.regions, d, q);
   const optimark::MethodSettings& settings = run.settings;
   const optimark::SelectionConstraints& constraints = run.constraints;
@@ -268,6 +271,8 @@ Command add_evaluate_command(CLI::App& app) {
   cmd->add_option("--fixed", args->fixed,
                   "optimized, variance: markers NAME,NAME,... that must be in the layout (they count toward K)");
   cmd->add_option("--forbidden", args->forbidden, "optimized, variance: markers NAME,NAME,... that may not be chosen");
+  cmd->add_option("--min-spacing", args->min_spacing,
+                  "optimized, variance: no two chosen markers closer than this at rest (mm; e.g. 10 on a dense mesh)");
   cmd->add_flag("--symmetric-pairs", args->optimized_pairs,
                 "optimized, variance: choose left/right pairs together (default off; greedy's are on, see --no-symmetry)");
   cmd->add_flag("--region-minimum", args->optimized_region_minimum,

@@ -21,7 +21,7 @@ struct LayoutArgs {
   std::string json_out, svg_out, metric = "pearson-sum", scalar = "double", midline, side_tokens = "L,R";
   std::string method = "seed", fixed, forbidden;
   optimark::Index stride = 5, target_count = 0, max_count = 60;
-  double refinement = 1.0, mirror_tolerance = 3.0, max_rmse = 0;
+  double refinement = 1.0, mirror_tolerance = 3.0, max_rmse = 0, min_spacing = 0;
   bool refinement_given = false;
   int threads = 1;  // set by add_threads_option: all cores
   bool quiet = false, pairwise = false, mirror = false;
@@ -51,6 +51,8 @@ optimark::LayoutResult chosen_layout(const LayoutArgs& a, const Input& in, int t
     return optimark::invalid_input("cli.method_options", what + " applies to --method seed only");
   };
   if (a.refinement_given) throw refuse("--refinement");
+  if (!(a.min_spacing >= 0) || !std::isfinite(a.min_spacing))
+    throw optimark::invalid_input("cli.min_spacing", "--min-spacing must be a number of mm >= 0");
   if (a.pairwise) throw refuse("--pairwise");
   if (a.metric != "pearson-sum") throw refuse("--metric");
   if (a.scalar != "double") throw refuse("--scalar");
@@ -75,6 +77,7 @@ optimark::LayoutResult chosen_layout(const LayoutArgs& a, const Input& in, int t
   optimark::SelectionConstraints constraints;  // one marker per region when K allows
   constraints.fixed_names = split_names(a.fixed);
   constraints.forbidden_names = split_names(a.forbidden);
+  constraints.min_spacing_mm = a.min_spacing;
   optimark::check_constraints(*method, constraints);
   optimark::ClusteredLayout chosen;
   optimark::Index requested = a.target_count;
@@ -118,6 +121,9 @@ int run(const LayoutArgs& a) {
   p.target_count = a.target_count;
   p.pairwise_complete = a.pairwise;
   std::string note;
+  if (a.method == "seed" && a.min_spacing != 0)
+    throw optimark::invalid_input("cli.method_options", "--min-spacing applies to --method optimized or variance, "
+                                                        "not to the seed method");
   const optimark::LayoutResult result =
       a.method != "seed" ? chosen_layout(a, in, threads, log, note)
                          : seed_layout(a.scalar, a.metric, in.capture, in.regions, p, threads);
@@ -161,6 +167,7 @@ int run(const LayoutArgs& a) {
     full.extra_parameters["threads"] = threads;  // the kernel's team; the output is the same for any
     full.extra_parameters["method"] = a.method;
     if (a.max_rmse > 0) full.extra_parameters["max_rmse_mm"] = a.max_rmse;
+    if (a.min_spacing > 0) full.extra_parameters["min_spacing_mm"] = a.min_spacing;
     if (!note.empty()) full.extra_parameters["method_note"] = note;
     const auto text = optimark::io::format_layout_json(full);
     write_output(log, a.json_out, text);
@@ -196,6 +203,8 @@ Command add_layout_command(CLI::App& app) {
       ->check(CLI::IsMember(optimark::method_names()));
   cmd->add_option("--fixed", args->fixed, "optimized, variance: markers NAME,NAME,... that must be in the layout");
   cmd->add_option("--forbidden", args->forbidden, "optimized, variance: markers NAME,NAME,... that may not be chosen");
+  cmd->add_option("--min-spacing", args->min_spacing,
+                  "optimized, variance: no two chosen markers closer than this at rest (mm; e.g. 10 on a dense mesh)");
   cmd->add_option("--max-rmse-mm", args->max_rmse,
                   "with --method: the smallest layout whose nested held-out RMSE is at most this (mm)");
   cmd->add_option("--max-count", args->max_count, "at most this many markers for --max-rmse-mm (default 60)");

@@ -423,7 +423,8 @@ optimark::EvaluationProtocol protocol_of(Index stride, Index folds, double ridge
 std::shared_ptr<PySelection> select_markers(const py::array& positions, const std::optional<std::vector<std::string>>& names,
                                             const py::object& regions, Index k, const std::string& method,
                                             const std::vector<std::string>& fixed, const std::vector<std::string>& forbidden,
-                                            Index stride, Index folds, double ridge, std::optional<int> threads) {
+                                            double min_spacing, Index stride, Index folds, double ridge,
+                                            std::optional<int> threads) {
   auto sel = std::make_shared<PySelection>();
   sel->owner = to_capture(positions, names, 60.0, "numpy");
   const optimark::RegionMap map = regions_from(regions, *sel->owner);
@@ -436,6 +437,7 @@ std::shared_ptr<PySelection> select_markers(const py::array& positions, const st
   optimark::SelectionConstraints constraints;
   constraints.fixed_names = fixed;
   constraints.forbidden_names = forbidden;
+  constraints.min_spacing_mm = min_spacing;
   constraints.one_per_region = false;  // as `optimark evaluate`: regions are not a rule unless asked
   optimark::check_constraints(*m, constraints);
   py::gil_scoped_release release;
@@ -511,7 +513,7 @@ py::object evaluate(const py::array& positions, const std::optional<std::vector<
                     const py::object& regions, const std::vector<std::string>& methods, const std::vector<Index>& counts,
                     bool nested, Index stride, Index folds, double ridge, Index draws, std::uint64_t seed,
                     const std::vector<std::string>& fixed, const std::vector<std::string>& forbidden,
-                    std::optional<int> threads) {
+                    double min_spacing, std::optional<int> threads) {
   auto owner = to_capture(positions, names, 60.0, "numpy");
   const optimark::RegionMap map = regions_from(regions, *owner);
   optimark::EvaluationRequest q;
@@ -522,6 +524,7 @@ py::object evaluate(const py::array& positions, const std::optional<std::vector<
   q.seed = seed;
   q.constraints.fixed_names = fixed;
   q.constraints.forbidden_names = forbidden;
+  q.constraints.min_spacing_mm = min_spacing;
   q.threads = checked_threads(threads);
   nlohmann::ordered_json out;
   {
@@ -622,13 +625,13 @@ PYBIND11_MODULE(_optimark, m) {
       .def("score", &score, py::arg("positions"), py::arg("names") = py::none(), py::arg("regions") = py::none(),
            py::arg("threads") = py::none());
   m.def("_select", &select_markers, py::arg("positions"), py::arg("names"), py::arg("regions"), py::arg("k"),
-        py::arg("method"), py::arg("fixed"), py::arg("forbidden"), py::arg("stride"), py::arg("folds"),
+        py::arg("method"), py::arg("fixed"), py::arg("forbidden"), py::arg("min_spacing"), py::arg("stride"), py::arg("folds"),
         py::arg("ridge"), py::arg("threads"));
   m.def("method_names", [] { return optimark::method_names(); });
   m.def("evaluate", &evaluate, py::arg("positions"), py::arg("names") = py::none(), py::arg("regions") = py::none(),
         py::arg("methods") = optimark::method_names(), py::arg("counts") = std::vector<Index>{6, 10, 15, 20},
         py::arg("nested") = false, py::arg("stride") = 5, py::arg("folds") = 5, py::arg("ridge") = 1e-6,
         py::arg("draws") = 20, py::arg("seed") = 1, py::arg("fixed") = std::vector<std::string>{},
-        py::arg("forbidden") = std::vector<std::string>{}, py::arg("threads") = py::none(),
+        py::arg("forbidden") = std::vector<std::string>{}, py::arg("min_spacing") = 0.0, py::arg("threads") = py::none(),
         "The rows of `optimark evaluate --json`: {'results': [...], 'recommended': [...]}");
 }

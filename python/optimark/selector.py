@@ -17,15 +17,17 @@ class MarkerSelector:
     method: one of optimark.method_names(): seed, random, farthest, kmedoids, qr, greedy,
     variance, optimized (default: the inner cross-validated choice among the candidates, what
     `optimark layout --method optimized` lays out). fixed / forbidden: marker names that must /
-    may not be chosen (only methods that honour constraints accept them: variance, optimized).
+    may not be chosen; min_spacing: no two chosen markers closer than this at rest (mm; 0 = none).
+    Only methods that honour constraints accept them: variance, optimized.
     """
 
     def __init__(self, n_markers=20, method="optimized", fixed=(), forbidden=(), stride=5,
-                 folds=5, ridge=1e-6, threads=None):
+                 folds=5, ridge=1e-6, threads=None, min_spacing=0.0):
         self.n_markers = n_markers
         self.method = method
         self.fixed = fixed
         self.forbidden = forbidden
+        self.min_spacing = min_spacing
         self.stride = stride
         self.folds = folds
         self.ridge = ridge
@@ -34,7 +36,8 @@ class MarkerSelector:
     def fit(self, positions, names=None, regions=None):
         """Chooses the markers on `positions` (T, M, 3); returns self."""
         self._selection = _select(positions, names, regions, int(self.n_markers), self.method,
-                                  list(self.fixed), list(self.forbidden), int(self.stride),
+                                  list(self.fixed), list(self.forbidden), float(self.min_spacing),
+                                  int(self.stride),
                                   int(self.folds), float(self.ridge), self.threads)
         self.selected_ = self._selection.selected          # names, in the method's order
         self.selected_indices_ = self._selection.indices   # indices into the fitted names

@@ -55,6 +55,24 @@ def test_fixed_and_forbidden():
     assert len(sel.selected_) == 8
 
 
+def test_min_spacing():
+    pos, names, _ = optimark.builtin_capture()
+    rest = pos[0]  # the built-in capture's first frame is complete: the rest pose
+    def closest(selected):
+        idx = [names.index(n) for n in selected]
+        d = np.linalg.norm(rest[idx][:, None, :] - rest[idx][None, :, :], axis=2)
+        return d[~np.eye(len(idx), dtype=bool)].min()
+    free = optimark.MarkerSelector(n_markers=12, method="variance", stride=25).fit(pos, names)
+    sel = optimark.MarkerSelector(n_markers=12, method="variance", stride=25, min_spacing=18).fit(pos, names)
+    assert closest(free.selected_) < 18 <= closest(sel.selected_)
+    rows = optimark.evaluate(pos, names, methods=["variance"], counts=[6], stride=25, min_spacing=18)["results"]
+    assert rows[0]["min_spacing_mm"] == 18 and closest(rows[0]["markers"]) >= 18
+    with pytest.raises(ValueError, match=r"\[optimark.select.min_spacing\]"):
+        optimark.MarkerSelector(n_markers=40, method="variance", stride=25, min_spacing=200).fit(pos, names)
+    with pytest.raises(ValueError, match=r"\[optimark.select.unsupported\]"):
+        optimark.MarkerSelector(n_markers=6, method="qr", min_spacing=10).fit(pos, names)
+
+
 def test_every_method_runs():
     pos, names, _ = optimark.builtin_capture()
     for method in optimark.method_names():

@@ -3,10 +3,12 @@
 // space's pieces against their definitions.
 #include <doctest/doctest.h>
 
+#include <Eigen/SVD>
 #include <optimark/eval.hpp>
 #include <optimark/synth/dense.hpp>
 #include <optimark/synth/face.hpp>
 
+#include <algorithm>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -32,7 +34,7 @@ RegionMap one_region(const Capture& c) {
 }  // namespace
 
 TEST_SUITE("eval") {
-  TEST_CASE("frame space: the automatic form by size, and nothing of size M x M") {
+  TEST_CASE("frame space: the automatic form by size - and nothing of size M x M") {
     const Capture c = synthesize_dense(60, 40, 3);
     const EvaluationData small = prepared(c, one_region(c), EvaluationForm::automatic);
     CHECK_FALSE(small.frame_space);
@@ -48,7 +50,7 @@ TEST_SUITE("eval") {
     CHECK_FALSE(prepared(tall, one_region(tall), EvaluationForm::automatic, 1, 5).frame_space);
   }
 
-  TEST_CASE("frame space: similarity columns, blocks and region means equal the dense matrix's") {
+  TEST_CASE("frame space: similarity columns - blocks and region means equal the dense matrix") {
     SynthCapture s = synthesize_face();
     // A constant marker: the zero-variance rule (0 off the diagonal, 3 on it).
     for (Index t = 0; t < s.capture.frames(); ++t)
@@ -77,7 +79,7 @@ TEST_SUITE("eval") {
     CHECK((similarity_columns(t, cols) - similarity_columns(td, cols)).cwiseAbs().maxCoeff() < 1e-11);
   }
 
-  TEST_CASE("frame space: the held-out error of a block equals the definition and the dense Grams'") {
+  TEST_CASE("frame space: the held-out error of a block equals the definition and the dense Grams") {
     const Capture c = eval_support::combination_capture(90, 20, 5, 0.3);
     const EvaluationData dense = prepared(c, one_region(c), EvaluationForm::dense);
     const EvaluationData frame = prepared(c, one_region(c), EvaluationForm::frame_space);
@@ -92,7 +94,7 @@ TEST_SUITE("eval") {
       }
   }
 
-  TEST_CASE("frame space: the conditional-variance optimiser's objective and layouts are the dense form's") {
+  TEST_CASE("frame space: the conditional-variance optimiser: objective and layouts as in the dense form") {
     // Both sides of the automatic threshold: each capture run in both forms.
     for (const auto& shape : {std::tuple<Index, Index, std::uint64_t>{40, 30, 1}, {150, 40, 2}, {120, 400, 4}}) {
       const Index markers = std::get<0>(shape);
@@ -128,7 +130,7 @@ TEST_SUITE("eval") {
     for (Index k : {6, 15}) CHECK(sd.select(k).markers == sf.select(k).markers);
   }
 
-  TEST_CASE("frame space: every method of the registry chooses as in the dense form, plain and nested") {
+  TEST_CASE("frame space: every method of the registry chooses as in the dense form - plain and nested") {
     SynthCapture s = synthesize_face();
     const EvaluationData dense = prepared(s.capture, s.regions, EvaluationForm::dense, 50);
     const EvaluationData frame = prepared(s.capture, s.regions, EvaluationForm::frame_space, 50);
@@ -151,7 +153,7 @@ TEST_SUITE("eval") {
     }
   }
 
-  TEST_CASE("frame space: k-medoids by CLARA is PAM where the sample is every marker, and never costs more than its first sample") {
+  TEST_CASE("frame space: k-medoids by CLARA is PAM where the sample is every marker - and never costs more than its first sample") {
     const Capture c = synthesize_dense(30, 40, 6);
     const EvaluationData dense = prepared(c, one_region(c), EvaluationForm::dense);
     const EvaluationData frame = prepared(c, one_region(c), EvaluationForm::frame_space);
@@ -171,5 +173,25 @@ TEST_SUITE("eval") {
     CHECK(cost(five) <= cost(one));
     CHECK(five == clara_medoids(f2, 5, 5));  // deterministic
     CHECK(five.size() == 5);
+  }
+}
+
+TEST_SUITE("eval") {
+  TEST_CASE("frame space: QR pivots by downdated norms equal the residual-updating pivots") {
+    const Capture c = synthesize_dense(200, 40, 8);
+    const EvaluationData d = prepared(c, one_region(c), EvaluationForm::dense);
+    const Eigen::MatrixXd v = Eigen::BDCSVD<Eigen::MatrixXd>(d.displacement, Eigen::ComputeThinV).matrixV();
+    for (Index k : {1, 4, 13}) {
+      CAPTURE(k);
+      const Index r = std::min<Index>(3 * k, v.cols());
+      CHECK(qr_pivots_downdated(Eigen::MatrixXd(v.leftCols(r)), k, 3) == qr_pivots(v.leftCols(r).transpose(), k, 3));
+      CHECK(qr_markers(d.displacement, k, &v, true) == qr_markers(d.displacement, k, &v, false));
+    }
+    // A repeated block: once one copy is chosen the other's residual is zero, so it comes last.
+    Eigen::MatrixXd a = Eigen::MatrixXd::Random(30, 20);
+    a.middleRows(3, 3) = a.topRows(3);
+    const std::vector<Index> p = qr_pivots_downdated(a, 6, 3);
+    CHECK(p == qr_pivots(a.transpose(), 6, 3));
+    CHECK(std::count(p.begin(), p.end(), 0) + std::count(p.begin(), p.end(), 1) == 1);
   }
 }

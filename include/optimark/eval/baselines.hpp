@@ -224,13 +224,78 @@ std::vector<Index> qr_pivots(const Eigen::MatrixBase<Derived>& a, Index k, Index
   return out;
 }
 
+/// qr_pivots(rows.transpose(), k, block) for a wide matrix given by its rows (size = [q, r]: row
+/// i of `rows` is column i of the matrix pivoted), without updating the residual: the residual
+/// norms are downdated instead. Each step takes the block of largest residual norm (the same
+/// rule and ties as qr_pivots), orthonormalises its residual columns against the directions
+/// chosen so far (modified Gram-Schmidt, twice), and subtracts their squared projections
+/// (one [q, r] x [r, block] product) from every column's residual norm; a norm that falls below
+/// 1e-8 of its value when last computed is recomputed from its column (LAPACK's guard against
+/// the downdate's cancellation). O(k q r) reading `rows` once per step, where qr_pivots updates the whole
+/// [r, q] residual block by block: at 35,709 markers and K = 40 (r = 120) 1.2 s against 14 s.
+/// The same pivots but for near-ties within rounding (tests/eval/frame_space.cpp); the QR method
+/// uses it in frame space, qr_pivots in the dense form.
+template <typename Derived>
+std::vector<Index> qr_pivots_downdated(const Eigen::MatrixBase<Derived>& rows, Index k, Index block = 1) {
+  const Index q = rows.rows(), r = rows.cols();
+  if (block < 1 || q % block != 0)
+    throw invalid_input("baselines.block", "QR pivoting: " + std::to_string(q) + " columns do not split into blocks of " +
+                                               std::to_string(block));
+  const Index blocks = q / block;
+  detail::check_count(k, blocks, "qr");
+  const Eigen::MatrixXd& a = rows.derived();
+  const Eigen::VectorXd start = a.rowwise().squaredNorm();
+  Eigen::VectorXd norm2 = start, ref = start;  // ref: each norm when last computed from its column
+  Eigen::MatrixXd basis(r, 0);  // the chosen directions, orthonormal columns
+  std::vector<Index> out;
+  std::vector<bool> used(std::size_t(blocks), false);
+  const double scale = std::max(std::sqrt(start.sum()), 1e-300);
+  const auto residual = [&](Index col) {  // column col of the matrix minus its projection on the basis
+    Eigen::VectorXd v = a.row(col).transpose();
+    for (int pass = 0; pass < 2; ++pass) v -= basis * (basis.transpose() * v);
+    return v;
+  };
+  for (Index step = 0; step < k; ++step) {
+    Index best = -1;
+    double best_norm = -1;
+    for (Index j = 0; j < blocks; ++j) {
+      if (used[std::size_t(j)]) continue;
+      const double n = norm2.segment(j * block, block).sum();
+      if (n > best_norm * (1 + 1e-12) + 1e-300) {
+        best_norm = n;
+        best = j;
+      }
+    }
+    out.push_back(best);
+    used[std::size_t(best)] = true;
+    if (step + 1 == k) break;
+    const Index before = basis.cols();
+    for (Index c = 0; c < block; ++c) {
+      Eigen::VectorXd v = residual(best * block + c);
+      const double vn = v.norm();
+      if (vn <= 1e-13 * scale) continue;
+      basis.conservativeResize(Eigen::NoChange, basis.cols() + 1);
+      basis.col(basis.cols() - 1) = v / vn;
+    }
+    const Index added = basis.cols() - before;
+    if (added == 0) continue;
+    const Eigen::MatrixXd proj = a * basis.rightCols(added);  // [q, added]
+    norm2 -= proj.rowwise().squaredNorm();
+    for (Index i = 0; i < q; ++i)
+      if (norm2(i) < 1e-8 * ref(i) && !used[std::size_t(i / block)]) ref(i) = norm2(i) = residual(i).squaredNorm();
+  }
+  return out;
+}
+
 /// QR sensor placement on displacements (size = [N, 3M], column 3m + a): the top
 /// r = min(3K, rank) right singular vectors V_r (size = [3M, r]) and QR pivoting of V_r^T in
-/// blocks of 3 (one marker). `svd_v` may pass the V of a precomputed SVD (all columns).
+/// blocks of 3 (one marker). `svd_v` may pass the V of a precomputed SVD (all columns);
+/// `downdated` pivots by qr_pivots_downdated (frame space) instead of qr_pivots.
 /// A template only so that the translation units that never call it do not compile Eigen's
 /// BDCSVD (about 20 s of compile time per unit with GCC 12).
 template <typename MatrixType = Eigen::MatrixXd>
-std::vector<Index> qr_markers(const MatrixType& displacement, Index k, const Eigen::MatrixXd* svd_v = nullptr) {
+std::vector<Index> qr_markers(const MatrixType& displacement, Index k, const Eigen::MatrixXd* svd_v = nullptr,
+                              bool downdated = false) {
   if (displacement.cols() % 3 != 0)
     throw invalid_input("baselines.size", "displacements must have 3 columns per marker, got " +
                                               std::to_string(displacement.cols()));
@@ -239,6 +304,7 @@ std::vector<Index> qr_markers(const MatrixType& displacement, Index k, const Eig
   if (svd_v) v = *svd_v;
   else v = Eigen::BDCSVD<Eigen::MatrixXd>(displacement, Eigen::ComputeThinV).matrixV();
   const Index r = std::min<Index>(3 * k, v.cols());
+  if (downdated) return qr_pivots_downdated(Eigen::MatrixXd(v.leftCols(r)), k, 3);
   return qr_pivots(v.leftCols(r).transpose(), k, 3);
 }
 

@@ -64,7 +64,7 @@ struct EvaluationRun {
   std::vector<MethodRow> rows;
   MethodSettings settings;
   SelectionConstraints constraints;
-  bool constrained = false;  // fixed or forbidden markers given: recommended among the honouring methods
+  bool constrained = false;  // fixed or forbidden markers or a spacing given: recommended among the honouring methods
   std::vector<Recommendation> recommended;
 };
 
@@ -85,8 +85,8 @@ inline void check_request(const EvaluationData& d, const EvaluationRequest& q, c
   if (q.draws < 1) throw invalid_input("evaluate.draws", "random needs at least 1 draw, got " + std::to_string(q.draws));
   const auto has = [&](const char* name) { return std::find(q.methods.begin(), q.methods.end(), name) != q.methods.end(); };
   if (run.constrained && !has("optimized") && !has("variance"))
-    throw invalid_input("evaluate.constraints", "fixed and forbidden markers apply to the methods that honour them "
-                                                "(optimized, variance); name one of them");
+    throw invalid_input("evaluate.constraints", "fixed and forbidden markers and a minimum spacing apply to the methods "
+                                                "that honour them (optimized, variance); name one of them");
   if (has("optimized") || has("variance")) ConditionalVarianceSelector check(d, run.constraints, run.settings.variance);
 }
 
@@ -117,7 +117,8 @@ inline EvaluationRun evaluation_setup(const Capture& capture, const RegionMap& r
   run.constraints = q.constraints;
   run.constraints.pairs = run.settings.greedy.pairs;
   run.constraints.symmetric = q.constraints.symmetric && !run.settings.greedy.pairs.empty();
-  run.constrained = !run.constraints.fixed_names.empty() || !run.constraints.forbidden_names.empty();
+  run.constrained = !run.constraints.fixed_names.empty() || !run.constraints.forbidden_names.empty() ||
+                    run.constraints.min_spacing_mm > 0;
   return run;
 }
 

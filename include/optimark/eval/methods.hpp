@@ -169,7 +169,9 @@ class BasicQrMethod : public PreparedMethod {
       const EvaluationData& data;
       Eigen::MatrixXd v;
       explicit Chooser(const EvaluationData& d) : data(d), v(Svd(d.displacement, Eigen::ComputeThinV).matrixV()) {}
-      ClusteredLayout choose(Index k) override { return with_clusters(data, qr_markers(data.displacement, k, &v)); }
+      ClusteredLayout choose(Index k) override {
+        return with_clusters(data, qr_markers(data.displacement, k, &v, data.frame_space));
+      }
     };
     return std::make_unique<Chooser>(training);
   }

@@ -565,9 +565,15 @@ class ConditionalVarianceSelector {
         Eigen::Matrix3d rcc, ctc;
         blocks(c, 3, rcc, ctc);
         rcc.diagonal().array() += sel.delta_;
-        g(j) = Eigen::LLT<Eigen::Matrix3d>(rcc).solve(ctc).trace();
+        g(j) = trace_of_solve(rcc, ctc);
       }
       return g;
+    }
+    /// tr(A^-1 B) for a 3 x 3 SPD A (R_cc + delta I) and symmetric B, by the closed-form inverse:
+    /// Eigen's LLT solve of a 3 x 3 block goes through its general triangular solver, which cost
+    /// more than the arithmetic here (a quarter of a selection at 35,709 markers).
+    static double trace_of_solve(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+      return a.inverse().cwiseProduct(b).sum();
     }
     double objective(const std::vector<Index>& markers) const { return sel.objective(markers); }
 
@@ -621,6 +627,19 @@ class ConditionalVarianceSelector {
     double swap(Index uj) const {
       const std::vector<Index>& units = sel.units_[std::size_t(uj)];
       const Index pu = 3 * Index(units.size());
+      if (pu == 3 && pi == 3) {  // a marker for a marker, the common case: fixed-size 3 x 3 blocks
+        using M3 = Eigen::Matrix3d;
+        const Index col = 3 * units[0];
+        const M3 vc = v.block<3, 3>(col, at), hc = h.block<3, 3>(col, at);
+        M3 rcc = Eigen::Map<const M3>(full_cc[std::size_t(uj)].data());
+        rcc.noalias() += vc * vc.transpose();
+        rcc.diagonal().array() += sel.delta_;
+        M3 q = Eigen::Map<const M3>(gram[std::size_t(uj)].data());
+        const M3 hv = hc * vc.transpose();
+        q += hv + hv.transpose();
+        q.noalias() += vc * Eigen::Map<const M3>(ni.data()) * vc.transpose();
+        return trace_rest - trace_of_solve(rcc, q);
+      }
       Small vc(pu, pi), hc(pu, pi);
       for (Index r = 0; r < pu; ++r) {
         const Index col = 3 * units[std::size_t(r / 3)] + r % 3;

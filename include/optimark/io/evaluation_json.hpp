@@ -72,6 +72,7 @@ inline nlohmann::ordered_json method_row_to_json(const MethodRow& r, const Evalu
                 {"one_per_region", run.constraints.one_per_region},
                 {"fixed", run.constraints.fixed_names},
                 {"forbidden", run.constraints.forbidden_names}});
+  if (r.honours_constraints && run.constraints.min_spacing_mm > 0) row["min_spacing_mm"] = run.constraints.min_spacing_mm;
   if (r.requested == 0 && target.is_object()) row.update(target);
   if (r.nested_rmse >= 0) {
     json layouts = json::array();

@@ -1,0 +1,196 @@
+// The tool at dense-capture scale: --min-spacing (checked from the JSON's rest positions),
+// memory refused with its id (exit 2, never an internal error), frame space chosen by size,
+// and --version.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
+#include <optimark/io/csv.hpp>
+#include <optimark/synth/dense.hpp>
+#include <optimark/synth/face.hpp>
+
+#include "test_support.hpp"
+
+using optimark_test::read_text;
+using optimark_test::run_cli;
+using optimark_test::temp_path;
+
+namespace {
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+void expect_error(const optimark_test::CliResult& r, const std::string& id) {
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find(id) != std::string::npos);
+  CHECK(r.output.find("internal error") == std::string::npos);
+}
+/// The smallest rest distance between two layout markers of a layout JSON (mm).
+double closest_pair(const nlohmann::json& layout) {
+  std::vector<std::array<double, 3>> p;
+  for (const auto& m : layout["layout"])
+    p.push_back({m["position"][0].get<double>(), m["position"][1].get<double>(), m["position"][2].get<double>()});
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      best = std::min(best, std::hypot(p[i][0] - p[j][0], p[i][1] - p[j][1], p[i][2] - p[j][2]));
+  return best;
+}
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool asan = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool asan = true;
+#else
+constexpr bool asan = false;
+#endif
+#else
+constexpr bool asan = false;
+#endif
+}  // namespace
+
+TEST_SUITE("cli") {
+  TEST_CASE("--version prints the version") {
+    const auto r = run_cli("--version");
+    INFO(r.output);
+    CHECK(r.exit_code == 0);
+    CHECK(r.output.find("optimark 0.") != std::string::npos);
+  }
+
+  TEST_CASE("layout --min-spacing: every chosen pair at least that far apart at rest - refusals name the reason") {
+    const auto plain = temp_path("spacing_plain.json"), spaced = temp_path("spacing_12.json");
+    const auto r0 = run_cli("layout --quiet --method variance --target-count 12 --stride 25 --json " + q(plain));
+    INFO(r0.output);
+    REQUIRE(r0.exit_code == 0);
+    const auto r1 =
+        run_cli("layout --quiet --method variance --target-count 12 --stride 25 --min-spacing 18 --json " + q(spaced));
+    INFO(r1.output);
+    REQUIRE(r1.exit_code == 0);
+    const auto a = nlohmann::json::parse(read_text(plain)), b = nlohmann::json::parse(read_text(spaced));
+    CHECK(a["parameters"].count("min_spacing_mm") == 0);
+    CHECK(b["parameters"]["min_spacing_mm"] == 18.0);
+    CHECK(b["layout"].size() == 12);
+    CHECK(closest_pair(a) < 18.0);  // without the spacing the layout has a closer pair: the option binds
+    CHECK(closest_pair(b) >= 18.0);
+    // optimized honours it through its candidate variance.
+    const auto opt = temp_path("spacing_opt.json");
+    const auto r2 = run_cli("layout --quiet --method optimized --target-count 8 --stride 25 --min-spacing 18 --json " + q(opt));
+    INFO(r2.output);
+    REQUIRE(r2.exit_code == 0);
+    CHECK(closest_pair(nlohmann::json::parse(read_text(opt))) >= 18.0);
+    // Two fixed markers closer than the spacing (the built-in capture's two closest markers).
+    const optimark::SynthCapture s = optimark::synthesize_face();
+    double d = std::numeric_limits<double>::infinity();
+    std::string m1, m2;
+    for (optimark::Index i = 0; i < s.capture.markers(); ++i)
+      for (optimark::Index j = 0; j < i; ++j) {
+        const double dij = (s.capture.positions.block<1, 3>(0, 3 * i) - s.capture.positions.block<1, 3>(0, 3 * j)).norm();
+        if (dij < d) {
+          d = dij;
+          m1 = s.capture.marker_names[std::size_t(i)];
+          m2 = s.capture.marker_names[std::size_t(j)];
+        }
+      }
+    expect_error(run_cli("layout --quiet --method variance --target-count 6 --stride 25 --fixed " + m1 + "," + m2 +
+                         " --min-spacing " + std::to_string(d * 2 + 1)),
+                 "[optimark.select.min_spacing]");
+    // K markers cannot fit at that spacing on a face of about 150 mm.
+    expect_error(run_cli("layout --quiet --method variance --target-count 40 --stride 25 --min-spacing 200"),
+                 "[optimark.select.min_spacing]");
+    // Methods that do not honour constraints are refused it, and so is the seed method.
+    expect_error(run_cli("layout --quiet --method qr --target-count 6 --stride 25 --min-spacing 10"),
+                 "[optimark.select.unsupported]");
+    expect_error(run_cli("layout --quiet --min-spacing 10"), "[optimark.cli.method_options]");
+    expect_error(run_cli("layout --quiet --method variance --target-count 6 --min-spacing -1"), "[optimark.cli.min_spacing]");
+  }
+
+  TEST_CASE("evaluate --min-spacing: the honouring rows record it and keep it - plain and nested") {
+    const auto out = temp_path("spacing_eval.json");
+    const auto r = run_cli("evaluate --quiet --stride 25 --counts 6,10 --methods qr,variance,optimized --nested "
+                           "--min-spacing 15 --json " + q(out));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const auto j = nlohmann::json::parse(read_text(out));
+    const optimark::SynthCapture s = optimark::synthesize_face();
+    const auto rest = [&](const std::string& name) {
+      for (optimark::Index i = 0; i < s.capture.markers(); ++i)
+        if (s.capture.marker_names[std::size_t(i)] == name) return Eigen::Vector3d(s.capture.positions.block<1, 3>(0, 3 * i).transpose());
+      FAIL("unknown marker " << name);
+      return Eigen::Vector3d();
+    };
+    const auto closest = [&](const nlohmann::json& names) {
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t a = 0; a < names.size(); ++a)
+        for (std::size_t b = 0; b < a; ++b)
+          best = std::min(best, (rest(names[a].get<std::string>()) - rest(names[b].get<std::string>())).norm());
+      return best;
+    };
+    int honouring = 0;
+    for (const auto& row : j["results"]) {
+      if (row["method"] == "qr") {
+        CHECK(row.count("min_spacing_mm") == 0);
+        continue;
+      }
+      ++honouring;
+      CHECK(row["min_spacing_mm"] == 15.0);
+      CHECK(closest(row["markers"]) >= 15.0);
+      for (const auto& l : row["nested_layouts"]) CHECK(closest(l) >= 15.0);
+    }
+    CHECK(honouring == 4);
+    for (const auto& rec : j["recommended"]) CHECK(rec["method"] != "qr");  // among the honouring methods
+    expect_error(run_cli("evaluate --quiet --stride 25 --counts 6 --methods qr --min-spacing 15"),
+                 "[optimark.cli.constraints]");
+  }
+
+  TEST_CASE("memory: a request past an address-space limit exits 2 with the memory id - not an internal error") {
+    if (asan) {
+      MESSAGE("SKIPPED: the sanitizer runtime reserves terabytes of address space, so ulimit -v cannot be tested under it");
+      return;
+    }
+    // 2,500 markers x 40 frames (a 2.4 MB CSV): in the dense form greedy's per-block Grams need
+    // 6 x [7500, 7500] doubles (2.7 GB); the seed method's region matrices [2500, 2500] fit.
+    const auto csv = temp_path("memory_2500.csv");
+    optimark::io::write_csv(csv.string(), optimark::synthesize_dense(2500, 40, 3));
+    const std::string cli = std::string("'") + OPTIMARK_CLI + "'";
+    const auto limited = [&](const std::string& args) {
+      const auto out = temp_path("memory_out.txt");
+      const std::string cmd = "sh -c \"ulimit -v 1500000; " + cli + " " + args + "\" > '" + out.string() + "' 2>&1";
+      const int status = std::system(cmd.c_str());
+      optimark_test::CliResult r;
+      r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      r.output = read_text(out);
+      return r;
+    };
+    // The estimate refuses before any allocation (the greedy's Grams, above the limit).
+    expect_error(limited("evaluate --quiet --input " + q(csv) + " --stride 1 --counts 10 --methods greedy"),
+                 "[optimark.memory.too_large]");
+    // An allocation no estimate guards (the dense similarity of a layout of every marker in one
+    // region, under a tighter limit) is std::bad_alloc: reported with the same id, exit 2.
+    const auto out = temp_path("memory_out2.txt");
+    const std::string cmd = "sh -c \"ulimit -v 250000; " + cli + " layout --quiet --input " + q(csv) +
+                            " --stride 1 --target-count 30\" > '" + out.string() + "' 2>&1";
+    const int status = std::system(cmd.c_str());
+    optimark_test::CliResult r2;
+    r2.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r2.output = read_text(out);
+    expect_error(r2, "[optimark.memory.too_large]");
+  }
+
+  TEST_CASE("evaluate on a capture above the dense limit runs in frame space: six methods nested") {
+    // 2,600 markers x 30 frames: above dense_marker_limit (2048) with N < 3M, so frame space.
+    const auto csv = temp_path("frame_2600.csv"), out = temp_path("frame_2600.json");
+    optimark::io::write_csv(csv.string(), optimark::synthesize_dense(2600, 30, 5));
+    const auto r = run_cli("evaluate --quiet --input " + q(csv) + " --stride 1 --counts 8 --methods "
+                           "random,farthest,kmedoids,qr,variance,optimized --nested --draws 2 --json " + q(out));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const auto j = nlohmann::json::parse(read_text(out));
+    CHECK(j["results"].size() == 6);
+    for (const auto& row : j["results"]) {
+      CHECK(row["markers"].size() == 8);
+      CHECK(row["rmse_mm_nested"].get<double>() > 0);
+    }
+  }
+}
