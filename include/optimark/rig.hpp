@@ -11,4 +11,5 @@
 #include "rig/influence.hpp"
 #include "rig/mesh.hpp"
 #include "rig/mirror.hpp"
+#include "rig/neighbours.hpp"
 #include "rig/sequence.hpp"

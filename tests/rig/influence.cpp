@@ -60,6 +60,14 @@ Capture small_capture() {
 }
 }  // namespace
 
+namespace {
+/// Non-zero up to 3 radii: not a fall-off kernel of the rule (phi = 0 beyond the radius).
+struct Wide {
+  static constexpr const char* name = "wide";
+  double operator()(double dist, double h) const { return dist < 3 * h ? 1.0 : 0.0; }
+};
+}  // namespace
+
 TEST_SUITE("eval") {
   TEST_CASE_TEMPLATE("a vertex equidistant from two clusters gets 0.5 and 0.5", K, WendlandC2, Gaussian, Hat) {
     const auto s = line_sources({0, 10}, {0, 1}, {"a", "b"});
@@ -128,6 +136,41 @@ TEST_SUITE("eval") {
     CHECK(w.weights.coeff(0, 1) == doctest::Approx(b / (a + b)));
     CHECK(w.weights.coeff(0, 2) == 0.0);
     CHECK(w.main_influence(0) == 1);
+  }
+
+  TEST_CASE("dense inputs: the k-d tree search gives the every-pair weights and radius to the bit") {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-60, 60);
+    InfluenceSources s;
+    s.layout = {"k0", "k1", "k2", "k3", "k4", "k5", "k6"};
+    const Index d = 1500;
+    s.positions.resize(d, 3);
+    for (Index i = 0; i < d; ++i) {
+      s.positions.row(i) << u(rng), u(rng), 0.2 * u(rng);
+      if (i == 7) s.positions.row(i) = s.positions.row(3);  // coincident points count (distance 0)
+      s.owner.push_back(i % 7);
+      s.names.push_back("d" + std::to_string(i));
+      s.reflected.push_back(false);
+    }
+    Eigen::MatrixXd v(400, 3);
+    for (Index i = 0; i < 400; ++i) v.row(i) << u(rng), u(rng), u(rng) * (i % 50 == 0 ? 10 : 0.2);  // some far off
+    CHECK(default_influence_radius(s.positions, 0) == default_influence_radius(s.positions, d + 1));
+    for (Index k : {Index(0), Index(3)}) {
+      InfluenceParameters tree, every;
+      tree.tree_pairs = 0;
+      every.tree_pairs = -1;
+      tree.max_influences = every.max_influences = k;
+      const auto a = compute_influence(s, v, tree), b = compute_influence(s, v, every);
+      CHECK(a.fallback == b.fallback);
+      CHECK(a.fallback > 0);  // the far vertices took the nearest cluster
+      CHECK(Eigen::MatrixXd(a.weights) == Eigen::MatrixXd(b.weights));
+    }
+    // A kernel non-zero beyond the radius is refused on the tree path too.
+    InfluenceParameters tree;
+    tree.tree_pairs = 0;
+    tree.radius_mm = 5;
+    CHECK_THROWS_WITH_AS(compute_influence<Wide>(s, v, tree), doctest::Contains("[optimark.influence.kernel]"),
+                         invalid_input);
   }
 
   TEST_CASE("no dense marker within the radius: the nearest cluster gets weight 1") {

@@ -34,6 +34,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <unordered_map>
@@ -43,6 +44,7 @@
 #include "../errors.hpp"
 #include "../layout.hpp"
 #include "mirror.hpp"
+#include "neighbours.hpp"
 #include "../types.hpp"
 
 namespace optimark {
@@ -179,18 +181,38 @@ inline InfluenceSources influence_sources(const Capture& capture, const std::vec
   return s;
 }
 
+namespace detail {
+/// Above this many points (default radius) or vertex x dense-marker pairs (weights), the
+/// influence searches neighbours through a k-d tree (rig/neighbours.hpp) instead of every
+/// pair; same results (the tree only proposes candidates). At 35,709 dense markers every pair
+/// is 1.3e9 distances per call, about 5 s; below the thresholds nothing changes.
+constexpr Index influence_tree_points = 2048;
+constexpr double influence_tree_pairs = 4194304.0;
+}  // namespace detail
+
 /// The default radius: 2 x the median nearest-neighbour distance of the rows of `points`
 /// (size = [D, 3], mm; D >= 2). Coincident points count (distance 0).
+/// Above `tree_points` points the nearest neighbours come through a k-d tree (the same result).
 template <typename Derived>
-double default_influence_radius(const Eigen::MatrixBase<Derived>& points) {
+double default_influence_radius(const Eigen::MatrixBase<Derived>& points,
+                                Index tree_points = detail::influence_tree_points) {
   const Index d = points.rows();
   if (d < 2)
     throw invalid_input("influence.radius", "the default radius needs at least 2 dense markers, got " +
                                                 std::to_string(d) + "; give the radius");
   std::vector<double> nn(std::size_t(d), std::numeric_limits<double>::infinity());
-  for (Index i = 0; i < d; ++i)
-    for (Index j = 0; j < d; ++j)
-      if (i != j) nn[std::size_t(i)] = std::min(nn[std::size_t(i)], (points.row(i) - points.row(j)).norm());
+  if (PointIndex::has_tree() && d > tree_points) {
+    // The tree proposes the candidates, the distances are this loop's own: the same minimum.
+    const Eigen::MatrixXd p = points.template cast<double>();
+    const PointIndex index(p);
+    for (Index i = 0; i < d; ++i)
+      for (Index j : index.candidates(p.row(i).transpose(), index.nearest_other_bound(i)))
+        if (i != j) nn[std::size_t(i)] = std::min(nn[std::size_t(i)], (points.row(i) - points.row(j)).norm());
+  } else {
+    for (Index i = 0; i < d; ++i)
+      for (Index j = 0; j < d; ++j)
+        if (i != j) nn[std::size_t(i)] = std::min(nn[std::size_t(i)], (points.row(i) - points.row(j)).norm());
+  }
   std::sort(nn.begin(), nn.end());
   const std::size_t h = nn.size() / 2;
   const double median = nn.size() % 2 ? nn[h] : (nn[h - 1] + nn[h]) / 2;
@@ -222,6 +244,9 @@ struct InfluenceParameters {
   /// Keep at most this many influences per vertex (e.g. 4 or 8, as rigs need), renormalised;
   /// default = 0: all.
   Index max_influences = 0;
+  /// Above this many vertex x dense-marker pairs the sources within the radius are found
+  /// through a k-d tree (rig/neighbours.hpp; the same weights); < 0 = never. default = 2^22.
+  double tree_pairs = detail::influence_tree_pairs;
 };
 
 /// Per-vertex weights over the layout markers.
@@ -291,11 +316,29 @@ class InfluenceModel {
     std::vector<Eigen::Triplet<double>> triplets;
     std::vector<double> acc(static_cast<std::size_t>(k));
     std::vector<std::pair<double, Index>> row;
+    // Dense inputs: only the sources within the radius contribute (phi = 0 beyond it, checked
+    // here on a probe since far pairs are then never evaluated), found through a k-d tree; in
+    // index order, as the loop over every source, so the sums are the same to the bit.
+    const bool tree = PointIndex::has_tree() && parameters_.tree_pairs >= 0 && double(v) * double(d) > parameters_.tree_pairs;
+    std::unique_ptr<PointIndex> index;
+    if (tree) {
+      for (double far : {1.0, 1.5, 2.0, 10.0})
+        if (kernel_(far * h, h) != 0)
+          throw invalid_input("influence.kernel", std::string("kernel '") + Kernel::name +
+                                                      "' is non-zero beyond the radius (distance " +
+                                                      std::to_string(far * h) + " mm, radius " + std::to_string(h) + " mm)");
+      index = std::make_unique<PointIndex>(sources.positions);
+    }
+    std::vector<Index> all_sources;
+    if (!tree)
+      for (Index s = 0; s < d; ++s) all_sources.push_back(s);
     for (Index i = 0; i < v; ++i) {
       std::fill(acc.begin(), acc.end(), 0.0);
       double total = 0, nearest = std::numeric_limits<double>::infinity();
       Index nearest_source = 0;
-      for (Index s = 0; s < d; ++s) {
+      const std::vector<Index> near =
+          tree ? index->candidates(vertices.row(i).template cast<double>().transpose(), h) : std::vector<Index>();
+      for (Index s : tree ? near : all_sources) {
         const double dist = (vertices.row(i).template cast<double>() - sources.positions.row(s)).norm();
         if (dist < nearest) {
           nearest = dist;
@@ -314,6 +357,16 @@ class InfluenceModel {
         total += phi;
       }
       row.clear();
+      if (!(total > 0) && tree) {  // no source within the radius: the nearest of them all
+        nearest = std::numeric_limits<double>::infinity();
+        for (Index s = 0; s < d; ++s) {
+          const double dist = (vertices.row(i).template cast<double>() - sources.positions.row(s)).norm();
+          if (dist < nearest) {
+            nearest = dist;
+            nearest_source = s;
+          }
+        }
+      }
       if (!(total > 0)) {
         row.emplace_back(1.0, sources.owner[std::size_t(nearest_source)]);
         ++out.fallback;
