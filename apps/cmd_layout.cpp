@@ -156,9 +156,16 @@ int run(const LayoutArgs& a) {
   std::printf("layout: %zu markers (%s, stride %lld)%s\n", result.layout.size(), how,
               static_cast<long long>(result.parameters.stride),
               twins.empty() ? "" : (" + " + std::to_string(twins.size()) + " mirrored twins").c_str());
-  if (a.method == "seed" && a.target_count > 0 && !result.target.exact)
-    std::printf("note: no refinement factor gives exactly %lld markers; the closest reachable count is %lld\n",
-                static_cast<long long>(a.target_count), static_cast<long long>(result.target.achieved));
+  if (a.method == "seed" && a.target_count > 0 && !result.target.exact) {
+    if (result.target.exhaustive)
+      std::printf("note: no refinement factor gives exactly %lld markers; the closest reachable count is %lld\n",
+                  static_cast<long long>(a.target_count), static_cast<long long>(result.target.achieved));
+    else
+      std::printf("note: the bisection of the refinement factor (a region above the matrix-free threshold) "
+                  "reached %lld markers, the closest count of the %lld factors it tried to %lld\n",
+                  static_cast<long long>(result.target.achieved), static_cast<long long>(result.target.candidates),
+                  static_cast<long long>(a.target_count));
+  }
 
   if (!a.json_out.empty()) {
     report.sections = pre.report;

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -50,8 +51,8 @@ struct LayoutParameters {
   bool pairwise_complete = false;
   /// Regions of more than this many markers are clustered matrix-free (fast/matrix_free.hpp: rows
   /// of R on demand, O(K m N) time, O(K m + N m) memory for a policy that reads K rows), with
-  /// any cluster policy, when target_count is 0 and pairwise_complete is false (the target-count
-  /// search and pairwise-complete gaps always form R). The metric must then be a per-axis
+  /// any cluster policy, when pairwise_complete is false (pairwise-complete gaps always form R;
+  /// with target_count the factor is then searched by bisection, search_count_matrix_free). The metric must then be a per-axis
   /// weighted sum of Pearson correlations (is_axis_weighted_metric: PearsonSum, PearsonMean, a
   /// metric with axis_weights()); run() refuses any other, such as RvCoefficient, with
   /// invalid_input "parameters.matrix_free_metric" rather than form an m x m matrix the
@@ -97,6 +98,9 @@ struct TargetSearch {
   Index achieved = 0;   // marker count of the returned layout
   bool exact = false;   // achieved == requested
   Index candidates = 0; // refinement factors tried
+  /// true: every reachable count was tried (the breakpoint search); false: a bisection on f (a
+  /// region above matrix_free_threshold), which may stop near K where some factor gives K.
+  bool exhaustive = true;
 };
 
 struct LayoutResult {
@@ -241,6 +245,12 @@ class LayoutOptimizer {
   LayoutResult run(const Capture& capture, const RegionMap& map) const {
     validate_capture(capture);
     const ResolvedRegions regions = resolve_regions(capture, map);
+    if (parameters_.target_count > 0 && !parameters_.pairwise_complete) {
+      if constexpr (matrix_free_metric) {
+        for (const ResolvedRegion& r : regions.regions)
+          if (above_matrix_free_threshold(r)) return search_count_matrix_free(capture, regions);
+      }
+    }
     if (parameters_.target_count == 0 && !parameters_.pairwise_complete) {
       for (const ResolvedRegion& r : regions.regions)
         if (above_matrix_free_threshold(r)) {
@@ -292,6 +302,96 @@ class LayoutOptimizer {
       policy_(ClusterProblem<Scalar>(mf, mf.displacement(), region.threshold), region.clustering);
       detail::add_region(capture, std::move(region), result);
     }
+    return result;
+  }
+
+  /// Target-count mode with a region above matrix_free_threshold: the breakpoints f = R_ij / mu
+  /// would need every R_ij of that region (the m x m matrix the threshold avoids), so the factor
+  /// is searched by bisection instead. The count at f is the clusters of every region (rows
+  /// computed on demand and kept across the factors tried: nearby factors share most
+  /// representatives). From the requested refinement, halve f until the count is at most K and
+  /// double it until it is at least K (30 steps each at most), then 48 bisection steps or until
+  /// the count is K. Chosen: the count closest to K among the factors tried (ties: the factor
+  /// closest to the requested refinement, then the smaller). Counts are not monotone in f, so
+  /// this can stop one or two from K where the breakpoint search of a small region would reach
+  /// K exactly; LayoutResult::target says so, as it does there.
+  LayoutResult search_count_matrix_free(const Capture& capture, const ResolvedRegions& regions) const {
+    const Index k = parameters_.target_count;
+    Index total_markers = 0;
+    for (const ResolvedRegion& r : regions.regions) total_markers += Index(r.markers.size());
+    if (k > total_markers)
+      throw invalid_input("parameters.target_count", "target count " + std::to_string(k) + " exceeds the " +
+                                                         std::to_string(total_markers) + " markers in the regions");
+    // Per region: its matrix-free rows, or (small regions) its analysis.
+    std::vector<std::unique_ptr<MatrixFreeCorrelation<Scalar, Metric>>> free(regions.regions.size());
+    std::vector<RegionAnalysis<Scalar>> dense(regions.regions.size());
+    for (std::size_t g = 0; g < regions.regions.size(); ++g) {
+      const ResolvedRegion& r = regions.regions[g];
+      if (above_matrix_free_threshold(r)) {
+        free[g] = std::make_unique<MatrixFreeCorrelation<Scalar, Metric>>(capture, r, parameters_.stride, metric_);
+      } else {
+        ResolvedRegions one;
+        one.regions.push_back(r);
+        dense[g] = std::move(analyze(capture, one).front());
+      }
+    }
+    const auto clusters_at = [&](std::size_t g, double f, Clustering& c) {
+      if (free[g]) policy_(ClusterProblem<Scalar>(*free[g], free[g]->displacement(), f * free[g]->mean_correlation()), c);
+      else policy_(ClusterProblem<Scalar>(dense[g].similarity, dense[g].displacement, f * dense[g].mean_correlation), c);
+    };
+    Index tried = 0;
+    double best_f = parameters_.refinement;
+    Index best_count = -1;
+    const auto count = [&](double f) {
+      Index total = 0;
+      Clustering c;
+      for (std::size_t g = 0; g < regions.regions.size(); ++g) {
+        clusters_at(g, f, c);
+        total += Index(c.clusters.size());
+      }
+      ++tried;
+      const auto gap = [&](Index n) { return std::abs(n - k); };
+      const double dist = std::abs(f - parameters_.refinement), best_dist = std::abs(best_f - parameters_.refinement);
+      if (best_count < 0 || gap(total) < gap(best_count) ||
+          (gap(total) == gap(best_count) && (dist < best_dist || (dist == best_dist && f < best_f)))) {
+        best_f = f;
+        best_count = total;
+      }
+      return total;
+    };
+    double lo = parameters_.refinement, hi = parameters_.refinement;
+    Index at_lo = count(lo), at_hi = at_lo;
+    for (int i = 0; i < 30 && at_lo > k; ++i) at_lo = count(lo /= 2);
+    for (int i = 0; i < 30 && at_hi < k; ++i) at_hi = count(hi *= 2);
+    for (int i = 0; i < 48 && best_count != k && at_lo < k && at_hi > k; ++i) {
+      const double mid = lo + (hi - lo) / 2;
+      const Index at = count(mid);
+      if (at < k) lo = mid, at_lo = at;
+      else hi = mid, at_hi = at;
+    }
+    // The layout at the chosen factor, region by region as cluster() and run_matrix_free() build it.
+    LayoutResult result;
+    result.parameters = parameters_;
+    result.metric = Metric::name;
+    result.kernel = kernel_description(kernel_);
+    result.refinement = best_f;
+    result.excluded = regions.excluded;
+    for (std::size_t g = 0; g < regions.regions.size(); ++g) {
+      const ResolvedRegion& r = regions.regions[g];
+      RegionLayout region =
+          free[g] ? detail::region_layout(capture, r.name, r.markers, free[g]->sampled_frames(), free[g]->frames(),
+                                          free[g]->mean_correlation(), best_f, free[g]->displacement())
+                  : detail::region_layout(capture, dense[g].sample.region, dense[g].sample.markers,
+                                          dense[g].sample.sampled_frames, dense[g].sample.frames,
+                                          dense[g].mean_correlation, best_f, dense[g].displacement);
+      clusters_at(g, best_f, region.clustering);
+      detail::add_region(capture, std::move(region), result);
+    }
+    result.target.requested = k;
+    result.target.achieved = Index(result.layout.size());
+    result.target.exact = result.target.achieved == k;
+    result.target.candidates = tried;
+    result.target.exhaustive = false;
     return result;
   }
 

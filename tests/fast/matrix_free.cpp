@@ -366,3 +366,33 @@ TEST_SUITE("matrix_free") {
     CHECK_THROWS_AS(optimark::synthesize_dense(10, 1, 1), optimark::invalid_input);
   }
 }
+
+TEST_SUITE("matrix_free") {
+  TEST_CASE("target count above the threshold: a bisection on f whose layout is the matrix path's at that f") {
+    const auto capture = optimark::synthesize_dense(600, 120, 2);
+    optimark::RegionMap map;
+    optimark::Region big{"big", {}}, small{"small", {}};
+    for (Index m = 0; m < 600; ++m) (m < 500 ? big : small).markers.push_back(capture.marker_names[std::size_t(m)]);
+    map.regions = {big, small};
+    for (Index k : {8, 25, 60}) {
+      CAPTURE(k);
+      optimark::LayoutParameters params;
+      params.stride = 1;
+      params.target_count = k;
+      params.matrix_free_threshold = 200;  // "big" matrix-free
+      const auto mf = optimark::LayoutOptimizer<>(params).run(capture, map);
+      params.matrix_free_threshold = 0;    // the breakpoint search on the matrices
+      const auto full = optimark::LayoutOptimizer<>(params).run(capture, map);
+      CHECK(mf.target.requested == k);
+      CHECK(mf.target.achieved == optimark::Index(mf.layout.size()));
+      CHECK(std::abs(mf.target.achieved - k) <= std::abs(full.target.achieved - k) + 2);
+      CHECK(mf.target.candidates <= 1 + 30 + 30 + 48);
+      // The matrix path at the factor found gives the same layout.
+      params.target_count = 0;
+      params.refinement = mf.refinement;
+      const auto at = optimark::LayoutOptimizer<>(params).run(capture, map);
+      REQUIRE(at.layout.size() == mf.layout.size());
+      for (std::size_t i = 0; i < at.layout.size(); ++i) CHECK(at.layout[i].name == mf.layout[i].name);
+    }
+  }
+}

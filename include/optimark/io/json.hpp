@@ -262,6 +262,7 @@ inline ordered_json layout_to_json(const LayoutReport& r) {
                    {"achieved", r.target.achieved},
                    {"exact", r.target.exact},
                    {"refinement_candidates_tried", r.target.candidates}};
+    if (!r.target.exhaustive) j["target"]["search"] = "bisection (a region above the matrix-free threshold)";
   }
   params["gaps"] = r.gaps;
   for (const auto& item : r.extra_parameters.items()) params[item.key()] = item.value();
@@ -400,6 +401,7 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
       if (!(*t)["exact"].is_boolean()) throw bad("target: \"exact\" must be true or false");
       r.target.exact = (*t)["exact"].get<bool>();
     }
+    r.target.exhaustive = !t->contains("search");
   }
   // Each element of the array j[key], with its place in messages ("regions[2]").
   const auto each = [&](const char* key, const auto& read) {
