@@ -37,6 +37,10 @@ target_link_libraries(bench_stabilize_rss PRIVATE optimark::optimark optimark_de
 target_compile_options(bench_stabilize_rss PRIVATE -O3)
 
 # Peak-memory driver for the matrix-free layout: run it under /usr/bin/time -v.
+add_executable(bench_select_rss bench_select_rss.cpp)
+target_link_libraries(bench_select_rss PRIVATE optimark::optimark optimark_dev_flags)
+target_compile_options(bench_select_rss PRIVATE -O3)
+
 add_executable(bench_matrix_free_rss bench_matrix_free_rss.cpp)
 target_link_libraries(bench_matrix_free_rss PRIVATE optimark::optimark optimark_dev_flags)
 target_compile_options(bench_matrix_free_rss PRIVATE -O3)
@@ -55,7 +59,8 @@ if(OPTIMARK_BUILD_TESTS)
            COMMAND bench_pipeline "--benchmark_filter=builtin-c3d|BM_StabilizeAuto/markers:141/"
                    --benchmark_min_time=0.01)
   add_test(NAME benchmarks.stabilize_rss.smoke COMMAND bench_stabilize_rss 2000 30 auto)
+  add_test(NAME benchmarks.select_rss.smoke COMMAND bench_select_rss 2500 30 10 optimized)
   set_tests_properties(benchmarks.correlation.smoke benchmarks.matrix_free.smoke
                        benchmarks.matrix_free_rss.smoke benchmarks.pipeline.smoke
-                       benchmarks.stabilize_rss.smoke benchmarks.select.smoke PROPERTIES LABELS benchmark-smoke TIMEOUT 120)
+                       benchmarks.stabilize_rss.smoke benchmarks.select.smoke benchmarks.select_rss.smoke PROPERTIES LABELS benchmark-smoke TIMEOUT 120)
 endif()

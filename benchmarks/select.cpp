@@ -16,7 +16,8 @@
 // candidates in one call, sse_extended.
 //
 // Shapes: the built-in capture's size (141 markers; 600 frames) and a 468-point face tracker's
-// (468 markers, 232 frames).
+// (468 markers, 232 frames); and dense meshes (5,023 x 200, 35,709 x 67: frame space, with
+// BM_SelectQr), whose peak memory bench_select_rss measures.
 #include <benchmark/benchmark.h>
 
 #include <optimark/eval/comparison.hpp>
@@ -139,6 +140,22 @@ void selection_shapes(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_SelectVariance)->Apply(selection_shapes);
 BENCHMARK(BM_SelectOptimized)->Apply(selection_shapes);
 BENCHMARK(BM_SelectGreedy)->Apply(selection_shapes);
+
+/// Dense meshes, in frame space (eval/protocol.hpp): FLAME's 5,023 vertices x 200 frames and a
+/// 35,709-vertex face reconstruction x 67 frames, K = 40; one iteration each (seconds).
+void dense_shapes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"markers", "frames", "K"});
+  for (const auto& args : std::vector<std::vector<int64_t>>{{5023, 200, 40}, {35709, 67, 40}}) b->Args(args);
+  b->Unit(benchmark::kSecond)->Iterations(1);
+}
+void BM_SelectQr(benchmark::State& state) {
+  const optimark::EvaluationData d = prepared(state.range(0), state.range(1));
+  const auto method = optimark::make_method("qr");
+  for (auto _ : state) benchmark::DoNotOptimize(method->choose(d, state.range(2), {}).selected.data());
+}
+BENCHMARK(BM_SelectVariance)->Apply(dense_shapes);
+BENCHMARK(BM_SelectQr)->Apply(dense_shapes);
+BENCHMARK(BM_SelectOptimized)->Apply(dense_shapes);
 
 // All methods, nested, at K = 6, 10, 15, 20 (the built-in capture's shape) ...
 BENCHMARK(BM_EvaluateNested)

@@ -194,3 +194,28 @@ TEST_SUITE("cli") {
     }
   }
 }
+
+TEST_SUITE("cli") {
+  TEST_CASE("evaluate --nested on a 20000-marker capture completes: every method but greedy in frame space") {
+    if (asan) {
+      MESSAGE("SKIPPED: minutes under the sanitizers; the frame-space paths are covered there by the smaller cases");
+      return;
+    }
+    // 20,000 markers x 30 frames (a 7 MB CSV). Timings belong to bench_select; this checks that
+    // the whole nested evaluation completes with sensible rows. Greedy has no frame-space form
+    // yet: at this size its dense Grams are refused (the memory case above).
+    const auto csv = temp_path("frame_20000.csv"), out = temp_path("frame_20000.json");
+    optimark::io::write_csv(csv.string(), optimark::synthesize_dense(20000, 30, 9));
+    const auto r = run_cli("evaluate --quiet --input " + q(csv) + " --stride 1 --counts 6 --methods "
+                           "seed,random,farthest,kmedoids,qr,variance,optimized --nested --draws 2 --json " + q(out));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const auto j = nlohmann::json::parse(read_text(out));
+    REQUIRE(j["results"].size() == 7);
+    for (const auto& row : j["results"]) {
+      CHECK(row["rmse_mm_nested"].get<double>() > 0);
+      CHECK(row["rmse_mm_nested_per_block"].size() == 5);
+    }
+    CHECK(j["recommended"].size() == 1);
+  }
+}

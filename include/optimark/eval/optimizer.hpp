@@ -72,6 +72,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <Eigen/LU>  // the closed-form 3 x 3 inverse of FrameResidual
 #include <algorithm>
 #include <cmath>
 #include <cstdio>

@@ -1,0 +1,43 @@
+// Time and peak memory of one layout method at dense-mesh scale, on a synthetic capture made in
+// memory (no CSV): one region of all markers, stride 1, the evaluation protocol's data in its
+// automatic form (frame space above 2048 markers with fewer frames than coordinates).
+//
+//   /usr/bin/time -v ./bench_select_rss 35709 67 40 optimized    # markers frames K method [seed]
+//
+// Prints the input size, the form, the preparation and selection times; compare "Maximum
+// resident set size" from time -v with the input bytes printed here (the dense form's [3M, 3M]
+// covariance alone would be 9 (3M)^2 bytes: 91.8 GB at 35,709 markers).
+#include <optimark/eval/protocol.hpp>
+#include <optimark/eval/registry.hpp>
+#include <optimark/synth/dense.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+int main(int argc, char** argv) {
+  const optimark::Index markers = argc > 1 ? std::atol(argv[1]) : 35709;
+  const optimark::Index frames = argc > 2 ? std::atol(argv[2]) : 67;
+  const optimark::Index k = argc > 3 ? std::atol(argv[3]) : 40;
+  const std::string method = argc > 4 ? argv[4] : "optimized";
+  const std::uint64_t seed = argc > 5 ? std::strtoull(argv[5], nullptr, 10) : 3;
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  const optimark::Capture capture = optimark::synthesize_dense(markers, frames, seed);
+  const optimark::RegionMap regions = optimark::RegionMap::single(capture);
+  optimark::EvaluationProtocol protocol;
+  protocol.stride = 1;
+  const optimark::EvaluationData d = optimark::prepare_evaluation(capture, regions, protocol);
+  const auto t1 = clock::now();
+  optimark::MethodSettings settings;
+  settings.capture = &capture;
+  settings.regions = regions;
+  const optimark::ClusteredLayout l = optimark::make_method(method, settings)->choose(d, k, {});
+  const auto t2 = clock::now();
+  std::printf("markers %ld frames %ld: input %.3f GB, %s form, prepare %.2f s, %s K = %ld: %.2f s, %zu markers\n",
+              long(markers), long(frames), double(capture.positions.size()) * sizeof(double) / 1e9,
+              d.frame_space ? "frame-space" : "dense", std::chrono::duration<double>(t1 - t0).count(), method.c_str(),
+              long(k), std::chrono::duration<double>(t2 - t1).count(), l.selected.size());
+  return l.selected.size() == std::size_t(k) ? 0 : 1;
+}
