@@ -224,12 +224,7 @@ class LayoutOptimizer {
   /// Steps 6-10 at refinement factor f, on analysed regions.
   LayoutResult cluster(const Capture& capture, const ResolvedRegions& regions,
                        const std::vector<RegionAnalysis<Scalar>>& analyses, double f) const {
-    LayoutResult result;
-    result.parameters = parameters_;
-    result.metric = Metric::name;
-    result.kernel = kernel_description(kernel_);
-    result.refinement = f;
-    result.excluded = regions.excluded;
+    LayoutResult result = empty_result(regions, f);
     for (std::size_t r = 0; r < analyses.size(); ++r) {
       const RegionAnalysis<Scalar>& a = analyses[r];
       RegionLayout region = detail::region_layout(capture, a.sample.region, a.sample.markers, a.sample.sampled_frames,
@@ -281,12 +276,7 @@ class LayoutOptimizer {
   /// run() when some region exceeds matrix_free_threshold: those regions matrix-free, the
   /// others as in analyze() + cluster(), at parameters().refinement.
   LayoutResult run_matrix_free(const Capture& capture, const ResolvedRegions& regions) const {
-    LayoutResult result;
-    result.parameters = parameters_;
-    result.metric = Metric::name;
-    result.kernel = kernel_description(kernel_);
-    result.refinement = parameters_.refinement;
-    result.excluded = regions.excluded;
+    LayoutResult result = empty_result(regions, parameters_.refinement);
     for (const ResolvedRegion& r : regions.regions) {
       if (!above_matrix_free_threshold(r)) {
         ResolvedRegions one;
@@ -370,12 +360,7 @@ class LayoutOptimizer {
       else hi = mid, at_hi = at;
     }
     // The layout at the chosen factor, region by region as cluster() and run_matrix_free() build it.
-    LayoutResult result;
-    result.parameters = parameters_;
-    result.metric = Metric::name;
-    result.kernel = kernel_description(kernel_);
-    result.refinement = best_f;
-    result.excluded = regions.excluded;
+    LayoutResult result = empty_result(regions, best_f);
     for (std::size_t g = 0; g < regions.regions.size(); ++g) {
       const ResolvedRegion& r = regions.regions[g];
       RegionLayout region =
@@ -392,6 +377,17 @@ class LayoutOptimizer {
     result.target.exact = result.target.achieved == k;
     result.target.candidates = tried;
     result.target.exhaustive = false;
+    return result;
+  }
+
+  /// A result at factor f with no region yet: what every way of clustering fills in.
+  LayoutResult empty_result(const ResolvedRegions& regions, double f) const {
+    LayoutResult result;
+    result.parameters = parameters_;
+    result.metric = Metric::name;
+    result.kernel = kernel_description(kernel_);
+    result.refinement = f;
+    result.excluded = regions.excluded;
     return result;
   }
 
