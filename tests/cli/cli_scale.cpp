@@ -154,9 +154,10 @@ TEST_SUITE("cli") {
     const auto csv = temp_path("memory_2500.csv");
     optimark::io::write_csv(csv.string(), optimark::synthesize_dense(2500, 40, 3));
     const std::string cli = std::string("'") + OPTIMARK_CLI + "'";
-    const auto limited = [&](const std::string& args) {
+    const auto limited = [&](long kb, const std::string& args) {  // the tool under ulimit -v kb
       const auto out = temp_path("memory_out.txt");
-      const std::string cmd = "sh -c \"ulimit -v 1500000; " + cli + " " + args + "\" > '" + out.string() + "' 2>&1";
+      const std::string cmd = "sh -c \"ulimit -v " + std::to_string(kb) + "; " + cli + " " + args + "\" > '" +
+                              out.string() + "' 2>&1";
       const int status = std::system(cmd.c_str());
       optimark_test::CliResult r;
       r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -164,18 +165,12 @@ TEST_SUITE("cli") {
       return r;
     };
     // The estimate refuses before any allocation (the greedy's Grams, above the limit).
-    expect_error(limited("evaluate --quiet --input " + q(csv) + " --stride 1 --counts 10 --methods greedy"),
+    expect_error(limited(1500000, "evaluate --quiet --input " + q(csv) + " --stride 1 --counts 10 --methods greedy"),
                  "[optimark.memory.too_large]");
     // An allocation no estimate guards (the dense similarity of a layout of every marker in one
     // region, under a tighter limit) is std::bad_alloc: reported with the same id, exit 2.
-    const auto out = temp_path("memory_out2.txt");
-    const std::string cmd = "sh -c \"ulimit -v 250000; " + cli + " layout --quiet --input " + q(csv) +
-                            " --stride 1 --target-count 30\" > '" + out.string() + "' 2>&1";
-    const int status = std::system(cmd.c_str());
-    optimark_test::CliResult r2;
-    r2.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r2.output = read_text(out);
-    expect_error(r2, "[optimark.memory.too_large]");
+    expect_error(limited(250000, "layout --quiet --input " + q(csv) + " --stride 1 --target-count 30"),
+                 "[optimark.memory.too_large]");
   }
 
   TEST_CASE("evaluate on a capture above the dense limit runs in frame space: six methods nested") {
