@@ -9,6 +9,7 @@
 #include <optimark/synth/face.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -94,6 +95,65 @@ TEST_SUITE("eval") {
       }
   }
 
+  TEST_CASE("frame space: greedy's kernel-form criterion equals the definition and the dense Grams - every extension") {
+    // Layouts of fewer coordinates than training frames (a singular kernel), more of them
+    // (beyond the frames' rank), with pairs (six-column units); both sides of the threshold.
+    for (const auto& shape : {std::tuple<Index, Index, std::uint64_t>{40, 30, 1}, {30, 120, 2}}) {
+      const Capture c = synthesize_dense(std::get<0>(shape), std::get<1>(shape), std::get<2>(shape));
+      CAPTURE(std::get<1>(shape));
+      const EvaluationData dense = prepared(c, one_region(c), EvaluationForm::dense);
+      const EvaluationData frame = prepared(c, one_region(c), EvaluationForm::frame_space);
+      const GramCvCriterion cd(fold_grams(dense));
+      const FrameCvCriterion cf(frame);
+      const FoldErrors errors(frame);
+      const double scale = errors.cv_sse({0});  // the error of a one-marker layout
+      for (const std::vector<Index>& sel : {std::vector<Index>{}, {5}, {0, 7, 3, 12}, {1, 2, 4, 6, 8, 9, 10, 11, 13, 14}}) {
+        CAPTURE(sel.size());
+        std::vector<std::vector<Index>> units = {{15, 16}, {29}};
+        for (Index j = 17; j < 29; ++j) units.push_back({j});
+        const std::vector<double> a = cd.sse_extended(sel, units), b = cf.sse_extended(sel, units);
+        REQUIRE(b.size() == units.size());
+        for (std::size_t u = 0; u < units.size(); ++u) {
+          std::vector<Index> ext = sel;
+          ext.insert(ext.end(), units[u].begin(), units[u].end());
+          const double truth = errors.cv_sse(ext);
+          CHECK(b[u] == doctest::Approx(truth).epsilon(1e-7));
+          // The dense criterion's rounding where C_AA is nearly singular at the ridge
+          // (greedy.hpp): on these low-rank captures up to 1e-3 of a small error, so it is
+          // held to a fraction of a one-marker layout's error.
+          CHECK(std::abs(a[u] - truth) <= 1e-5 * scale);
+        }
+      }
+    }
+    EvaluationProtocol none;
+    none.ridge = 0;
+    none.stride = 1;
+    none.form = EvaluationForm::frame_space;
+    const Capture c = synthesize_dense(30, 40, 3);
+    const EvaluationData d = prepare_evaluation(c, one_region(c), none);
+    CHECK_THROWS_WITH_AS(FrameCvCriterion{d}, doctest::Contains("[optimark.evaluate.ridge]"), invalid_input);
+  }
+
+  TEST_CASE("frame space: greedy chooses as in the dense form - plain and nested - with pairs and regions") {
+    SynthCapture s = synthesize_face();
+    const EvaluationData dense = prepared(s.capture, s.regions, EvaluationForm::dense, 50);
+    const EvaluationData frame = prepared(s.capture, s.regions, EvaluationForm::frame_space, 50);
+    GreedyOptions o;
+    o.pairs = {{20, 30}, {21, 31}, {2, 5}};
+    o.symmetric = true;
+    GreedySelector gd(dense, o), gf(frame, o);
+    for (Index k : {1, 6, 15}) {
+      CAPTURE(k);
+      const GreedyResult a = gd.select(k), b = gf.select(k);
+      CHECK(a.markers == b.markers);
+      REQUIRE(a.cv_rmse.size() == b.cv_rmse.size());
+      for (std::size_t i = 0; i < a.cv_rmse.size(); ++i) CHECK(b.cv_rmse[i] == doctest::Approx(a.cv_rmse[i]).epsilon(1e-7));
+    }
+    const NestedGreedyResult nd = nested_greedy(dense, 8, o), nf = nested_greedy(frame, 8, o);
+    CHECK(nd.layouts == nf.layouts);
+    CHECK(nf.rmse == doctest::Approx(nd.rmse).epsilon(1e-9));
+  }
+
   TEST_CASE("frame space: the conditional-variance optimiser: objective and layouts as in the dense form") {
     // Both sides of the automatic threshold: each capture run in both forms.
     for (const auto& shape : {std::tuple<Index, Index, std::uint64_t>{40, 30, 1}, {150, 40, 2}, {120, 400, 4}}) {
@@ -139,7 +199,7 @@ TEST_SUITE("eval") {
     settings.regions = s.regions;
     const std::vector<Index> counts = {6, 10};
     const MethodComparison cd(dense, true), cf(frame, true);
-    for (const std::string& name : {"seed", "random", "farthest", "qr", "variance", "optimized"}) {
+    for (const std::string& name : {"seed", "random", "farthest", "qr", "greedy", "variance", "optimized"}) {
       CAPTURE(name);
       const auto method = make_method(name, settings);
       const std::vector<MethodRow> a = cd.run(*method, counts), b = cf.run(*method, counts);

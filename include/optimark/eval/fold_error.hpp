@@ -78,12 +78,18 @@ class FoldErrors {
     return s;
   }
 
- private:
-  struct Fold {
+  /// Frame space: one block's rows and its blocks of the centred frame Gram (see the top).
+  struct FrameFold {
     std::vector<Index> train, test;  // rows of the data
     Eigen::MatrixXd gc_rr, gc_tr;    // the centred frame Gram's blocks [n_r, n_r], [n_t, n_r]
     double trace_tt = 0;             // tr(Gc_TT)
   };
+  bool frame_space() const { return !grams_; }
+  /// Frame space only: block b's fold (greedy's frame-space criterion reads it).
+  const FrameFold& frame_fold(std::size_t b) const { return folds_[b]; }
+
+ private:
+  using Fold = FrameFold;
 
   void build_frames(const EvaluationData& d) {
     ridge_ = d.protocol.ridge;

@@ -35,8 +35,8 @@ inline FoldGrams fold_grams(const EvaluationData& d) {
   require_memory(double(d.protocol.folds + 1) * double(q) * double(q) * 8.0,
                  "the per-block Gram matrices [3M, 3M] of " + std::to_string(d.protocol.folds) + " blocks at " +
                      std::to_string(q / 3) + " markers (the dense form)",
-                 "use fewer markers, or another method: every method but greedy works in frame space "
-                 "(eval/protocol.hpp), which needs no such matrix");
+                 "use fewer markers, or the frame-space form (EvaluationProtocol::form; chosen by "
+                 "itself above 2048 markers with fewer frames than coordinates), which needs no such matrix");
   g.total_gram.setZero(q, q);
   g.total_sum.setZero(q);
   for (Index b = 0; b < d.protocol.folds; ++b) {

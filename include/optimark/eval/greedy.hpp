@@ -23,7 +23,13 @@
 // repeated inside every fold on the training blocks only (GreedySelector on without_block
 // grams), tested on the held-out block.
 //
-// Speed: the criterion is GramCvCriterion, linear_cv_sse (gram_cv.hpp) rewritten so that a
+// Two forms (eval/protocol.hpp): on dense evaluation data the criterion is GramCvCriterion
+// below, on per-block Grams [3M, 3M]; in frame space it is FrameCvCriterion
+// (eval/frame_cv.hpp), the same error in its kernel form over [n, n] matrices of the training
+// frames, O(n^2 3M) per block and step. Both choose the same layouts where both run
+// (tests/eval/frame_space.cpp).
+//
+// Speed (dense): the criterion is GramCvCriterion, linear_cv_sse (gram_cv.hpp) rewritten so that a
 // candidate layout of p = 3K coordinates costs O(p^3) per fold instead of O(p^2 q) (q = 3M). It
 // needs the rows of C C and C T (C the training covariance, T the test Gram) at the layout's
 // coordinates only: each is computed when its coordinate is first asked for and kept, O(q^2),
@@ -45,11 +51,13 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "../errors.hpp"
+#include "frame_cv.hpp"
 #include "gram_cv.hpp"
 #include "nested.hpp"
 #include "protocol.hpp"
@@ -353,21 +361,27 @@ struct GreedyResult {
 
 class GreedySelector {
  public:
+  /// Selection on the blocks of `data`, in its form: the per-block Grams (GramCvCriterion) when
+  /// dense, the kernel form (FrameCvCriterion, eval/frame_cv.hpp) in frame space.
   explicit GreedySelector(const EvaluationData& data, GreedyOptions options = {})
-      : GreedySelector(data, fold_grams(data), std::move(options)) {}
+      : data_(data), options_(std::move(options)) {
+    if (data.frame_space) {
+      frame_.emplace(data);
+      frames_ = data.frame_count();
+    } else {
+      FoldGrams g = fold_grams(data);
+      frames_ = g.total_count;
+      dense_.emplace(std::move(g));
+    }
+    set_units();
+  }
 
-  /// Selection on the blocks of `grams` only (e.g. without_block(fold_grams(data), b): the
-  /// training blocks of fold b, for a nested evaluation).
+  /// Dense form: selection on the blocks of `grams` only (e.g. without_block(fold_grams(data),
+  /// b): the training blocks of fold b, for a nested evaluation).
   GreedySelector(const EvaluationData& data, FoldGrams grams, GreedyOptions options)
-      : data_(data), options_(std::move(options)), frames_(grams.total_count), criterion_(std::move(grams)) {
-    const Index m = data.marker_count();
-    units_ = selection_units(m, options_.pairs, options_.symmetric);
-    cheapest_.assign(data.regions.size(), std::numeric_limits<Index>::max());
-    for (const auto& u : units_)
-      for (Index j : u) {
-        auto& c = cheapest_[std::size_t(data.region[std::size_t(j)])];
-        c = std::min(c, Index(u.size()));
-      }
+      : data_(data), options_(std::move(options)), frames_(grams.total_count) {
+    dense_.emplace(std::move(grams));
+    set_units();
   }
 
   const GreedyOptions& options() const { return options_; }
@@ -375,8 +389,26 @@ class GreedySelector {
 
   /// Cross-validated RMSE (mm) of the linear map on `selected`, over the selector's blocks.
   double cv_rmse(const std::vector<Index>& selected) const {
-    return std::sqrt(criterion_.sse(selected) / double(frames_ * data_.marker_count()));
+    return std::sqrt(sse(selected) / double(frames_ * data_.marker_count()));
   }
+
+ private:
+  void set_units() {
+    const Index m = data_.marker_count();
+    units_ = selection_units(m, options_.pairs, options_.symmetric);
+    cheapest_.assign(data_.regions.size(), std::numeric_limits<Index>::max());
+    for (const auto& u : units_)
+      for (Index j : u) {
+        auto& c = cheapest_[std::size_t(data_.region[std::size_t(j)])];
+        c = std::min(c, Index(u.size()));
+      }
+  }
+  double sse(const std::vector<Index>& selected) const { return dense_ ? dense_->sse(selected) : frame_->sse(selected); }
+  std::vector<double> sse_extended(const std::vector<Index>& selected, const std::vector<std::vector<Index>>& units) const {
+    return dense_ ? dense_->sse_extended(selected, units) : frame_->sse_extended(selected, units);
+  }
+
+ public:
 
   /// K markers (see the top of this header).
   GreedyResult select(Index k) {
@@ -486,7 +518,7 @@ class GreedySelector {
         candidates.push_back(u);
         trial_units.push_back(units_[u]);
       }
-    const std::vector<double> sse = criterion_.sse_extended(sel, trial_units);
+    const std::vector<double> sse = sse_extended(sel, trial_units);
     for (std::size_t i = 0; i < candidates.size(); ++i)
       if (sse[i] < best_sse) {
         best_sse = sse[i];
@@ -511,8 +543,9 @@ class GreedySelector {
 
   const EvaluationData& data_;
   GreedyOptions options_;
-  Index frames_;               // rows of every block together
-  GramCvCriterion criterion_;  // owns the block Grams
+  Index frames_ = 0;           // rows of every block together
+  std::optional<GramCvCriterion> dense_;   // dense form: owns the block Grams
+  std::optional<FrameCvCriterion> frame_;  // frame space
   std::vector<std::vector<Index>> units_;
   std::vector<Index> cheapest_;                      // per region: its cheapest unit's size
   std::vector<std::pair<std::size_t, double>> path_;  // the unconstrained path: unit, CV RMSE
@@ -527,11 +560,21 @@ using NestedGreedyResult = NestedEvaluation;
 
 /// One inner GreedySelector per block, kept so that several K share each fold's greedy path
 /// (as GreedySelector shares its own across K).
+/// Dense: the inner selectors share the outer Grams (without_block). Frame space: each inner
+/// selector runs on training_data(data, b), whose blocks are the other blocks.
 class NestedGreedy {
  public:
   explicit NestedGreedy(const EvaluationData& data, const GreedyOptions& options = {})
-      : data_(data), all_(std::make_shared<const FoldGrams>(fold_grams(data))), errors_(all_) {
-    for (std::size_t b = 0; b < all_->gram.size(); ++b) inner_.emplace_back(data, without_block(*all_, b), options);
+      : data_(data),
+        all_(data.frame_space ? nullptr : std::make_shared<const FoldGrams>(fold_grams(data))),
+        errors_(data.frame_space ? FoldErrors(data) : FoldErrors(all_)) {
+    for (std::size_t b = 0; b < errors_.blocks(); ++b)
+      if (all_) {
+        inner_.emplace_back(data, without_block(*all_, b), options);
+      } else {
+        train_.push_back(std::make_unique<EvaluationData>(training_data(data, Index(b))));
+        inner_.emplace_back(*train_.back(), options);
+      }
   }
 
   NestedGreedyResult select(Index k) {
@@ -540,7 +583,8 @@ class NestedGreedy {
 
  private:
   const EvaluationData& data_;
-  std::shared_ptr<const FoldGrams> all_;
+  std::shared_ptr<const FoldGrams> all_;               // dense form
+  std::vector<std::unique_ptr<EvaluationData>> train_;  // frame space: each block's training data
   FoldErrors errors_;
   std::vector<GreedySelector> inner_;
 };
