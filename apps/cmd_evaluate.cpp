@@ -1,13 +1,13 @@
 // optimark evaluate: how well layouts of K markers reconstruct the whole dense capture
 // (include/optimark/eval/protocol.hpp states the protocol), for every method of the seam
-// (eval/registry.hpp: the seed method, the baselines, greedy, the conditional-variance
+// (select/registry.hpp: the seed method, the baselines, greedy, the conditional-variance
 // optimiser and `optimized`, the inner cross-validated choice among candidates), compared by
-// eval/comparison.hpp; a table on stdout, JSON {"protocol", "results", "recommended"} and the
+// compare/comparison.hpp; a table on stdout, JSON {"protocol", "results", "recommended"} and the
 // RMSE-versus-K plot (SVG). This file parses arguments and prints; the library does the work.
 #include <optimark/clean/stabilize.hpp>
-#include <optimark/eval/comparison.hpp>
-#include <optimark/eval/evaluation.hpp>
-#include <optimark/eval/registry.hpp>
+#include <optimark/compare/comparison.hpp>
+#include <optimark/compare/evaluation.hpp>
+#include <optimark/select/registry.hpp>
 #include <optimark/io/capture_file.hpp>
 #include <optimark/io/evaluation_json.hpp>
 #include <optimark/io/json.hpp>
@@ -106,7 +106,7 @@ int run(const EvalArgs& a) {
       static_cast<long long>(d.frame_count()), static_cast<long long>(a.stride), static_cast<long long>(a.folds),
       static_cast<long long>(m), d.regions.size());
 
-  // The comparison (eval/evaluation.hpp): greedy's pairs and region rule, the seed method's
+  // The comparison (compare/evaluation.hpp): greedy's pairs and region rule, the seed method's
   // capture, the random draws; the constraints of the methods that honour them (variance,
   // optimized): --fixed, --forbidden; pairs and one marker per region only when asked
   // (--symmetric-pairs, --region-minimum): unlike greedy's, they are off by default, as on

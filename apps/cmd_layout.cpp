@@ -1,10 +1,10 @@
 // optimark layout: the seed method (docs/method.md), or any method of the seam with --method
-// (eval/registry.hpp; its layout made a LayoutResult by eval/method_layout.hpp), on a capture,
+// (select/registry.hpp; its layout made a LayoutResult by select/method_layout.hpp), on a capture,
 // with optional pre-processing and mirroring; a summary on stdout, the report (JSON) and
 // picture (SVG).
-#include <optimark/eval/comparison.hpp>
-#include <optimark/eval/method_layout.hpp>
-#include <optimark/eval/registry.hpp>
+#include <optimark/compare/comparison.hpp>
+#include <optimark/select/method_layout.hpp>
+#include <optimark/select/registry.hpp>
 #include <optimark/io/json.hpp>
 #include <optimark/rig/mirror.hpp>
 #include <optimark/svg/layout_svg.hpp>
@@ -44,7 +44,7 @@ optimark::SymmetryPlane estimate_plane(const LayoutArgs& a, const Input& in, con
 /// --method NAME other than seed: K markers chosen through the seam on the evaluation
 /// protocol's frames (every stride-th, 5 blocks for the methods that cross-validate), or with
 /// --max-rmse-mm the smallest layout whose nested error meets the target; then clusters per
-/// region (eval/method_layout.hpp).
+/// region (select/method_layout.hpp).
 optimark::LayoutResult chosen_layout(const LayoutArgs& a, const Input& in, int threads, const Log& log,
                                      std::string& note) {
   const auto refuse = [&](const std::string& what) {

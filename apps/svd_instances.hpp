@@ -1,4 +1,4 @@
-// The SVD of the QR method (eval/methods.hpp, BasicQrMethod), compiled once for the tool in
+// The SVD of the QR method (select/methods.hpp, BasicQrMethod), compiled once for the tool in
 // svd_instances.cpp: `layout` and `evaluate` include this header, which tells the compiler
 // not to instantiate it there. Why: the tool builds as two unity files, one per core
 // (apps/CMakeLists.txt), and this decomposition is the largest piece of template code the

@@ -8,7 +8,7 @@
 // resident set size" from time -v with the input bytes printed here (the dense form's [3M, 3M]
 // covariance alone would be 9 (3M)^2 bytes: 91.8 GB at 35,709 markers).
 #include <optimark/eval/protocol.hpp>
-#include <optimark/eval/registry.hpp>
+#include <optimark/select/registry.hpp>
 #include <optimark/synth/dense.hpp>
 
 #include <chrono>

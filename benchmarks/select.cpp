@@ -1,8 +1,8 @@
-// Layout selection time: the conditional-variance optimiser (eval/optimizer.hpp, "variance"),
-// the recommendation (eval/model_selection.hpp, "optimized": inner cross-validation over its
-// candidates) and the greedy held-out selector (eval/greedy.hpp), in one binary so that one run
+// Layout selection time: the conditional-variance optimiser (select/optimizer.hpp, "variance"),
+// the recommendation (select/model_selection.hpp, "optimized": inner cross-validation over its
+// candidates) and the greedy held-out selector (select/greedy.hpp), in one binary so that one run
 // compares them; and BM_EvaluateNested, what `optimark evaluate --nested` spends choosing and
-// scoring every method (eval/comparison.hpp) at the counts. Input: synthesize_dense(M, N) prepared for evaluation at stride 1, one
+// scoring every method (compare/comparison.hpp) at the counts. Input: synthesize_dense(M, N) prepared for evaluation at stride 1, one
 // region, 5 blocks (outside the timing). Timed: building the selector (covariance, resp. the
 // per-block Gram matrices) and one select(K), i.e. what `evaluate` spends per method and fold.
 //
@@ -20,12 +20,12 @@
 // BM_SelectQr), whose peak memory bench_select_rss measures.
 #include <benchmark/benchmark.h>
 
-#include <optimark/eval/comparison.hpp>
+#include <optimark/compare/comparison.hpp>
 #include <optimark/eval/gram_cv.hpp>
-#include <optimark/eval/greedy.hpp>
-#include <optimark/eval/optimizer.hpp>
+#include <optimark/select/greedy.hpp>
+#include <optimark/select/optimizer.hpp>
 #include <optimark/eval/protocol.hpp>
-#include <optimark/eval/registry.hpp>
+#include <optimark/select/registry.hpp>
 #include <optimark/regions.hpp>
 #include <optimark/synth/dense.hpp>
 

@@ -1,13 +1,13 @@
 // A layout method written outside the library, run through the method seam
-// (optimark/eval/method.hpp) exactly as the built-in ones: evaluated plain and nested by
+// (optimark/select/method.hpp) exactly as the built-in ones: evaluated plain and nested by
 // MethodComparison, and offered to the recommendation (InnerCvSelection) as one more candidate.
 //
 // The method: farthest-point sampling in motion space. Start from the marker that moves most;
 // then repeatedly take the marker whose displacement trajectory is farthest (RMS over the
 // training frames) from every marker taken so far. It spreads the layout over distinct motions
 // rather than over the face's surface (the built-in "farthest" looks at the rest pose only).
-#include <optimark/eval/comparison.hpp>
-#include <optimark/eval/registry.hpp>
+#include <optimark/compare/comparison.hpp>
+#include <optimark/select/registry.hpp>
 #include <optimark/synth/face.hpp>
 
 #include <algorithm>

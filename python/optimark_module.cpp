@@ -17,10 +17,10 @@
 #include <optimark/clean/stabilize.hpp>
 #include <optimark/correlation.hpp>
 #include <optimark/covariance.hpp>
-#include <optimark/eval/evaluation.hpp>
+#include <optimark/compare/evaluation.hpp>
 #include <optimark/eval/linear_map.hpp>
-#include <optimark/eval/method.hpp>
-#include <optimark/eval/registry.hpp>
+#include <optimark/select/method.hpp>
+#include <optimark/select/registry.hpp>
 #include <optimark/fast/default_kernel.hpp>
 #include <optimark/fast/simd_covariance.hpp>
 #include <optimark/io/capture_file.hpp>

@@ -1,5 +1,5 @@
 # Tests. The folders under tests/ mirror include/optimark/ (core = the top-level headers,
-# fast, clean, rig, eval, io, svg, synth), plus three that cut across stages: hardening
+# fast, clean, rig, eval, select, compare, io, svg, synth), plus three that cut across stages: hardening
 # (hostile input, numerics, regressions), cli (the built tool) and packaging (consumers).
 # Two binaries, so that the library's tests link once: optimark_tests (every folder but cli
 # and packaging) and optimark_tests_cli. doctest's TEST_SUITE names become ctest labels.
@@ -33,7 +33,7 @@ function(optimark_add_test_binary target name timeout)
 endfunction()
 
 set(_library_sources)
-foreach(suite core fast clean rig eval io svg synth hardening)
+foreach(suite core fast clean rig eval select compare io svg synth hardening)
   file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*.cpp)
   list(APPEND _library_sources ${_sources})
 endforeach()

@@ -28,7 +28,9 @@
 //   clean/ (clean.hpp)       gap filling, pairwise-complete correlation, head stabilisation
 //   core   layout.hpp        steps 6 and 10: the pipeline per region, target-count search
 //   rig/   (rig.hpp)         mirror, mesh, influence weights, driving a mesh
-//   eval/  (eval.hpp)        held-out reconstruction, nested evaluation, baselines, greedy
+//   eval/  (eval.hpp)        how a layout is judged: the protocol, held-out errors, nested
+//   select/ (select.hpp)     how markers are chosen: the method seam, baselines, greedy, the optimiser
+//   compare/ (compare.hpp)   methods side by side at several K, the recommendation
 //   io/    (io.hpp)          C3D, TRC, Maya ASCII, CSV, OBJ; JSON and glTF need their packages
 //   svg/   (svg.hpp)         the pictures
 //   synth/ (synth.hpp)       the built-in capture and large synthetic inputs
@@ -50,3 +52,5 @@
 #include "layout.hpp"
 #include "rig.hpp"
 #include "eval.hpp"
+#include "select.hpp"
+#include "compare.hpp"

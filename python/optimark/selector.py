@@ -1,4 +1,4 @@
-"""MarkerSelector: a scikit-learn-style face of the library's layout methods (eval/registry.hpp).
+"""MarkerSelector: a scikit-learn-style face of the library's layout methods (select/registry.hpp).
 
 Shaped like PySensors' SSPOR (fit, get_selected_sensors, reconstruction error): fit() chooses
 n_markers markers through the method seam on the evaluation protocol's frames (every stride-th,

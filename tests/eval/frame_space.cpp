@@ -4,7 +4,9 @@
 #include <doctest/doctest.h>
 
 #include <Eigen/SVD>
+#include <optimark/compare.hpp>
 #include <optimark/eval.hpp>
+#include <optimark/select.hpp>
 #include <optimark/synth/dense.hpp>
 #include <optimark/synth/face.hpp>
 

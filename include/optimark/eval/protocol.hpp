@@ -33,7 +33,7 @@
 // the displacements [N, 3M] have rank at most N: the frame space form holds the per-column
 // statistics and the frame Gram D D^T [N, N] instead, computes similarity columns when asked
 // (similarity_columns: the K columns of a layout, O(N M K)), and the methods work with N x N
-// matrices (eval/fold_error.hpp, eval/optimizer.hpp, ...). Memory: O(N M + K M + N^2).
+// matrices (eval/fold_error.hpp, select/optimizer.hpp, ...). Memory: O(N M + K M + N^2).
 // EvaluationForm::automatic takes frame space above EvaluationProtocol::dense_marker_limit
 // markers when N < 3M, the dense form otherwise, so that every capture that fits the dense form
 // keeps its numbers. Both forms choose the same layouts where both run, up to near-ties within

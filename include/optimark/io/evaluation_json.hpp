@@ -1,4 +1,4 @@
-// The rows of an evaluation (eval/evaluation.hpp) as JSON: the "results" and "recommended"
+// The rows of an evaluation (compare/evaluation.hpp) as JSON: the "results" and "recommended"
 // arrays of `optimark evaluate --json`, which the CLI and the Python module both write through
 // here. Needs nlohmann/json (Debian: nlohmann-json3-dev); not included by optimark.hpp.
 //
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "../eval/evaluation.hpp"
+#include "../compare/evaluation.hpp"
 #include "../types.hpp"
 
 namespace optimark {

@@ -21,13 +21,13 @@
 #include <string>
 
 #include "../errors.hpp"
-#include "../eval/random.hpp"
+#include "../select/random.hpp"
 #include "../types.hpp"
 
 namespace optimark {
 
 namespace detail {
-/// Uniform numbers from splitmix64 (eval/random.hpp): small, seedable, platform-independent.
+/// Uniform numbers from splitmix64 (select/random.hpp): small, seedable, platform-independent.
 struct DenseRng {
   std::uint64_t state;
   std::uint64_t next() { return splitmix64(state); }

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "../../eval/random.hpp"
+#include "../../select/random.hpp"
 #include "synth_fp_begin.hpp"
 
 namespace optimark {

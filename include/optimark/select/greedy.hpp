@@ -25,7 +25,7 @@
 //
 // Two forms (eval/protocol.hpp): on dense evaluation data the criterion is GramCvCriterion
 // below, on per-block Grams [3M, 3M]; in frame space it is FrameCvCriterion
-// (eval/frame_cv.hpp), the same error in its kernel form over [n, n] matrices of the training
+// (select/frame_cv.hpp), the same error in its kernel form over [n, n] matrices of the training
 // frames, O(n^2 3M) per block and step. Both choose the same layouts where both run
 // (tests/eval/frame_space.cpp).
 //
@@ -38,7 +38,7 @@
 // (GramCvCriterion::sse_extended): O(p^2 q) per fold for the step, then O(p^2 |J|) per fold and
 // candidate unit (|J| = 3 or 6 columns), where sse() of each candidate cost O(p^3).
 // docs/evaluation.md has the measured times. Same formula, same ridge; the
-// forms agree to rounding (tests/eval/greedy_criterion.cpp). Where C_AA is nearly singular at
+// forms agree to rounding (tests/select/greedy_criterion.cpp). Where C_AA is nearly singular at
 // the protocol's ridge that rounding reaches 1e-5 relative (both forms, against linear_cv_sse),
 // enough to turn over near-ties: on synthesize_dense(468, 232) the layouts at K = 20 and 40
 // changed; on the built-in capture and the AnimFace takes none did. The CV RMSE a step reports
@@ -58,9 +58,9 @@
 
 #include "../errors.hpp"
 #include "frame_cv.hpp"
-#include "gram_cv.hpp"
-#include "nested.hpp"
-#include "protocol.hpp"
+#include "../eval/gram_cv.hpp"
+#include "../eval/nested.hpp"
+#include "../eval/protocol.hpp"
 #include "units.hpp"
 #include "../types.hpp"
 
@@ -362,7 +362,7 @@ struct GreedyResult {
 class GreedySelector {
  public:
   /// Selection on the blocks of `data`, in its form: the per-block Grams (GramCvCriterion) when
-  /// dense, the kernel form (FrameCvCriterion, eval/frame_cv.hpp) in frame space.
+  /// dense, the kernel form (FrameCvCriterion, select/frame_cv.hpp) in frame space.
   explicit GreedySelector(const EvaluationData& data, GreedyOptions options = {})
       : data_(data), options_(std::move(options)) {
     if (data.frame_space) {

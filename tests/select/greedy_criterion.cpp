@@ -1,11 +1,11 @@
-// eval/greedy.hpp's GramCvCriterion: the O(p^3) rewrite of linear_cv_sse (gram_cv.hpp, itself
+// select/greedy.hpp's GramCvCriterion: the O(p^3) rewrite of linear_cv_sse (gram_cv.hpp, itself
 // tested against the frame-by-frame definition in evaluate.cpp) agrees with it on every layout
 // of 1 to 3 markers of 7, on the training blocks of a fold too, and with a ridge that matters;
 // and its one-call form for a greedy step (sse_extended) agrees with sse() of each extension.
 #include <doctest/doctest.h>
 
 #include <optimark/eval/gram_cv.hpp>
-#include <optimark/eval/greedy.hpp>
+#include <optimark/select/greedy.hpp>
 
 #include <algorithm>
 #include <random>
@@ -36,7 +36,7 @@ EvaluationData moving_data(Index m, Index n, unsigned seed, double ridge) {
 }
 }  // namespace
 
-TEST_SUITE("eval") {
+TEST_SUITE("select") {
   TEST_CASE("greedy's GramCvCriterion equals linear_cv_sse on every small layout") {
     for (double ridge : {1e-6, 0.1}) {
       const EvaluationData d = moving_data(7, 45, 4, ridge);

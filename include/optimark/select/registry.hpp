@@ -1,6 +1,6 @@
 // The built-in layout methods by name, for the CLI, the Python module and the evaluation:
-//   seed, random, farthest, kmedoids, qr, greedy, variance (eval/methods.hpp) and
-//   optimized: InnerCvSelection (eval/model_selection.hpp) over default_candidates().
+//   seed, random, farthest, kmedoids, qr, greedy, variance (select/methods.hpp) and
+//   optimized: InnerCvSelection (select/model_selection.hpp) over default_candidates().
 #pragma once
 
 #include <cstdint>

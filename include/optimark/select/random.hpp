@@ -1,6 +1,6 @@
 // The one random generator: SplitMix64 (Steele, Lea & Flood 2014). Its output is fixed by
 // its definition (integer arithmetic only), so a seed gives the same numbers on every
-// platform, unlike <random>'s distributions. Used by the random baseline (eval/baselines.hpp)
+// platform, unlike <random>'s distributions. Used by the random baseline (select/baselines.hpp)
 // and the built-in capture's generator (synth/detail/synth_random.hpp).
 #pragma once
 

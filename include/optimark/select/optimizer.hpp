@@ -85,7 +85,7 @@
 #include "../memory.hpp"
 #include "../types.hpp"
 #include "constraints.hpp"
-#include "protocol.hpp"
+#include "../eval/protocol.hpp"
 #include "units.hpp"
 
 namespace optimark {

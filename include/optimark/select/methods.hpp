@@ -1,4 +1,4 @@
-// The built-in layout methods behind the seam (eval/method.hpp); eval/registry.hpp names them:
+// The built-in layout methods behind the seam (select/method.hpp); select/registry.hpp names them:
 //   seed       the paper's method (layout.hpp), its refinement searched for K markers, on the
 //              training frames as a capture of their own (stride 1: they are already every
 //              stride-th kept frame); its clusters are its own

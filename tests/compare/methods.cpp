@@ -1,18 +1,18 @@
-// eval/method.hpp, methods.hpp, model_selection.hpp, registry.hpp, comparison.hpp: the seam
+// select/method.hpp, methods.hpp, model_selection.hpp, registry.hpp, comparison.hpp: the seam
 // exercised by a method written here (outside the library), the nested numbers frame by frame,
 // the inner cross-validated choice by its definition, the draws' means field by field, the
 // constraints honoured or refused, the error-target search, the seed method through the seam.
 #include <doctest/doctest.h>
 
-#include <optimark/eval/comparison.hpp>
-#include <optimark/eval/evaluation.hpp>
-#include <optimark/eval/registry.hpp>
+#include <optimark/compare/comparison.hpp>
+#include <optimark/compare/evaluation.hpp>
+#include <optimark/select/registry.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <memory>
 
-#include "eval_support.hpp"
+#include "eval/eval_support.hpp"
 
 namespace {
 
@@ -85,7 +85,7 @@ EvaluationData test_data(const Capture& c) { return prepare_evaluation(c, Region
 
 }  // namespace
 
-TEST_SUITE("eval") {
+TEST_SUITE("compare") {
   TEST_CASE("the seam: a method written outside the library, plain and nested, by the definition frame by frame") {
     const Capture c = combination_capture(300, 6, 7, 0.3);
     const EvaluationData d = test_data(c);

@@ -32,12 +32,12 @@
 
 #include "../errors.hpp"
 #include "../types.hpp"
-#include "fold_error.hpp"
-#include "gram_cv.hpp"
+#include "../eval/fold_error.hpp"
+#include "../eval/gram_cv.hpp"
 #include "method.hpp"
-#include "nested.hpp"
-#include "protocol.hpp"
-#include "statistics.hpp"
+#include "../eval/nested.hpp"
+#include "../eval/protocol.hpp"
+#include "../eval/statistics.hpp"
 
 namespace optimark {
 

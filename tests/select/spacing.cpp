@@ -3,7 +3,9 @@
 // refusals for fixed markers too close and for counts that cannot fit.
 #include <doctest/doctest.h>
 
+#include <optimark/compare.hpp>
 #include <optimark/eval.hpp>
+#include <optimark/select.hpp>
 #include <optimark/synth/face.hpp>
 
 #include <limits>
@@ -27,7 +29,7 @@ EvaluationData face(EvaluationForm form) {
 }
 }  // namespace
 
-TEST_SUITE("eval") {
+TEST_SUITE("select") {
   TEST_CASE("min spacing: the optimiser keeps it - binds where the unconstrained layout does not - in both forms") {
     for (EvaluationForm form : {EvaluationForm::dense, EvaluationForm::frame_space}) {
       const EvaluationData d = face(form);

@@ -1,11 +1,11 @@
-// eval/optimizer.hpp: the conditional-variance criterion against its direct formula written
+// select/optimizer.hpp: the conditional-variance criterion against its direct formula written
 // out here (loops and a full-pivot inverse) on every 3-of-8 subset, the greedy's first pick and
 // the exchange's local optimality by brute force, every constraint, every contradiction,
 // determinism.
 #include <doctest/doctest.h>
 
 #include <Eigen/LU>
-#include <optimark/eval/optimizer.hpp>
+#include <optimark/select/optimizer.hpp>
 
 #include <algorithm>
 #include <random>
@@ -79,7 +79,7 @@ double naive_f(const EvaluationData& d, const std::vector<Index>& sel, double ri
 bool contains(const std::vector<Index>& v, Index x) { return std::find(v.begin(), v.end(), x) != v.end(); }
 }  // namespace
 
-TEST_SUITE("eval") {
+TEST_SUITE("select") {
   TEST_CASE("optimizer: the criterion equals its direct formula on every 3-of-8 subset") {
     const EvaluationData d = small_data(8, 60, 3);
     const ConditionalVarianceSelector sel(d);

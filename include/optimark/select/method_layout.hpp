@@ -1,4 +1,4 @@
-// A layout chosen by any method of the seam (eval/method.hpp) as a LayoutResult, the seed
+// A layout chosen by any method of the seam (select/method.hpp) as a LayoutResult, the seed
 // method's own type, so that everything downstream of a layout (the report, the picture,
 // mirroring, influence weights, driving a mesh) works on it exactly as on the seed's.
 //
@@ -22,8 +22,8 @@
 #include "../layout.hpp"
 #include "../regions.hpp"
 #include "../types.hpp"
-#include "nested.hpp"
-#include "protocol.hpp"
+#include "../eval/nested.hpp"
+#include "../eval/protocol.hpp"
 
 namespace optimark {
 

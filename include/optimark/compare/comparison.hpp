@@ -1,4 +1,4 @@
-// Methods compared on one capture, through the seam (eval/method.hpp): what `optimark
+// Methods compared on one capture, through the seam (select/method.hpp): what `optimark
 // evaluate` reports, as library calls.
 //
 //   MethodComparison cmp(data, /*nested=*/true);
@@ -23,15 +23,15 @@
 
 #include "../errors.hpp"
 #include "../types.hpp"
-#include "constraints.hpp"
-#include "fold_error.hpp"
-#include "gram_cv.hpp"
-#include "influence_error.hpp"
-#include "linear_map.hpp"
-#include "method.hpp"
-#include "nested.hpp"
-#include "protocol.hpp"
-#include "statistics.hpp"
+#include "../select/constraints.hpp"
+#include "../eval/fold_error.hpp"
+#include "../eval/gram_cv.hpp"
+#include "../eval/influence_error.hpp"
+#include "../eval/linear_map.hpp"
+#include "../select/method.hpp"
+#include "../eval/nested.hpp"
+#include "../eval/protocol.hpp"
+#include "../eval/statistics.hpp"
 
 namespace optimark {
 

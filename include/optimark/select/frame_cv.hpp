@@ -44,8 +44,8 @@
 
 #include "../errors.hpp"
 #include "../types.hpp"
-#include "fold_error.hpp"
-#include "protocol.hpp"
+#include "../eval/fold_error.hpp"
+#include "../eval/protocol.hpp"
 
 namespace optimark {
 

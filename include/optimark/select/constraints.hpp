@@ -1,7 +1,7 @@
 // What a layout must respect, as users have them (PySensors' fixed and forbidden sensors are
 // the model): markers that must be in it, markers that may not be, per-region minimum counts,
-// left/right pairs chosen whole, a minimum spacing between chosen markers. The optimiser (eval/optimizer.hpp) honours all of them; the
-// method seam (eval/method.hpp) refuses a request a method cannot honour instead of ignoring it.
+// left/right pairs chosen whole, a minimum spacing between chosen markers. The optimiser (select/optimizer.hpp) honours all of them; the
+// method seam (select/method.hpp) refuses a request a method cannot honour instead of ignoring it.
 #pragma once
 
 #include <string>

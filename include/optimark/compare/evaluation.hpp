@@ -1,5 +1,5 @@
 // The whole comparison `optimark evaluate` reports, as one library call: every method named,
-// at every K, through the seam (eval/comparison.hpp), with the settings the report states
+// at every K, through the seam (compare/comparison.hpp), with the settings the report states
 // (greedy's left/right pairs and region rule, random's draws, the constraints of the methods
 // that honour them) and the recommendation per K. The CLI and the Python module both call it,
 // so their rows are the same rows (io/evaluation_json.hpp writes them).
@@ -22,12 +22,12 @@
 #include "../rig/mirror.hpp"
 #include "../types.hpp"
 #include "comparison.hpp"
-#include "constraints.hpp"
-#include "method.hpp"
-#include "methods.hpp"
-#include "optimizer.hpp"
-#include "protocol.hpp"
-#include "registry.hpp"
+#include "../select/constraints.hpp"
+#include "../select/method.hpp"
+#include "../select/methods.hpp"
+#include "../select/optimizer.hpp"
+#include "../eval/protocol.hpp"
+#include "../select/registry.hpp"
 
 namespace optimark {
 

@@ -34,9 +34,9 @@
 #include "../errors.hpp"
 #include "../types.hpp"
 #include "constraints.hpp"
-#include "influence_error.hpp"
-#include "nested.hpp"
-#include "protocol.hpp"
+#include "../eval/influence_error.hpp"
+#include "../eval/nested.hpp"
+#include "../eval/protocol.hpp"
 
 namespace optimark {
 
