@@ -39,6 +39,7 @@
 #include <type_traits>
 #include <unordered_map>
 #include <utility>
+#include <unordered_set>
 #include <vector>
 
 #include "../errors.hpp"
@@ -223,13 +224,9 @@ double default_influence_radius(const Eigen::MatrixBase<Derived>& points,
 /// each counted once.
 inline double default_influence_radius(const InfluenceSources& s) {
   std::vector<Index> rows;
-  std::vector<std::string> seen;
+  std::unordered_set<std::string> seen;  // a hash set: a list searched per marker was O(M^2), minutes at 35,709 markers
   for (Index i = 0; i < s.size(); ++i)
-    if (!s.reflected[std::size_t(i)] &&
-        std::find(seen.begin(), seen.end(), s.names[std::size_t(i)]) == seen.end()) {
-      seen.push_back(s.names[std::size_t(i)]);
-      rows.push_back(i);
-    }
+    if (!s.reflected[std::size_t(i)] && seen.insert(s.names[std::size_t(i)]).second) rows.push_back(i);
   Eigen::MatrixXd p(Index(rows.size()), 3);
   for (std::size_t i = 0; i < rows.size(); ++i) p.row(Index(i)) = s.positions.row(rows[i]);
   return default_influence_radius(p);
