@@ -97,6 +97,31 @@ TEST_SUITE("eval") {
       }
   }
 
+  TEST_CASE("frame space: the linear report in kernel form equals the fitted map's - every statistic - per region") {
+    SynthCapture s = synthesize_face();
+    const EvaluationData dense = prepared(s.capture, s.regions, EvaluationForm::dense, 50);
+    const EvaluationData frame = prepared(s.capture, s.regions, EvaluationForm::frame_space, 50);
+    // 3 and 24 markers: fewer and more coordinates than a block's training frames.
+    for (const std::vector<Index>& sel : {std::vector<Index>{4, 40, 90}, [] {
+           std::vector<Index> v;
+           for (Index j = 0; j < 24; ++j) v.push_back(5 * j);
+           return v;
+         }()}) {
+      CAPTURE(sel.size());
+      const ReconstructionReport a = evaluate_linear(dense, sel), b = evaluate_linear(frame, sel);
+      REQUIRE(a.per_region.size() == b.per_region.size());
+      const auto same = [](const ErrorStats& x, const ErrorStats& y) {
+        CHECK(y.samples == x.samples);
+        CHECK(y.rmse_mm == doctest::Approx(x.rmse_mm).epsilon(1e-9));
+        CHECK(y.mean_mm == doctest::Approx(x.mean_mm).epsilon(1e-9));
+        CHECK(y.p95_mm == doctest::Approx(x.p95_mm).epsilon(1e-9));
+        CHECK(y.max_mm == doctest::Approx(x.max_mm).epsilon(1e-9));
+      };
+      same(a.overall, b.overall);
+      for (std::size_t r = 0; r < a.per_region.size(); ++r) same(a.per_region[r], b.per_region[r]);
+    }
+  }
+
   TEST_CASE("frame space: greedy's kernel-form criterion equals the definition and the dense Grams - every extension") {
     // Layouts of fewer coordinates than training frames (a singular kernel), more of them
     // (beyond the frames' rank), with pairs (six-column units); both sides of the threshold.

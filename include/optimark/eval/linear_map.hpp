@@ -39,13 +39,47 @@ LinearMap fit_linear_map(const Eigen::MatrixBase<DX>& x, const Eigen::MatrixBase
   return f;
 }
 
+namespace detail {
+/// Frame space: the fitted map's estimate of block [b0, b1)'s displacements in kernel form,
+/// est = my + H (D_R - my), H = Ex Xc^T (Xc Xc^T + lambda I)^-1 [n_t, n_r] (the identity
+/// (Xc^T Xc + lambda I)^-1 Xc^T = Xc^T (Xc Xc^T + lambda I)^-1, as select/frame_cv.hpp). It
+/// costs O(n_t n_r 3M) where the map B [3K, 3M] costs O(3K n_r 3M) and two copies of the
+/// training rows [n_r, 3M]; same map, so the same estimate to rounding.
+inline Eigen::MatrixXd kernel_estimate(const EvaluationData& d, const Eigen::MatrixXd& x, const Eigen::RowVectorXd& column_sum,
+                                       Index b0, Index b1, double ridge) {
+  const Eigen::MatrixXd& disp = d.displacement;
+  const Index n = disp.rows(), nt = b1 - b0, nr = n - nt;
+  Eigen::MatrixXd xc = rows_outside(x, b0, b1);
+  const Eigen::RowVectorXd mx = xc.colwise().mean();
+  xc.rowwise() -= mx;
+  const Eigen::MatrixXd xt = x.middleRows(b0, nt).rowwise() - mx;
+  const double tr = xc.squaredNorm();
+  Eigen::MatrixXd k = xc * xc.transpose();
+  k.diagonal().array() += ridge * (tr > 0 ? tr / double(x.cols()) : 1.0);
+  const Eigen::MatrixXd h = k.llt().solve(xc * xt.transpose()).transpose();  // [n_t, n_r]
+  const Eigen::RowVectorXd my = (column_sum - disp.middleRows(b0, nt).colwise().sum()) / double(nr);
+  Eigen::MatrixXd est = (Eigen::VectorXd::Ones(nt) - h.rowwise().sum()) * my;
+  if (b0 > 0) est.noalias() += h.leftCols(b0) * disp.topRows(b0);
+  if (b1 < n) est.noalias() += h.rightCols(n - b1) * disp.bottomRows(n - b1);
+  return est;
+}
+}  // namespace detail
+
 /// Protocol step 4b and 5 for the layout `selected` (indices into d.markers), frame by frame.
+/// Dense form: the map B fitted per block (fit_linear_map); frame space: the same map's
+/// estimate in kernel form (detail::kernel_estimate).
 inline ReconstructionReport evaluate_linear(const EvaluationData& d, const std::vector<Index>& selected) {
   detail::check_selection(d, selected);
   const Eigen::MatrixXd x = detail::selected_columns(d.displacement, selected);
   std::vector<std::vector<double>> errors(d.regions.size());
+  const Eigen::RowVectorXd column_sum = d.frame_space ? Eigen::RowVectorXd(d.displacement.colwise().sum()) : Eigen::RowVectorXd();
   for (Index b = 0; b < d.protocol.folds; ++b) {
     const Index b0 = d.fold_begin[std::size_t(b)], b1 = d.fold_begin[std::size_t(b + 1)];
+    if (d.frame_space) {
+      detail::add_errors(d, d.displacement.middleRows(b0, b1 - b0),
+                         detail::kernel_estimate(d, x, column_sum, b0, b1, d.protocol.ridge), errors);
+      continue;
+    }
     const LinearMap f = fit_linear_map(detail::rows_outside(x, b0, b1), detail::rows_outside(d.displacement, b0, b1),
                                        d.protocol.ridge);
     const Eigen::MatrixXd est = (x.middleRows(b0, b1 - b0) * f.coefficients).rowwise() + f.intercept;
