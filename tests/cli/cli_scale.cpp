@@ -149,9 +149,11 @@ TEST_SUITE("cli") {
       MESSAGE("SKIPPED: the sanitizer runtime reserves terabytes of address space, so ulimit -v cannot be tested under it");
       return;
     }
-    // 2,500 markers x 40 frames (a 2.4 MB CSV): in the dense form greedy's per-block Grams need
-    // 6 x [7500, 7500] doubles (2.7 GB); the seed method's region matrices [2500, 2500] fit.
-    const auto csv = temp_path("memory_2500.csv");
+    // 2,000 markers x 40 frames: dense (at most dense_marker_limit = 2048 markers), where greedy's
+    // per-block Grams need 6 x [6000, 6000] doubles (1.7 GB). 2,500 markers (a 2.4 MB CSV): the
+    // seed method's region matrices [2500, 2500] fit, its layout of every marker does not.
+    const auto dense_csv = temp_path("memory_2000.csv"), csv = temp_path("memory_2500.csv");
+    optimark::io::write_csv(dense_csv.string(), optimark::synthesize_dense(2000, 40, 3));
     optimark::io::write_csv(csv.string(), optimark::synthesize_dense(2500, 40, 3));
     const std::string cli = std::string("'") + OPTIMARK_CLI + "'";
     const auto limited = [&](long kb, const std::string& args) {  // the tool under ulimit -v kb
@@ -165,7 +167,7 @@ TEST_SUITE("cli") {
       return r;
     };
     // The estimate refuses before any allocation (the greedy's Grams, above the limit).
-    expect_error(limited(1500000, "evaluate --quiet --input " + q(csv) + " --stride 1 --counts 10 --methods greedy"),
+    expect_error(limited(1500000, "evaluate --quiet --input " + q(dense_csv) + " --stride 1 --counts 10 --methods greedy"),
                  "[optimark.memory.too_large]");
     // An allocation no estimate guards (the dense similarity of a layout of every marker in one
     // region, under a tighter limit) is std::bad_alloc: reported with the same id, exit 2.
@@ -191,22 +193,22 @@ TEST_SUITE("cli") {
 }
 
 TEST_SUITE("cli") {
-  TEST_CASE("evaluate --nested on a 20000-marker capture completes: every method but greedy in frame space") {
+  TEST_CASE("evaluate --nested on a 20000-marker capture completes: every method in frame space") {
     if (asan) {
       MESSAGE("SKIPPED: minutes under the sanitizers; the frame-space paths are covered there by the smaller cases");
       return;
     }
     // 20,000 markers x 30 frames (a 7 MB CSV). Timings belong to bench_select; this checks that
-    // the whole nested evaluation completes with sensible rows. Greedy has no frame-space form
-    // yet: at this size its dense Grams are refused (the memory case above).
+    // the whole nested evaluation completes with sensible rows, greedy's included (in the dense
+    // form each of its per-block Grams [60000, 60000] would be 28.8 GB).
     const auto csv = temp_path("frame_20000.csv"), out = temp_path("frame_20000.json");
     optimark::io::write_csv(csv.string(), optimark::synthesize_dense(20000, 30, 9));
     const auto r = run_cli("evaluate --quiet --input " + q(csv) + " --stride 1 --counts 6 --methods "
-                           "seed,random,farthest,kmedoids,qr,variance,optimized --nested --draws 2 --json " + q(out));
+                           "seed,random,farthest,kmedoids,qr,greedy,variance,optimized --nested --draws 2 --json " + q(out));
     INFO(r.output);
     REQUIRE(r.exit_code == 0);
     const auto j = nlohmann::json::parse(read_text(out));
-    REQUIRE(j["results"].size() == 7);
+    REQUIRE(j["results"].size() == 8);
     for (const auto& row : j["results"]) {
       CHECK(row["rmse_mm_nested"].get<double>() > 0);
       CHECK(row["rmse_mm_nested_per_block"].size() == 5);
