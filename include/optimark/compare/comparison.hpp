@@ -131,6 +131,7 @@ class MethodComparison {
   /// `data` must outlive the comparison. With `nested`, each fold's training data is prepared
   /// once here and shared by every method.
   MethodComparison(const EvaluationData& data, bool nested) : data_(data), nested_(nested) {
+    influence_.radius_mm = evaluation_influence_radius(data_);  // the default, once for every layout
     if (nested_) {
       grams_ = std::make_unique<FoldErrors>(data_);
       for (Index b = 0; b < data_.protocol.folds; ++b) train_.push_back(training_data(data_, b));
@@ -160,7 +161,7 @@ class MethodComparison {
       r.layout = plain[i];
       r.linear = evaluate_linear(data_, r.layout.selected);
       r.influence = evaluate_weights(data_, r.layout.selected,
-                                     evaluation_influence(data_, r.layout.selected, r.layout.owner));
+                                     evaluation_influence(data_, r.layout.selected, r.layout.owner, influence_));
       rows.push_back(std::move(r));
     }
     if (!nested_) return rows;
@@ -176,7 +177,8 @@ class MethodComparison {
       rows[i].nested_rmse = lin.rmse;
       rows[i].nested_layouts = lin.layouts;
       rows[i].nested_block_rmse = lin.block_rmse;
-      rows[i].nested_rmse_influence = nested_influence(data_, [&](Index b) { return folds[std::size_t(b)][i]; }).rmse;
+      rows[i].nested_rmse_influence =
+          nested_influence(data_, [&](Index b) { return folds[std::size_t(b)][i]; }, influence_).rmse;
     }
     return rows;
   }
@@ -213,6 +215,7 @@ class MethodComparison {
   bool nested_;
   std::unique_ptr<FoldErrors> grams_;  // nested only
   std::vector<EvaluationData> train_;
+  InfluenceParameters influence_;  // the evaluation's default radius
 };
 
 /// The best method at one K on the nested linear error.

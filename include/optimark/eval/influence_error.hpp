@@ -20,14 +20,11 @@ namespace detail {
 inline Eigen::MatrixXd weighted_estimate(const EvaluationData& d, const std::vector<Index>& selected,
                                          const Eigen::MatrixXd& weights, Index r0, Index r1) {
   const Eigen::MatrixXd x = selected_columns(d.displacement.middleRows(r0, r1 - r0), selected);
-  Eigen::MatrixXd est(r1 - r0, 3 * d.marker_count());
+  Eigen::MatrixXd est = Eigen::MatrixXd::Zero(r1 - r0, 3 * d.marker_count());
   for (Index j = 0; j < d.marker_count(); ++j)
-    for (Index a = 0; a < 3; ++a) {
-      Eigen::VectorXd c = Eigen::VectorXd::Zero(r1 - r0);
-      for (Index k = 0; k < weights.cols(); ++k)
-        if (weights(j, k) != 0) c += weights(j, k) * x.col(3 * k + a);
-      est.col(3 * j + a) = c;
-    }
+    for (Index k = 0; k < weights.cols(); ++k)
+      if (weights(j, k) != 0)
+        for (Index a = 0; a < 3; ++a) est.col(3 * j + a) += weights(j, k) * x.col(3 * k + a);
   return est;
 }
 }  // namespace detail
@@ -42,7 +39,7 @@ inline ReconstructionReport evaluate_weights(const EvaluationData& d, const std:
     throw invalid_input("evaluate.weights", "weights are [" + std::to_string(weights.rows()) + ", " +
                                                 std::to_string(weights.cols()) + "], expected [" +
                                                 std::to_string(d.marker_count()) + ", " + std::to_string(selected.size()) + "]");
-  std::vector<std::vector<double>> errors(d.regions.size());
+  std::vector<std::vector<double>> errors = detail::region_errors(d, d.frame_count());
   detail::add_errors(d, d.displacement, detail::weighted_estimate(d, selected, weights, 0, d.frame_count()), errors);
   return detail::report_from(d, errors);
 }
@@ -69,6 +66,27 @@ inline std::vector<Index> assign_by_correlation(const EvaluationData& d, const s
   return owner;
 }
 
+namespace detail {
+/// The sources of protocol step 4a: the evaluated markers at rest, each in cluster owner[j].
+inline InfluenceSources evaluation_sources(const EvaluationData& d, const std::vector<Index>& selected,
+                                           const std::vector<Index>& owner) {
+  InfluenceSources s;
+  for (Index k : selected) s.layout.push_back(d.markers[std::size_t(k)]);
+  s.positions = d.rest;
+  s.owner = owner;
+  s.names = d.markers;
+  s.reflected.assign(std::size_t(d.marker_count()), false);
+  return s;
+}
+}  // namespace detail
+
+/// The radius evaluation_influence uses by default: InfluenceParameters' default over the
+/// evaluated markers at rest, the same for every layout of `d`. A comparison computes it once
+/// and passes it on (at 35,709 markers it is a nearest-neighbour search over all of them).
+inline double evaluation_influence_radius(const EvaluationData& d) {
+  return default_influence_radius(detail::evaluation_sources(d, {}, {}));
+}
+
 /// The influence weights of protocol step 4a: sources = the evaluated markers at rest with
 /// their cluster `owner` (a position in `selected` per marker), vertices = the same markers.
 /// Returns W, size = [M, K].
@@ -79,12 +97,7 @@ Eigen::MatrixXd evaluation_influence(const EvaluationData& d, const std::vector<
   detail::check_selection(d, selected);
   if (Index(owner.size()) != d.marker_count())
     throw invalid_input("evaluate.owner", "one cluster per evaluated marker expected, got " + std::to_string(owner.size()));
-  InfluenceSources s;
-  for (Index k : selected) s.layout.push_back(d.markers[std::size_t(k)]);
-  s.positions = d.rest;
-  s.owner = owner;
-  s.names = d.markers;
-  s.reflected.assign(std::size_t(d.marker_count()), false);
+  InfluenceSources s = detail::evaluation_sources(d, selected, owner);
   for (Index o : owner)
     if (o < 0 || o >= Index(selected.size()))
       throw invalid_input("evaluate.owner", "cluster " + std::to_string(o) + " outside the layout");

@@ -71,7 +71,7 @@ inline Eigen::MatrixXd kernel_estimate(const EvaluationData& d, const Eigen::Mat
 inline ReconstructionReport evaluate_linear(const EvaluationData& d, const std::vector<Index>& selected) {
   detail::check_selection(d, selected);
   const Eigen::MatrixXd x = detail::selected_columns(d.displacement, selected);
-  std::vector<std::vector<double>> errors(d.regions.size());
+  std::vector<std::vector<double>> errors = detail::region_errors(d, d.frame_count());
   const Eigen::RowVectorXd column_sum = d.frame_space ? Eigen::RowVectorXd(d.displacement.colwise().sum()) : Eigen::RowVectorXd();
   for (Index b = 0; b < d.protocol.folds; ++b) {
     const Index b0 = d.fold_begin[std::size_t(b)], b1 = d.fold_begin[std::size_t(b + 1)];

@@ -84,6 +84,16 @@ inline ReconstructionReport report_from(const EvaluationData& d, const std::vect
   return r;
 }
 
+/// Per region, room for the errors of `frames` frames of its markers (add_errors fills it): a
+/// vector grown by doubling was copied ~20 times over at 35,709 markers x 67 frames.
+inline std::vector<std::vector<double>> region_errors(const EvaluationData& d, Index frames) {
+  std::vector<std::vector<double>> per_region(d.regions.size());
+  std::vector<std::size_t> count(d.regions.size(), 0);
+  for (Index j = 0; j < d.marker_count(); ++j) ++count[std::size_t(d.region[std::size_t(j)])];
+  for (std::size_t r = 0; r < per_region.size(); ++r) per_region[r].reserve(count[r] * std::size_t(frames));
+  return per_region;
+}
+
 inline void add_errors(const EvaluationData& d, const Eigen::MatrixXd& truth, const Eigen::MatrixXd& estimate,
                        std::vector<std::vector<double>>& per_region) {
   for (Index t = 0; t < truth.rows(); ++t)
