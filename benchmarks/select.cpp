@@ -21,7 +21,9 @@
 #include <benchmark/benchmark.h>
 
 #include <optimark/compare/comparison.hpp>
+#include <optimark/eval/fold_error.hpp>
 #include <optimark/eval/gram_cv.hpp>
+#include <optimark/select/frame_cv.hpp>
 #include <optimark/select/greedy.hpp>
 #include <optimark/select/optimizer.hpp>
 #include <optimark/eval/protocol.hpp>
@@ -29,6 +31,7 @@
 #include <optimark/regions.hpp>
 #include <optimark/synth/dense.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -156,6 +159,38 @@ void BM_SelectQr(benchmark::State& state) {
 BENCHMARK(BM_SelectVariance)->Apply(dense_shapes);
 BENCHMARK(BM_SelectQr)->Apply(dense_shapes);
 BENCHMARK(BM_SelectOptimized)->Apply(dense_shapes);
+BENCHMARK(BM_SelectGreedy)->Apply(dense_shapes);
+
+/// One greedy step in frame space: every one-marker extension of a K-marker layout scored, by
+/// the naive reference (FoldErrors::cv_sse of each extension: a fit per candidate and block)
+/// and by FrameCvCriterion::sse_extended (select/frame_cv.hpp, the kernel form).
+std::vector<std::vector<optimark::Index>> extensions(const optimark::EvaluationData& d, const std::vector<optimark::Index>& sel) {
+  std::vector<std::vector<optimark::Index>> units;
+  for (optimark::Index j = 0; j < d.marker_count(); ++j)
+    if (std::find(sel.begin(), sel.end(), j) == sel.end()) units.push_back({j});
+  return units;
+}
+void BM_FrameCvStepReference(benchmark::State& state) {
+  const optimark::EvaluationData d = prepared(state.range(0), state.range(1));
+  const optimark::FoldErrors errors(d);
+  const auto sel = first_markers(state.range(2));
+  const auto units = extensions(d, sel);
+  for (auto _ : state)
+    for (const auto& u : units) {
+      std::vector<optimark::Index> ext = sel;
+      ext.push_back(u[0]);
+      benchmark::DoNotOptimize(errors.cv_sse(ext));
+    }
+}
+void BM_FrameCvStepFast(benchmark::State& state) {
+  const optimark::EvaluationData d = prepared(state.range(0), state.range(1));
+  const optimark::FrameCvCriterion c(d);
+  const auto sel = first_markers(state.range(2));
+  const auto units = extensions(d, sel);
+  for (auto _ : state) benchmark::DoNotOptimize(c.sse_extended(sel, units).data());
+}
+BENCHMARK(BM_FrameCvStepReference)->ArgNames({"markers", "frames", "K"})->Args({3000, 67, 10})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FrameCvStepFast)->ArgNames({"markers", "frames", "K"})->Args({3000, 67, 10})->Unit(benchmark::kMillisecond);
 
 // All methods, nested, at K = 6, 10, 15, 20 (the built-in capture's shape) ...
 BENCHMARK(BM_EvaluateNested)
