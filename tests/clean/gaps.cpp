@@ -15,7 +15,7 @@ const double kNaN = std::numeric_limits<double>::quiet_NaN();
 }
 
 TEST_SUITE("gaps") {
-  TEST_CASE("linear filling of an interior gap, ends and long gaps left alone") {
+  TEST_CASE("linear filling of an interior gap - ends and long gaps left alone") {
     // x of marker a: 0 1 _ _ 4 5 _ ; the interior gap (frames 2-3) lies on the line x = t.
     auto c = fixtures::capture_from({"a"}, {{{{0, 1, kNaN, kNaN, 4, 5, kNaN}, {0, 0, kNaN, kNaN, 0, 0, kNaN}, {1, 1, kNaN, kNaN, 1, 1, kNaN}}}});
     const auto r = optimark::fill_gaps(c, 2);

@@ -115,7 +115,7 @@ TEST_SUITE("stabilize") {
                          optimark::invalid_input);
   }
 
-  TEST_CASE("the neighbour search equals its brute-force definition, ties and gaps included") {
+  TEST_CASE("the neighbour search equals its brute-force definition - ties and gaps included") {
     // Awkward sizes; a lattice (many exactly equal distances, so the k-th neighbour ties);
     // coincident markers; a marker never present and markers absent from frame 0 (their rest
     // position is their first present frame).
@@ -154,7 +154,7 @@ TEST_SUITE("stabilize") {
     }
   }
 
-  TEST_CASE("neighbour-rule scores are the all-pairs scores or higher, equal with every marker a candidate") {
+  TEST_CASE("neighbour-rule scores are the all-pairs scores or higher - equal with every marker a candidate") {
     optimark::Capture c = optimark::synthesize_dense(150, 40, 5);
     optimark::add_rigid_head_motion(c);
     const auto all = optimark::detail::non_rigidity_all_pairs(c, 7);

@@ -86,7 +86,7 @@ EvaluationData test_data(const Capture& c) { return prepare_evaluation(c, Region
 }  // namespace
 
 TEST_SUITE("compare") {
-  TEST_CASE("the seam: a method written outside the library, plain and nested, by the definition frame by frame") {
+  TEST_CASE("the seam: a method written outside the library - plain and nested - by the definition frame by frame") {
     const Capture c = combination_capture(300, 6, 7, 0.3);
     const EvaluationData d = test_data(c);
     auto calls = std::make_shared<int>(0);
@@ -122,7 +122,7 @@ TEST_SUITE("compare") {
     CHECK_THROWS_WITH_AS(plain.run(Twice(), {2}), doctest::Contains("[optimark.select.contract]"), invalid_input);
   }
 
-  TEST_CASE("optimized: the candidate of least inner cross-validated error, by its definition") {
+  TEST_CASE("optimized: the candidate of least inner cross-validated error - by its definition") {
     const Capture c = combination_capture(300, 6, 11, 0.5);
     const EvaluationData d = test_data(c);
     const std::vector<std::shared_ptr<const LayoutMethod>> candidates = {
@@ -182,7 +182,7 @@ TEST_SUITE("compare") {
     CHECK(selection.choose(d, 1, SelectionConstraints{}).selected.size() == 1);
   }
 
-  TEST_CASE("constraints: honoured by optimized through its honouring candidates, refused by the others") {
+  TEST_CASE("constraints: honoured by optimized through its honouring candidates - refused by the others") {
     const Capture c = combination_capture(300, 6, 3, 0.3);
     const EvaluationData d = test_data(c);
     SelectionConstraints fixed;
@@ -211,7 +211,7 @@ TEST_SUITE("compare") {
     CHECK_NOTHROW(check_constraints(QrMethod(), SelectionConstraints{}));
   }
 
-  TEST_CASE("random draws: every statistic is the mean over the draws, per region too") {
+  TEST_CASE("random draws: every statistic is the mean over the draws - per region too") {
     Capture c = combination_capture(200, 5, 5, 0.3);
     RegionMap regions;
     regions.regions = {{"a", {"m0", "m1", "m2", "m3"}}, {"b", {"m4", "m5", "m6", "m7"}}};
@@ -278,7 +278,7 @@ TEST_SUITE("compare") {
     CHECK_THROWS_WITH_AS(smallest_layout(cmp, qr, -1, 5), doctest::Contains("[optimark.select.max_rmse]"), invalid_input);
   }
 
-  TEST_CASE("the seed method through the seam is the layout's own, with its own clusters") {
+  TEST_CASE("the seed method through the seam is the layout's own - with its own clusters") {
     const Capture c = combination_capture(300, 9, 17, 0.4);
     const EvaluationData d = prepare_evaluation(c, RegionMap::single(c), {1, 5, 1e-6});
     const SeedMethod seed(c, RegionMap::single(c));
@@ -308,7 +308,7 @@ TEST_SUITE("compare") {
     CHECK_FALSE(make_method("kmedoids")->honours_constraints());
   }
 
-  TEST_CASE("evaluate_methods: each method's own comparison rows, K-major, its refusals first") {
+  TEST_CASE("evaluate_methods: each method's own comparison rows - K-major - its refusals first") {
     const Capture c = combination_capture(300, 6, 5, 0.4);
     const RegionMap regions = RegionMap::single(c);
     const EvaluationData d = test_data(c);

@@ -131,7 +131,7 @@ TEST_SUITE("cluster") {
     CHECK(trows.asked == v({0, 1, 3, 0, 1, 3}));
   }
 
-  TEST_CASE("ClusterProblem over a matrix: row(i) is R[i, :], similarity(i, j) is R_ij") {
+  TEST_CASE("ClusterProblem over a matrix: row(i) is R[i - :] - similarity(i - j) is R_ij") {
     // Not symmetric on purpose, so that a row read as a column would show.
     optimark::Matrix<double> A(3, 3);
     A << 1, 2, 3, 4, 5, 6, 7, 8, 9;

@@ -83,7 +83,7 @@ TEST_SUITE("default_kernel") {
     }
   }
 
-  TEST_CASE("the evaluation's similarity uses the kernel it is given, any thread count the same") {
+  TEST_CASE("the evaluation's similarity uses the kernel it is given - any thread count the same") {
     const auto synth = optimark::synthesize_face();
     const auto a = optimark::prepare_evaluation(synth.capture, synth.regions);
     const auto b = optimark::prepare_evaluation(synth.capture, synth.regions, {}, optimark::SimdCovariance(2));

@@ -260,7 +260,7 @@ TEST_SUITE("matrix_free") {
     }
   }
 
-  TEST_CASE("a per-axis weighted metric written outside the library: rows, mean and clusters") {
+  TEST_CASE("a per-axis weighted metric written outside the library: rows - mean and clusters") {
     const auto capture = awkward_capture(150, 200, 3);
     const auto resolved = optimark::resolve_regions(capture, optimark::RegionMap::single(capture));
     optimark::LayoutParameters params;
@@ -291,7 +291,7 @@ TEST_SUITE("matrix_free") {
     }
   }
 
-  TEST_CASE("above the threshold a metric without axis weights is refused, never formed densely") {
+  TEST_CASE("above the threshold a metric without axis weights is refused - never formed densely") {
     const auto capture = awkward_capture(60, 80, 2);
     const auto regions = optimark::RegionMap::single(capture);
     optimark::LayoutParameters params;

@@ -65,7 +65,7 @@ void check_same(const Capture& a, const Capture& b) {
 }  // namespace
 
 TEST_SUITE("io") {
-  TEST_CASE("every capture format: write = format, read = parse, by extension = by format") {
+  TEST_CASE("every capture format: write = format - read = parse - by extension = by format") {
     const Capture c = small_capture();
     for (const char* ext : {"c3d", "trc", "csv"}) {
       CAPTURE(ext);
@@ -90,7 +90,7 @@ TEST_SUITE("io") {
     CHECK(io::format_capture(c, "x.csv") == io::format_csv(c));
   }
 
-  TEST_CASE("a C3D file's record: format_c3d(file) = the bytes write_c3d(path, file) writes") {
+  TEST_CASE("a C3D file's record: format_c3d(file) = the bytes write_c3d(path - file) writes") {
     io::C3DWriteOptions cm;
     cm.units = "cm";
     cm.first_frame = 7;
@@ -135,7 +135,7 @@ TEST_SUITE("io") {
     CHECK_THROWS_AS((void)io::parse_c3d(cut, "cut.c3d", {io::C3DTruncatedData::refuse}), parse_error);
   }
 
-  TEST_CASE("Maya ASCII: the capture of the take, no warnings") {
+  TEST_CASE("Maya ASCII: the capture of the take - no warnings") {
     const auto p = optimark_test::shared_data("animface-mocap/JawMoCap.ma");
     if (p.empty()) return;
     const io::MayaAsciiTake take = io::read_maya_ascii_take(p.string());

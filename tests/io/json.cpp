@@ -65,7 +65,7 @@ TEST_SUITE("json") {
     CHECK(j["excluded"].is_array());
   }
 
-  TEST_CASE("a layout report read back and written again gives the same bytes (twins, target, sections)") {
+  TEST_CASE("a layout report read back and written again gives the same bytes (twins - target - sections)") {
     const auto capture = fixtures::random_capture(12, 40, 7);
     optimark::LayoutParameters p;
     p.stride = 2;
@@ -111,7 +111,7 @@ TEST_SUITE("json") {
     CHECK(optimark::io::format_layout_json(optimark::io::parse_layout_json(text2)) == text2);
   }
 
-  TEST_CASE("a layout report refuses extra sections that would replace its own, and mistyped fields") {
+  TEST_CASE("a layout report refuses extra sections that would replace its own - and mistyped fields") {
     const auto capture = fixtures::hand_capture();
     optimark::LayoutParameters p;
     p.stride = 1;  // the hand capture has 4 frames

@@ -44,7 +44,7 @@ TEST_SUITE("mirror") {
     CHECK_THROWS_AS(optimark::plane_from_midline(c, {"NoseTop", "Chin", "nope"}, 0), optimark::invalid_input);
   }
 
-  TEST_CASE("twins: real counterpart name, separated token, or _mirror, midline kept once") {
+  TEST_CASE("twins: real counterpart name - separated token - or _mirror - midline kept once") {
     const auto c = symmetric_face();
     optimark::LayoutResult layout;
     for (const char* n : {"Reye_Up", "NoseTop", "cheek_R", "lonely"}) {

@@ -106,7 +106,7 @@ TEST_SUITE("select") {
     }
   }
 
-  TEST_CASE("optimizer: the greedy's first pick is the best single marker, its second the best given the first") {
+  TEST_CASE("optimizer: the greedy's first pick is the best single marker - its second the best given the first") {
     for (unsigned seed : {1u, 2u, 5u}) {
       const EvaluationData d = small_data(8, 50, seed);
       ConditionalVarianceOptions o;
@@ -278,7 +278,7 @@ TEST_SUITE("select") {
                          invalid_input);
   }
 
-  TEST_CASE("optimizer: deterministic, and the same layout whatever K was asked before") {
+  TEST_CASE("optimizer: deterministic - and the same layout whatever K was asked before") {
     const EvaluationData d = small_data(8, 60, 21, {0, 0, 0, 1, 1, 1, 1, 1}, {"a", "b"});
     const ConditionalVarianceSelector s1(d), s2(d);
     for (Index k = 1; k <= 6; ++k) {
