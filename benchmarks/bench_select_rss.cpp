@@ -2,7 +2,10 @@
 // memory (no CSV): one region of all markers, stride 1, the evaluation protocol's data in its
 // automatic form (frame space above 2048 markers with fewer frames than coordinates).
 //
-//   /usr/bin/time -v ./bench_select_rss 35709 67 40 optimized    # markers frames K method [seed]
+//   /usr/bin/time -v ./bench_select_rss 35709 67 40 optimized    # markers frames K method [seed [passes]]
+//
+// `passes`: the conditional-variance optimiser's exchange passes (variance, optimized; default
+// 20): 0 times its greedy alone, so the difference is the exchange's.
 //
 // Prints the input size, the form, the preparation and selection times; compare "Maximum
 // resident set size" from time -v with the input bytes printed here (the dense form's [3M, 3M]
@@ -22,6 +25,7 @@ int main(int argc, char** argv) {
   const optimark::Index k = argc > 3 ? std::atol(argv[3]) : 40;
   const std::string method = argc > 4 ? argv[4] : "optimized";
   const std::uint64_t seed = argc > 5 ? std::strtoull(argv[5], nullptr, 10) : 3;
+  const long passes = argc > 6 ? std::atol(argv[6]) : -1;
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   const optimark::Capture capture = optimark::synthesize_dense(markers, frames, seed);
@@ -33,6 +37,7 @@ int main(int argc, char** argv) {
   optimark::MethodSettings settings;
   settings.capture = &capture;
   settings.regions = regions;
+  if (passes >= 0) settings.variance.max_exchange_passes = passes;
   const optimark::ClusteredLayout l = optimark::make_method(method, settings)->choose(d, k, {});
   const auto t2 = clock::now();
   std::printf("markers %ld frames %ld: input %.3f GB, %s form, prepare %.2f s, %s K = %ld: %.2f s, %zu markers\n",
