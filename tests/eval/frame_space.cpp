@@ -159,6 +159,9 @@ TEST_SUITE("eval") {
     const Capture c = synthesize_dense(30, 40, 3);
     const EvaluationData d = prepare_evaluation(c, one_region(c), none);
     CHECK_THROWS_WITH_AS(FrameCvCriterion{d}, doctest::Contains("[optimark.evaluate.ridge]"), invalid_input);
+    const EvaluationData ok = prepared(c, one_region(c), EvaluationForm::frame_space);
+    CHECK_THROWS_WITH_AS(FrameCvCriterion(ok).sse_extended({0}, {{1, 2, 3}}), doctest::Contains("[optimark.select.units]"),
+                         invalid_input);
   }
 
   TEST_CASE("frame space: greedy chooses as in the dense form - plain and nested - with pairs and regions") {

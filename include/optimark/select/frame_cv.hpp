@@ -71,12 +71,16 @@ class FrameCvCriterion {
   /// Sum over the blocks of the held-out squared 3D errors (mm^2) of the layout `selected`.
   double sse(const std::vector<Index>& selected) const { return errors_.cv_sse(selected); }
 
-  /// sse(selected + units[u]) for every u (see the top). A unit must not repeat a marker of
-  /// `selected`.
+  /// sse(selected + units[u]) for every u (see the top). A unit is one marker or a pair (else
+  /// invalid_input "select.units") and must not repeat a marker of `selected`.
   std::vector<double> sse_extended(const std::vector<Index>& selected, const std::vector<std::vector<Index>>& units) const {
     using Mat = Eigen::MatrixXd;
     using Vec = Eigen::VectorXd;
     if (units.empty()) return {};
+    for (const auto& u : units)
+      if (u.empty() || u.size() > 2)
+        throw invalid_input("select.units", "a selection unit is one marker or a left/right pair, got " +
+                                                std::to_string(u.size()) + " markers");
     std::vector<double> total(units.size(), 0.0);
     const std::vector<Index> a = coordinates(selected);
     const Index p = Index(a.size());
@@ -107,10 +111,13 @@ class FrameCvCriterion {
       for (Index k = 0; k < nr; ++k) avec(k) = kt.col(k).dot(grt.row(k));
       const Mat bm = grr.cwiseProduct(kt.transpose() * kt);
 
-      // Workspace reused chunk after chunk (fresh multi-MB temporaries per chunk cost more in page
-      // faults than the products themselves).
-      Mat xj, ej, z, uu, ku, gu, y, dy, kdy, ep, dl, bd;
-      std::vector<Index> cols, offset;
+      // The chunk's matrices live in one pool kept across calls: fresh multi-MB temporaries per
+      // chunk and per call cost more in page faults and zeroing than the products themselves
+      // (BM_SelectGreedy at 5,023 x 200 ran 2.6 times slower through a path whose allocator
+      // handed such blocks back to the system).
+      const Index nt = Index(f.test.size());
+      std::vector<Index>& cols = cols_;
+      std::vector<Index>& offset = offset_;
       for (std::size_t u0 = 0; u0 < units.size(); u0 += chunk_units) {
         const std::size_t u1 = std::min(units.size(), u0 + chunk_units), nu = u1 - u0;
         cols.clear();
@@ -122,12 +129,20 @@ class FrameCvCriterion {
         }
         offset.push_back(Index(cols.size()));
         const Index c = Index(cols.size());
+        const std::size_t need = std::size_t((5 * nr + 5 * nt) * c + 2 * nr * Index(nu));
+        if (pool_.size() < need) pool_.resize(need);
+        double* next = pool_.data();
+        const auto take = [&next](Index rows, Index columns) {
+          Eigen::Map<Mat> m(next, rows, columns);
+          next += rows * columns;
+          return m;
+        };
+        Eigen::Map<Mat> xj = take(nr, c), z = take(nr, c), uu = take(nr, c), y = take(nr, c), dy = take(nr, c);
+        Eigen::Map<Mat> ej = take(nt, c), ku = take(nt, c), gu = take(nt, c), kdy = take(nt, c), ep = take(nt, c);
+        Eigen::Map<Mat> dl = take(nr, Index(nu)), bd = take(nr, Index(nu));
         gather(f.train, cols, mu, xj);
         gather(f.test, cols, mu, ej);
-        z.resize(nr, c);
         z.noalias() = v.transpose() * xj;
-        dl.resize(nr, Index(nu));
-        uu.resize(nr, c);
         for (std::size_t u = 0; u < nu; ++u) {
           const Index o = offset[u], pj = offset[u + 1] - o;
           const double tr = trace_a + xj.middleCols(o, pj).squaredNorm();
@@ -135,22 +150,15 @@ class FrameCvCriterion {
           dl.col(Index(u)) = (lam.array() + lambda).inverse().matrix();
           uu.middleCols(o, pj) = dl.col(Index(u)).asDiagonal() * z.middleCols(o, pj);
         }
-        ku.resize(kt.rows(), c);
-        gu.resize(kt.rows(), c);
-        y.resize(nr, c);
-        bd.resize(nr, Index(nu));
         ku.noalias() = kt * uu;
         gu.noalias() = grt.transpose() * uu;
         y.noalias() = grr * uu;
         bd.noalias() = bm * dl;
-        dy.resize(nr, c);
         for (std::size_t u = 0; u < nu; ++u) {
           const Index o = offset[u], pj = offset[u + 1] - o;
           dy.middleCols(o, pj) = dl.col(Index(u)).asDiagonal() * y.middleCols(o, pj);
         }
-        kdy.resize(kt.rows(), c);
         kdy.noalias() = kt * dy;
-        ep.resize(kt.rows(), c);
         for (std::size_t u = 0; u < nu; ++u) {
           const Index o = offset[u], pj = offset[u + 1] - o;
           Small w = z.middleCols(o, pj).transpose() * uu.middleCols(o, pj);
@@ -177,10 +185,11 @@ class FrameCvCriterion {
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
 
   /// The displacement columns `cols` on the rows `rows`, less the training mean `mu`, into `out`.
+  template <typename Out>
   void gather(const std::vector<Index>& rows, const std::vector<Index>& cols, const Eigen::VectorXd& mu,
-              Eigen::MatrixXd& out) const {
+              Out&& out) const {
     const Eigen::MatrixXd& disp = data_->displacement;
-    out.resize(Index(rows.size()), Index(cols.size()));
+    if (out.rows() != Index(rows.size()) || out.cols() != Index(cols.size())) out.resize(Index(rows.size()), Index(cols.size()));
     for (std::size_t c = 0; c < cols.size(); ++c) {
       const Index col = cols[c];
       for (std::size_t i = 0; i < rows.size(); ++i) out(Index(i), Index(c)) = disp(rows[i], col) - mu(col);
@@ -202,6 +211,10 @@ class FrameCvCriterion {
   FoldErrors errors_;
   double ridge_;
   std::vector<Eigen::VectorXd> mean_;  // per block: the training rows' column means [3M]
+  // sse_extended's workspace (its chunk matrices, mapped onto the pool): filled by const calls,
+  // so a criterion must not be used from two threads at once (as GramCvCriterion's caches).
+  mutable std::vector<double> pool_;
+  mutable std::vector<Index> cols_, offset_;
 };
 
 }  // namespace optimark
