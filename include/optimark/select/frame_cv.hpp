@@ -113,8 +113,8 @@ class FrameCvCriterion {
 
       // The chunk's matrices live in one pool kept across calls: fresh multi-MB temporaries per
       // chunk and per call cost more in page faults and zeroing than the products themselves
-      // (BM_SelectGreedy at 5,023 x 200 ran 2.6 times slower through a path whose allocator
-      // handed such blocks back to the system).
+      // wherever the allocator hands such blocks back to the system (bench_select_rss 5023 200
+      // 40 greedy: 23.7 s with them, 9.7 s with the pool).
       const Index nt = Index(f.test.size());
       std::vector<Index>& cols = cols_;
       std::vector<Index>& offset = offset_;
