@@ -16,6 +16,17 @@ namespace optimark {
 
 // ---- the fast criterion for selection -----------------------------------------------------------
 
+namespace detail {
+/// The displacement columns of `markers`: 3k, 3k + 1, 3k + 2 for each marker k, in order.
+inline std::vector<Index> marker_columns(const std::vector<Index>& markers) {
+  std::vector<Index> cols;
+  cols.reserve(3 * markers.size());
+  for (Index k : markers)
+    for (Index a = 0; a < 3; ++a) cols.push_back(3 * k + a);
+  return cols;
+}
+}  // namespace detail
+
 /// Per-block Gram matrices of the displacements, so that the cross-validated squared error of
 /// a linear map on any layout needs no pass over the frames (greedy.hpp).
 struct FoldGrams {
@@ -56,9 +67,7 @@ inline FoldGrams fold_grams(const EvaluationData& d) {
 /// the other blocks (one term of linear_cv_sse), from the Gram matrices alone.
 inline double linear_fold_sse(const FoldGrams& g, const std::vector<Index>& selected, std::size_t b) {
   const Index p = 3 * Index(selected.size());
-  std::vector<Index> cols;
-  for (Index k : selected)
-    for (Index a = 0; a < 3; ++a) cols.push_back(3 * k + a);
+  const std::vector<Index> cols = detail::marker_columns(selected);
   const Eigen::MatrixXd& tg = g.gram[b];
   const Eigen::VectorXd& ts = g.sum[b];
   const double n = double(g.total_count - g.count[b]), nt = double(g.count[b]);

@@ -82,7 +82,7 @@ class FrameCvCriterion {
         throw invalid_input("select.units", "a selection unit is one marker or a left/right pair, got " +
                                                 std::to_string(u.size()) + " markers");
     std::vector<double> total(units.size(), 0.0);
-    const std::vector<Index> a = coordinates(selected);
+    const std::vector<Index> a = detail::marker_columns(selected);
     const Index p = Index(a.size());
     for (std::size_t b = 0; b < errors_.blocks(); ++b) {
       const FoldErrors::FrameFold& f = errors_.frame_fold(b);
@@ -199,12 +199,6 @@ class FrameCvCriterion {
     Eigen::MatrixXd out;
     gather(rows, cols, mu, out);
     return out;
-  }
-  static std::vector<Index> coordinates(const std::vector<Index>& markers) {
-    std::vector<Index> cols;
-    for (Index k : markers)
-      for (Index x = 0; x < 3; ++x) cols.push_back(3 * k + x);
-    return cols;
   }
 
   const EvaluationData* data_;

@@ -115,7 +115,7 @@ class GramCvCriterion {
 
   /// Sum over the folds of the held-out squared 3D errors (mm^2), as linear_cv_sse.
   double sse(const std::vector<Index>& selected) const {
-    const std::vector<Index> cols = coordinates(selected);
+    const std::vector<Index> cols = detail::marker_columns(selected);
     const Index p = Index(cols.size());
     double total = 0;
     for (const Fold& f : folds_) {
@@ -155,9 +155,9 @@ class GramCvCriterion {
   /// `selected` (greedy's candidates never do).
   std::vector<double> sse_extended(const std::vector<Index>& selected, const std::vector<std::vector<Index>>& units) const {
     if (units.empty()) return {};  // the last step of a path: nothing fits, nothing to set up
-    const std::vector<Index> a = coordinates(selected);
+    const std::vector<Index> a = detail::marker_columns(selected);
     std::vector<std::vector<Index>> unit_cols;
-    for (const auto& u : units) unit_cols.push_back(coordinates(u));
+    for (const auto& u : units) unit_cols.push_back(detail::marker_columns(u));
     const Index p = Index(a.size());
     std::vector<double> total(units.size(), 0.0);
     using Mat = Eigen::MatrixXd;
@@ -332,13 +332,6 @@ class GramCvCriterion {
         }
     }
   };
-  /// The 3 coordinates (columns 3k, 3k + 1, 3k + 2) of each marker k, in order.
-  static std::vector<Index> coordinates(const std::vector<Index>& markers) {
-    std::vector<Index> cols;
-    for (Index k : markers)
-      for (Index a = 0; a < 3; ++a) cols.push_back(3 * k + a);
-    return cols;
-  }
   double ridge_ = 0;
   std::vector<Fold> folds_;
 };
@@ -392,23 +385,6 @@ class GreedySelector {
     return std::sqrt(sse(selected) / double(frames_ * data_.marker_count()));
   }
 
- private:
-  void set_units() {
-    const Index m = data_.marker_count();
-    units_ = selection_units(m, options_.pairs, options_.symmetric);
-    cheapest_.assign(data_.regions.size(), std::numeric_limits<Index>::max());
-    for (const auto& u : units_)
-      for (Index j : u) {
-        auto& c = cheapest_[std::size_t(data_.region[std::size_t(j)])];
-        c = std::min(c, Index(u.size()));
-      }
-  }
-  double sse(const std::vector<Index>& selected) const { return dense_ ? dense_->sse(selected) : frame_->sse(selected); }
-  std::vector<double> sse_extended(const std::vector<Index>& selected, const std::vector<std::vector<Index>>& units) const {
-    return dense_ ? dense_->sse_extended(selected, units) : frame_->sse_extended(selected, units);
-  }
-
- public:
 
   /// K markers (see the top of this header).
   GreedyResult select(Index k) {
@@ -495,6 +471,21 @@ class GreedySelector {
   }
 
  private:
+  void set_units() {
+    const Index m = data_.marker_count();
+    units_ = selection_units(m, options_.pairs, options_.symmetric);
+    cheapest_.assign(data_.regions.size(), std::numeric_limits<Index>::max());
+    for (const auto& u : units_)
+      for (Index j : u) {
+        auto& c = cheapest_[std::size_t(data_.region[std::size_t(j)])];
+        c = std::min(c, Index(u.size()));
+      }
+  }
+  /// The criterion of the selector's form.
+  double sse(const std::vector<Index>& selected) const { return dense_ ? dense_->sse(selected) : frame_->sse(selected); }
+  std::vector<double> sse_extended(const std::vector<Index>& selected, const std::vector<std::vector<Index>>& units) const {
+    return dense_ ? dense_->sse_extended(selected, units) : frame_->sse_extended(selected, units);
+  }
   bool covered(const std::vector<Index>& sel, Index region) const {
     for (Index j : sel)
       if (data_.region[std::size_t(j)] == region) return true;
