@@ -39,6 +39,22 @@ inline void check_count(Index k, Index m, const char* what) {
     throw invalid_input("baselines.count", std::string(what) + ": marker count " + std::to_string(k) +
                                                " outside [1, " + std::to_string(m) + "]");
 }
+/// QR pivoting's choice (qr_pivots, qr_pivots_downdated): the unused block of largest residual
+/// norm `norm(j)`; ties within a relative 1e-12: the lower block.
+template <typename Norm>
+Index largest_block(const std::vector<bool>& used, Norm norm) {
+  Index best = -1;
+  double best_norm = -1;
+  for (Index j = 0; j < Index(used.size()); ++j) {
+    if (used[std::size_t(j)]) continue;
+    const double n = norm(j);
+    if (n > best_norm * (1 + 1e-12) + 1e-300) {
+      best_norm = n;
+      best = j;
+    }
+  }
+  return best;
+}
 }  // namespace detail
 
 /// K distinct markers of [0, m), uniformly (partial Fisher-Yates with splitmix64 and
@@ -200,16 +216,7 @@ std::vector<Index> qr_pivots(const Eigen::MatrixBase<Derived>& a, Index k, Index
   std::vector<bool> used(std::size_t(blocks), false);
   const double scale = std::max(r.norm(), 1e-300);
   for (Index step = 0; step < k; ++step) {
-    Index best = -1;
-    double best_norm = -1;
-    for (Index j = 0; j < blocks; ++j) {
-      if (used[std::size_t(j)]) continue;
-      const double n = r.middleCols(j * block, block).squaredNorm();
-      if (n > best_norm * (1 + 1e-12) + 1e-300) {
-        best_norm = n;
-        best = j;
-      }
-    }
+    const Index best = detail::largest_block(used, [&](Index j) { return r.middleCols(j * block, block).squaredNorm(); });
     out.push_back(best);
     used[std::size_t(best)] = true;
     // Orthonormal basis of the chosen block's residual (modified Gram-Schmidt), projected out.
@@ -256,16 +263,7 @@ std::vector<Index> qr_pivots_downdated(const Eigen::MatrixBase<Derived>& rows, I
     return v;
   };
   for (Index step = 0; step < k; ++step) {
-    Index best = -1;
-    double best_norm = -1;
-    for (Index j = 0; j < blocks; ++j) {
-      if (used[std::size_t(j)]) continue;
-      const double n = norm2.segment(j * block, block).sum();
-      if (n > best_norm * (1 + 1e-12) + 1e-300) {
-        best_norm = n;
-        best = j;
-      }
-    }
+    const Index best = detail::largest_block(used, [&](Index j) { return norm2.segment(j * block, block).sum(); });
     out.push_back(best);
     used[std::size_t(best)] = true;
     if (step + 1 == k) break;
