@@ -202,17 +202,19 @@ double default_influence_radius(const Eigen::MatrixBase<Derived>& points,
     throw invalid_input("influence.radius", "the default radius needs at least 2 dense markers, got " +
                                                 std::to_string(d) + "; give the radius");
   std::vector<double> nn(std::size_t(d), std::numeric_limits<double>::infinity());
-  if (PointIndex::has_tree() && d > tree_points) {
-    // The tree proposes the candidates, the distances are this loop's own: the same minimum.
-    const Eigen::MatrixXd p = points.template cast<double>();
-    const PointIndex index(p);
-    for (Index i = 0; i < d; ++i)
-      for (Index j : index.candidates(p.row(i).transpose(), index.nearest_other_bound(i)))
-        if (i != j) nn[std::size_t(i)] = std::min(nn[std::size_t(i)], (points.row(i) - points.row(j)).norm());
-  } else {
-    for (Index i = 0; i < d; ++i)
-      for (Index j = 0; j < d; ++j)
-        if (i != j) nn[std::size_t(i)] = std::min(nn[std::size_t(i)], (points.row(i) - points.row(j)).norm());
+  // Above tree_points the tree proposes the candidates (else every point is one); the distances
+  // are this loop's own, so the minimum is the same.
+  const bool tree = PointIndex::has_tree() && d > tree_points;
+  const Eigen::MatrixXd p = tree ? Eigen::MatrixXd(points.template cast<double>()) : Eigen::MatrixXd();
+  const std::unique_ptr<PointIndex> index = tree ? std::make_unique<PointIndex>(p) : nullptr;
+  std::vector<Index> every;
+  if (!tree)
+    for (Index j = 0; j < d; ++j) every.push_back(j);
+  std::vector<Index> proposed;
+  for (Index i = 0; i < d; ++i) {
+    if (tree) proposed = index->candidates(p.row(i).transpose(), index->nearest_other_bound(i));
+    for (Index j : tree ? proposed : every)
+      if (i != j) nn[std::size_t(i)] = std::min(nn[std::size_t(i)], (points.row(i) - points.row(j)).norm());
   }
   std::sort(nn.begin(), nn.end());
   const std::size_t h = nn.size() / 2;
