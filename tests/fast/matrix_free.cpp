@@ -155,6 +155,18 @@ void compare_paths(const optimark::Capture& capture, Index stride, double f, con
 }
 }  // namespace
 
+namespace {
+/// Regions "big" (the first 500 markers) and "small" (the other 100) of a 600-marker capture:
+/// one above a matrix-free threshold of 200, one below.
+optimark::RegionMap big_and_small(const optimark::Capture& capture) {
+  optimark::RegionMap map;
+  optimark::Region big{"big", {}}, small{"small", {}};
+  for (Index m = 0; m < 600; ++m) (m < 500 ? big : small).markers.push_back(capture.marker_names[std::size_t(m)]);
+  map.regions = {big, small};
+  return map;
+}
+}  // namespace
+
 TEST_SUITE("matrix_free") {
   TEST_CASE("matrix-free clusters equal the matrix path on random captures") {
     for (std::uint64_t seed : {1u, 2u, 3u, 4u})
@@ -327,10 +339,7 @@ TEST_SUITE("matrix_free") {
 
   TEST_CASE("LayoutOptimizer switches to the matrix-free path above the threshold") {
     const auto capture = optimark::synthesize_dense(600, 120, 2);
-    optimark::RegionMap map;
-    optimark::Region big{"big", {}}, small{"small", {}};
-    for (Index m = 0; m < 600; ++m) (m < 500 ? big : small).markers.push_back(capture.marker_names[std::size_t(m)]);
-    map.regions = {big, small};
+    const optimark::RegionMap map = big_and_small(capture);
     optimark::LayoutParameters params;
     params.stride = 1;
     params.matrix_free_threshold = 0;
@@ -370,10 +379,7 @@ TEST_SUITE("matrix_free") {
 TEST_SUITE("matrix_free") {
   TEST_CASE("target count above the threshold: a bisection on f whose layout is the matrix path's at that f") {
     const auto capture = optimark::synthesize_dense(600, 120, 2);
-    optimark::RegionMap map;
-    optimark::Region big{"big", {}}, small{"small", {}};
-    for (Index m = 0; m < 600; ++m) (m < 500 ? big : small).markers.push_back(capture.marker_names[std::size_t(m)]);
-    map.regions = {big, small};
+    const optimark::RegionMap map = big_and_small(capture);
     for (Index k : {8, 25, 60}) {
       CAPTURE(k);
       optimark::LayoutParameters params;
