@@ -161,6 +161,23 @@ BENCHMARK(BM_SelectQr)->Apply(dense_shapes);
 BENCHMARK(BM_SelectOptimized)->Apply(dense_shapes);
 BENCHMARK(BM_SelectGreedy)->Apply(dense_shapes);
 
+/// The right singular vectors of a dense mesh's displacements [N, 3M] (QR's set-up, once per
+/// training set): Eigen's BDCSVD on the wide matrix (the dense form's, the reference) against
+/// wide_right_singular_vectors (select/baselines.hpp: a Householder QR of the transpose, then
+/// the N x N SVD), which the frame-space form uses.
+void BM_WideSvdReference(benchmark::State& state) {
+  const optimark::EvaluationData d = prepared(state.range(0), state.range(1));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        Eigen::BDCSVD<Eigen::MatrixXd>(d.displacement, Eigen::ComputeThinV).matrixV().data());
+}
+void BM_WideSvdQr(benchmark::State& state) {
+  const optimark::EvaluationData d = prepared(state.range(0), state.range(1));
+  for (auto _ : state) benchmark::DoNotOptimize(optimark::wide_right_singular_vectors(d.displacement).data());
+}
+BENCHMARK(BM_WideSvdReference)->ArgNames({"markers", "frames"})->Args({35709, 67})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_WideSvdQr)->ArgNames({"markers", "frames"})->Args({35709, 67})->Unit(benchmark::kMillisecond)->Iterations(3);
+
 /// One greedy step in frame space: every one-marker extension of a K-marker layout scored, by
 /// the naive reference (FoldErrors::cv_sse of each extension: a fit per candidate and block)
 /// and by FrameCvCriterion::sse_extended (select/frame_cv.hpp, the kernel form).

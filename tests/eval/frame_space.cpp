@@ -277,6 +277,21 @@ TEST_SUITE("eval") {
       CHECK(qr_pivots_downdated(Eigen::MatrixXd(v.leftCols(r)), k, 3) == qr_pivots(v.leftCols(r).transpose(), k, 3));
       CHECK(qr_markers(d.displacement, k, &v, true) == qr_markers(d.displacement, k, &v, false));
     }
+    // The frame-space route to V (QR of the transpose, then the N x N SVD): orthonormal, the same
+    // leading singular subspaces as BDCSVD on the wide matrix (their projectors agree where the
+    // singular values are apart), and so the same pivots.
+    const Eigen::MatrixXd w = wide_right_singular_vectors(d.displacement);
+    REQUIRE(w.rows() == v.rows());
+    REQUIRE(w.cols() == v.cols());
+    CHECK((w.transpose() * w - Eigen::MatrixXd::Identity(w.cols(), w.cols())).norm() < 1e-10);
+    const Eigen::VectorXd sigma = Eigen::BDCSVD<Eigen::MatrixXd>(d.displacement).singularValues();
+    for (Index r : {1, 3, 12}) {
+      CAPTURE(r);
+      REQUIRE(sigma(r - 1) > 1.01 * sigma(r));
+      CHECK((w.leftCols(r) * w.leftCols(r).transpose() - v.leftCols(r) * v.leftCols(r).transpose()).norm() < 1e-8);
+    }
+    for (Index k : {1, 4, 13}) CHECK(qr_markers(d.displacement, k, &w, true) == qr_markers(d.displacement, k, &v, true));
+    CHECK_THROWS_AS(wide_right_singular_vectors(Eigen::MatrixXd::Ones(5, 3)), invalid_input);
     // A repeated block: once one copy is chosen the other's residual is zero, so it comes last.
     Eigen::MatrixXd a = Eigen::MatrixXd::Random(30, 20);
     a.middleRows(3, 3) = a.topRows(3);

@@ -285,6 +285,25 @@ std::vector<Index> qr_pivots_downdated(const Eigen::MatrixBase<Derived>& rows, I
   return out;
 }
 
+/// The thin right singular vectors V [q, n] of a wide matrix X [n, q] (n <= q), in descending
+/// order of the singular values, through a QR of the tall transpose: X^T = Q R (Householder,
+/// O(q n^2) in blocked products), R^T = U S W^T (an n x n SVD by `Svd`), so X = U S (Q W)^T and
+/// V = Q W. The same subspaces as `Svd` on X itself, which bidiagonalises the whole [q, n]
+/// transpose with level-2 Householder steps instead (measured in bench_select: BM_WideSvd).
+template <typename Svd = Eigen::BDCSVD<Eigen::MatrixXd>, typename Derived>
+Eigen::MatrixXd wide_right_singular_vectors(const Eigen::MatrixBase<Derived>& x) {
+  const Index n = x.rows(), q = x.cols();
+  if (n > q)
+    throw invalid_input("baselines.size", "the QR route to the right singular vectors needs a wide matrix, got [" +
+                                              std::to_string(n) + ", " + std::to_string(q) + "]");
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(x.transpose());
+  const Eigen::MatrixXd rt = qr.matrixQR().topRows(n).template triangularView<Eigen::Upper>().transpose();
+  Eigen::MatrixXd v = Eigen::MatrixXd::Zero(q, n);
+  v.topRows(n) = Svd(rt, Eigen::ComputeThinV).matrixV();
+  v.applyOnTheLeft(qr.householderQ());
+  return v;
+}
+
 /// QR sensor placement on displacements (size = [N, 3M], column 3m + a): the top
 /// r = min(3K, rank) right singular vectors V_r (size = [3M, r]) and QR pivoting of V_r^T in
 /// blocks of 3 (one marker). `svd_v` may pass the V of a precomputed SVD (all columns);

@@ -168,7 +168,11 @@ class BasicQrMethod : public PreparedMethod {
     struct Chooser : LayoutChooser {
       const EvaluationData& data;
       Eigen::MatrixXd v;
-      explicit Chooser(const EvaluationData& d) : data(d), v(Svd(d.displacement, Eigen::ComputeThinV).matrixV()) {}
+      // Frame space (N < 3M): the SVD through a QR of the displacements' transpose.
+      explicit Chooser(const EvaluationData& d)
+          : data(d),
+            v(d.frame_space ? wide_right_singular_vectors<Svd>(d.displacement)
+                            : Eigen::MatrixXd(Svd(d.displacement, Eigen::ComputeThinV).matrixV())) {}
       ClusteredLayout choose(Index k) override {
         return with_clusters(data, qr_markers(data.displacement, k, &v, data.frame_space));
       }

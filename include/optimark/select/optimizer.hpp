@@ -61,11 +61,12 @@
 // Frame space (EvaluationData::frame_space, eval/protocol.hpp): with Y = (X - mu) / sqrt(n)
 // [n, q], S = Y^T Y has rank at most n, and every residual is R = Y^T P Y for an n x n matrix P
 // (P = I before any conditioning; conditioning with the ridge is a rank-p update of P). The
-// selector then holds Y, G = Y Y^T and, while selecting, W = P Y and G W ([n, q] each) instead of
-// S and R: a greedy step costs O(p n q) for the conditioning and O(n) per marker for its gain, an
-// exchange pass O(n^2 q + n q |A|) for its set-up and the same O(1) per (removed, candidate) pair
-// as the dense form (FrameResidual). Memory O(n q + q |A|): at 35,709 markers x 67 frames and
-// K = 40 about 0.4 GB where S alone would be 91 GB. Same algorithm, same ties; its sums are
+// selector then holds Y, G = Y Y^T and, while selecting, P [n, n] and each unit's blocks of R
+// (FrameResidual), instead of S and R: a greedy step costs O(p n q) for one product with Y and
+// O(p^2) per unit; the exchange forms R's chosen columns once, O(n q |A|), then a pass costs
+// O(q |A|) for its set-up, the same O(1) per (removed, candidate) pair as the dense form, and
+// O(n q p + q |A| p) for the swap it applies. Memory O(n q + q |A|): at 35,709 markers x 67
+// frames and K = 40 about 0.6 GB peak where S alone would be 91 GB. Same algorithm, same ties; its sums are
 // formed in another order, so F agrees with the dense form's to rounding and the layouts are the
 // same but for near-ties within it (tests/eval/frame_space.cpp).
 #pragma once
@@ -284,7 +285,8 @@ class ConditionalVarianceSelector {
   /// holds R [q, q]; FrameResidual holds it as R = Y^T P Y with P [n, n] (see the frame-space
   /// paragraph at the top). Both offer: condition(u), single_gains(), gain(u), objective(markers),
   /// and per exchange pass begin_pass(chosen units, candidate units) -> tr(Full),
-  /// begin_removal(at, p_i) -> tr(R_i) and swap(u) -> F with the removed unit replaced by u.
+  /// begin_removal(position, at, p_i) -> tr(R_i), swap(u) -> F with the removed unit replaced by
+  /// u, and apply_swap(position, at, p_i, u) for the swap taken (before `chosen` changes).
   template <typename Residual>
   OptimizedLayout run(Residual& res, Index k) const {
     if (k < 1 || k > allowed_count_)
@@ -369,7 +371,7 @@ class ConditionalVarianceSelector {
         const Index at = offset;
         offset += pi;
         if (pos < fixed_units_.size()) continue;
-        res.begin_removal(at, pi);
+        res.begin_removal(Index(pos), at, pi);
         std::vector<Index> count_rest = count;
         Index used_rest = used;
         add_counts(ui, count_rest, used_rest, -1);
@@ -389,6 +391,9 @@ class ConditionalVarianceSelector {
       }
       if (best_pos < 0) break;
       const Index out_unit = chosen[std::size_t(best_pos)];
+      Index best_at = 0;
+      for (Index pos = 0; pos < best_pos; ++pos) best_at += 3 * Index(units_[std::size_t(chosen[std::size_t(pos)])].size());
+      res.apply_swap(best_pos, best_at, 3 * Index(units_[std::size_t(out_unit)].size()), best_unit);
       taken[std::size_t(out_unit)] = false;
       taken[std::size_t(best_unit)] = true;
       add_counts(out_unit, count, used, -1);
@@ -486,13 +491,14 @@ class ConditionalVarianceSelector {
         column_gram(full, c.data(), pu, g);
       }
     }
-    void begin_removal(Index at_, Index pi_) {
+    void begin_removal(Index, Index at_, Index pi_) {
       at = at_;
       pi = pi_;
       const auto vi = v.middleCols(at, pi);
       ni = vi.transpose() * vi;
       trace_rest = trace_full + ni.trace();
     }
+    void apply_swap(Index, Index, Index, Index) {}  // begin_pass forms the next pass's blocks afresh
     double swap(Index uj) const {
       const std::vector<Index>& c = unit_cols[std::size_t(uj)];
       const Index pu = Index(c.size());
@@ -508,65 +514,162 @@ class ConditionalVarianceSelector {
   };
 
   /// R = Y^T P Y in frame space (see the top): Y the centred displacements / sqrt(n) [n, q],
-  /// G = Y Y^T [n, n]; it holds W = P Y and GW = G W [n, q], so that R_cc = Y_c^T W_c and
-  /// R_{:,c}^T R_{:,c} = W_c^T GW_c are O(n) per entry. Conditioning on unit c (p columns) with
-  /// M = R_cc + delta I = L L^T, a = W_c L^{-T}: W <- W - a (a^T Y), GW <- GW - (G a)(a^T Y),
-  /// O(p n q). The exchange pass recomputes P = delta (Y_A Y_A^T + delta I)^{-1} afresh; removing
-  /// unit i gives P_i = P + z_i z_i^T, z_i = W_{c_i} L_i^{-T} / sqrt(delta),
-  /// L_i L_i^T = I - Y_{c_i}^T W_{c_i} / delta (Woodbury), hence V_i = Y^T z_i, H_i = GW^T z_i,
-  /// N_i = z_i^T G z_i, and the dense form's per-pair algebra (swap_objective) applies.
+  /// G = Y Y^T [n, n]. It holds P itself [n, n] and, for every unit u (columns c), the blocks
+  /// B_u = R_cc = Y_c^T P Y_c and C_u = R_{:,c}^T R_{:,c} = Y_c^T P G P Y_c, which are all a greedy
+  /// step reads. Every change of P is a low-rank P <- P + E S E^T (E [n, r], S = diag(+-1)):
+  /// conditioning on unit c (p columns) with R_cc + delta I = L L^T is E = P Y_c L^{-T}, S = -I;
+  /// removing a chosen unit i is E = z_i, S = +I (Woodbury, below). With T1 = Y^T E and
+  /// T2 = Y^T P G E (one product with Y, [q, 2r]), U = [T1 T2] and
+  /// Omega = [[S E^T G E S, S], [S, 0]], every block follows exactly:
+  ///   B_u += T1_c S T1_c^T,   C_u += U_c Omega U_c^T,
+  /// O(n q r) for the product and O(r^2) per unit, where holding W = P Y and G W [n, q] (as this
+  /// form did before) cost O(n q p) in updates plus a pass over both per step.
+  /// The exchange holds RA = Y^T P Y_A and QA = Y^T P G P Y_A [q, 3|A|] for the chosen columns A
+  /// (formed once, at its first pass), which follow P the same way: RA += T1 S T1_A^T,
+  /// QA += U Omega U_A^T. Per pass: removing unit i gives P_i = P + z_i z_i^T with
+  /// z_i = P Y_{c_i} L_i^{-T} / sqrt(delta), L_i L_i^T = I - B_i / delta, hence the dense form's
+  /// V_i = Y^T z_i = RA_i L_i^{-T} / sqrt(delta), H_i = Y^T P G z_i = QA_i L_i^{-T} / sqrt(delta),
+  /// N_i = z_i^T G z_i and Full_cc = B_u, Gram = C_u: swap_objective applies. A swap applied is the
+  /// removal then the conditioning on the new unit, one update of rank 2p; the new unit's columns
+  /// of RA and QA come from the same product. So a pass costs O(q |A|) for V_i and H_i plus the
+  /// pairs, not the O(n^2 q + n q |A|) of re-forming P Y, G P Y, Y^T Z and (G P Y)^T Z as the form
+  /// before did: the same layouts and objectives to the printed digit, 5.15 s -> 3.55 s at 35,709
+  /// markers x 67 frames (K = 40, 5 swaps) and 52.4 s -> 24.6 s at 100,000 x 120 (K = 60, 14
+  /// swaps), synthesize_dense(M, N, 3), one selection, on the 2-core workplace machine.
   struct FrameResidual {
     const ConditionalVarianceSelector& sel;
-    Eigen::MatrixXd w, gw;  // P Y, G P Y: [n, q]
-    Eigen::MatrixXd v, h;   // the pass's V = Y^T Z, H = GW^T Z: [q, 3|A|]
-    std::vector<Small> full_cc, gram;
+    Eigen::MatrixXd p;           // P [n, n]
+    std::vector<double> bb, cb;  // per unit u: B_u, C_u (p_u x p_u, column-major) at off[u]
+    std::vector<Index> off;
+    // The exchange: RA, QA over the chosen columns acols (in chosen order); the pass's Z, G Z,
+    // each chosen position's L_i^{-T} / sqrt(delta); the removal's V_i, H_i, N_i.
+    Eigen::MatrixXd ra, qa;
+    std::vector<Index> acols;
+    bool exchange = false;
+    Eigen::MatrixXd z, gz;
+    std::vector<Small> linv;
     double trace_full = 0, trace_rest = 0;
     Index at = 0, pi = 0;
+    Eigen::MatrixXd v, h;
     Small ni;
-    Eigen::MatrixXd gz;  // G Z [n, 3|A|]
-    Eigen::MatrixXd z;
 
-    explicit FrameResidual(const ConditionalVarianceSelector& s) : sel(s), w(s.y_), gw(s.g_ * s.y_) {}
-
-    /// R_cc (from W) and R_{:,c}^T R_{:,c} (from GW) of the columns c.
-    template <typename Out>
-    void blocks(const Index* c, Index n, Out& rcc, Out& ctc) const {
-      for (Index a = 0; a < n; ++a)
-        for (Index b = a; b < n; ++b) {
-          rcc(a, b) = rcc(b, a) = sel.y_.col(c[a]).dot(w.col(c[b]));
-          ctc(a, b) = ctc(b, a) = w.col(c[a]).dot(gw.col(c[b]));
+    explicit FrameResidual(const ConditionalVarianceSelector& s)
+        : sel(s), p(Eigen::MatrixXd::Identity(s.y_.rows(), s.y_.rows())) {
+      const Eigen::MatrixXd& y = sel.y_;
+      off.reserve(sel.units_.size() + 1);
+      Index size = 0;
+      for (const auto& u : sel.units_) {
+        off.push_back(size);
+        size += 9 * Index(u.size() * u.size());
+      }
+      off.push_back(size);
+      bb.assign(std::size_t(size), 0.0);
+      cb.assign(std::size_t(size), 0.0);
+      // P = I: B_u = Y_c^T Y_c, C_u = Y_c^T G Y_c, from G Y in chunks of markers (a pair's
+      // partner may lie in another chunk: its G Y column is then formed on its own).
+      const Index m = sel.data_.marker_count(), chunk = 1024;
+      std::vector<Index> unit_of(std::size_t(m), -1);
+      for (std::size_t u = 0; u < sel.units_.size(); ++u) unit_of[std::size_t(sel.units_[u][0])] = Index(u);
+      Eigen::MatrixXd gy;
+      for (Index first = 0; first < m; first += chunk) {
+        const Index count = std::min(chunk, m - first);
+        gy.noalias() = sel.g_ * y.middleCols(3 * first, 3 * count);
+        for (Index j = first; j < first + count; ++j) {
+          const Index u = unit_of[std::size_t(j)];
+          if (u < 0) continue;
+          const std::vector<Index> c = sel.unit_columns({u});
+          const Index pu = Index(c.size());
+          Eigen::MatrixXd gyc(y.rows(), pu);
+          for (Index a = 0; a < pu; ++a) {
+            const Index col = c[std::size_t(a)] - 3 * first;
+            gyc.col(a) = col < 3 * count ? Eigen::VectorXd(gy.col(col)) : Eigen::VectorXd(sel.g_ * y.col(c[std::size_t(a)]));
+          }
+          auto b = block(bb, u);
+          auto cc = block(cb, u);
+          for (Index a = 0; a < pu; ++a)
+            for (Index e = a; e < pu; ++e) {
+              b(a, e) = b(e, a) = y.col(c[std::size_t(a)]).dot(y.col(c[std::size_t(e)]));
+              cc(a, e) = cc(e, a) = y.col(c[std::size_t(a)]).dot(gyc.col(e));
+            }
         }
+      }
     }
+
+    Eigen::Map<Eigen::MatrixXd> block(std::vector<double>& store, Index u) {
+      const Index pu = 3 * Index(sel.units_[std::size_t(u)].size());
+      return Eigen::Map<Eigen::MatrixXd>(store.data() + off[std::size_t(u)], pu, pu);
+    }
+    Eigen::Map<const Eigen::MatrixXd> block(const std::vector<double>& store, Index u) const {
+      const Index pu = 3 * Index(sel.units_[std::size_t(u)].size());
+      return Eigen::Map<const Eigen::MatrixXd>(store.data() + off[std::size_t(u)], pu, pu);
+    }
+
+    /// P <- P + E diag(s) E^T, every block (and in the exchange RA, QA) with it; returns
+    /// Y^T X for the columns X = extra(P after the update), formed in the same product.
+    template <typename Extra>
+    Eigen::MatrixXd update(const Eigen::MatrixXd& e, const Eigen::VectorXd& s, Extra extra) {
+      const Eigen::MatrixXd& y = sel.y_;
+      const Index r = e.cols();
+      const Eigen::MatrixXd ge = sel.g_ * e;
+      Eigen::MatrixXd omega = Eigen::MatrixXd::Zero(2 * r, 2 * r);
+      omega.topLeftCorner(r, r) = s.asDiagonal() * (e.transpose() * ge) * s.asDiagonal();
+      omega.topRightCorner(r, r) = s.asDiagonal();
+      omega.bottomLeftCorner(r, r) = s.asDiagonal();
+      Eigen::MatrixXd lhs(y.rows(), 2 * r);
+      lhs << e, p * ge;
+      p.noalias() += e * s.asDiagonal() * e.transpose();
+      const Eigen::MatrixXd x = extra();
+      Eigen::MatrixXd all(y.rows(), 2 * r + x.cols());
+      all << lhs, x;
+      const Eigen::MatrixXd t = y.transpose() * all;  // [T1 T2 Y^T X], [q, 2r + cols(X)]
+      const auto u_all = t.leftCols(2 * r);
+      using Rows3 = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 48>;
+      for (std::size_t u = 0; u < sel.units_.size(); ++u) {
+        const auto& markers = sel.units_[u];
+        if (markers.size() == 1) {  // the common case: 3 x 3 blocks
+          const Rows3 uc = u_all.middleRows(3 * markers[0], 3);
+          const Rows3 t1 = uc.leftCols(r);
+          const Rows3 ts = t1 * s.asDiagonal(), uo = uc.lazyProduct(omega);  // lazy: no GEMM set-up per unit
+          Eigen::Map<Eigen::Matrix3d> b(bb.data() + off[u]), c(cb.data() + off[u]);
+          b.noalias() += ts.lazyProduct(t1.transpose());
+          c.noalias() += uo.lazyProduct(uc.transpose());
+          continue;
+        }
+        const std::vector<Index> cols = sel.unit_columns({Index(u)});
+        const Eigen::MatrixXd uc = u_all(cols, Eigen::all);
+        block(bb, Index(u)).noalias() += uc.leftCols(r) * s.asDiagonal() * uc.leftCols(r).transpose();
+        block(cb, Index(u)).noalias() += uc * omega * uc.transpose();
+      }
+      if (exchange) {
+        const Eigen::MatrixXd ua = u_all(acols, Eigen::all);  // [|A|, 2r]
+        ra.noalias() += u_all.leftCols(r) * (s.asDiagonal() * ua.leftCols(r).transpose());
+        qa.noalias() += u_all * (omega * ua.transpose());
+      }
+      return t.rightCols(x.cols());
+    }
+
     void condition(Index u) {
       const std::vector<Index> c = sel.unit_columns({u});
-      const Index p = Index(c.size());
-      Eigen::MatrixXd m(p, p), unused(p, p);
-      blocks(c.data(), p, m, unused);
+      Eigen::MatrixXd m = block(bb, u);
       m.diagonal().array() += sel.delta_;
       const Eigen::LLT<Eigen::MatrixXd> llt(m);
-      const Eigen::MatrixXd a = llt.matrixL().solve(Eigen::MatrixXd(w(Eigen::all, c)).transpose()).transpose();  // [n, p]
-      const Eigen::MatrixXd ay = a.transpose() * sel.y_;  // [p, q]
-      const Eigen::MatrixXd ga = sel.g_ * a;
-      w.noalias() -= a * ay;
-      gw.noalias() -= ga * ay;
+      const Eigen::MatrixXd a = llt.matrixL().solve((p * sel.y_(Eigen::all, c)).transpose()).transpose();  // [n, p]
+      update(a, -Eigen::VectorXd::Ones(a.cols()), [&] { return Eigen::MatrixXd(sel.y_.rows(), 0); });
     }
     double gain(Index u) const {
-      const std::vector<Index> c = sel.unit_columns({u});
-      const Index p = Index(c.size());
-      Small rcc(p, p), ctc(p, p);
-      blocks(c.data(), p, rcc, ctc);
+      Small rcc = block(bb, u);
       rcc.diagonal().array() += sel.delta_;
-      return Eigen::LLT<Small>(rcc).solve(ctc).trace();
+      return Eigen::LLT<Small>(rcc).solve(Small(block(cb, u))).trace();
     }
+    /// Per marker: its gain as a one-marker unit (0 for the markers of pairs and forbidden ones,
+    /// which run() never reads).
     Eigen::VectorXd single_gains() const {
-      const Index m = sel.data_.marker_count();
-      Eigen::VectorXd g(m);
-      for (Index j = 0; j < m; ++j) {
-        const Index c[3] = {3 * j, 3 * j + 1, 3 * j + 2};
-        Eigen::Matrix3d rcc, ctc;
-        blocks(c, 3, rcc, ctc);
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(sel.data_.marker_count());
+      for (std::size_t u = 0; u < sel.units_.size(); ++u) {
+        if (sel.units_[u].size() != 1) continue;
+        Eigen::Matrix3d rcc = Eigen::Map<const Eigen::Matrix3d>(bb.data() + off[u]);
         rcc.diagonal().array() += sel.delta_;
-        g(j) = trace_of_solve(rcc, ctc);
+        g(sel.units_[u][0]) = trace_of_solve(rcc, Eigen::Map<const Eigen::Matrix3d>(cb.data() + off[u]));
       }
       return g;
     }
@@ -578,49 +681,43 @@ class ConditionalVarianceSelector {
     }
     double objective(const std::vector<Index>& markers) const { return sel.objective(markers); }
 
-    void begin_pass(const std::vector<Index>& chosen, const std::vector<Index>& candidates) {
+    void begin_pass(const std::vector<Index>& chosen, const std::vector<Index>&) {
       const Eigen::MatrixXd& y = sel.y_;
       const double delta = sel.delta_;
-      const Index n = y.rows();
-      const std::vector<Index> cols = sel.unit_columns(chosen);
-      const Eigen::MatrixXd ya = y(Eigen::all, cols);
-      Eigen::MatrixXd qm = Eigen::MatrixXd::Identity(n, n) * delta;
-      qm.selfadjointView<Eigen::Lower>().rankUpdate(ya);
-      const Eigen::MatrixXd p =
-          delta * Eigen::MatrixXd(qm.selfadjointView<Eigen::Lower>()).llt().solve(Eigen::MatrixXd::Identity(n, n));
-      w.noalias() = p * y;
-      gw.noalias() = sel.g_ * w;
-      trace_full = y.cwiseProduct(w).sum();
-      z.resize(n, Index(cols.size()));
+      if (!exchange) {  // RA, QA once: Y^T [P Y_A, P G P Y_A]
+        acols = sel.unit_columns(chosen);
+        const Eigen::MatrixXd pya = p * y(Eigen::all, acols);
+        Eigen::MatrixXd x(y.rows(), 2 * pya.cols());
+        x << pya, p * (sel.g_ * pya);
+        const Eigen::MatrixXd t = y.transpose() * x;
+        ra = t.leftCols(pya.cols());
+        qa = t.rightCols(pya.cols());
+        exchange = true;
+      }
+      trace_full = p.cwiseProduct(sel.g_).sum();  // tr(Y^T P Y) = tr(P G)
+      z.resize(y.rows(), Index(acols.size()));
+      linv.assign(chosen.size(), Small());
       for (Index at_ = 0, pos = 0; pos < Index(chosen.size()); ++pos) {
-        const Index pi_ = 3 * Index(sel.units_[std::size_t(chosen[std::size_t(pos)])].size());
-        Eigen::MatrixXd mi = Eigen::MatrixXd::Identity(pi_, pi_);
-        const std::vector<Index> ci(cols.begin() + at_, cols.begin() + at_ + pi_);
-        mi.noalias() -= Eigen::MatrixXd(y(Eigen::all, ci)).transpose() * Eigen::MatrixXd(w(Eigen::all, ci)) / delta;
+        const Index u = chosen[std::size_t(pos)];
+        const Index pi_ = 3 * Index(sel.units_[std::size_t(u)].size());
+        Small mi = -block(bb, u) / delta;
+        mi.diagonal().array() += 1.0;
         mi = (mi + mi.transpose()).eval() * 0.5;
-        const Eigen::LLT<Eigen::MatrixXd> li(mi);
-        z.middleCols(at_, pi_) =
-            li.matrixL().solve(Eigen::MatrixXd(w(Eigen::all, ci)).transpose()).transpose() / std::sqrt(delta);
+        const Eigen::LLT<Small> li(mi);
+        Small& l = linv[std::size_t(pos)];
+        l = li.matrixU().solve(Small(Small::Identity(pi_, pi_))) / std::sqrt(delta);  // L^{-T} / sqrt(delta)
+        const std::vector<Index> ci(acols.begin() + at_, acols.begin() + at_ + pi_);
+        z.middleCols(at_, pi_) = (p * y(Eigen::all, ci)) * l;
         at_ += pi_;
       }
-      v.noalias() = y.transpose() * z;
-      h.noalias() = gw.transpose() * z;
       gz.noalias() = sel.g_ * z;
-      full_cc.assign(sel.units_.size(), Small());
-      gram.assign(sel.units_.size(), Small());
-      for (Index u : candidates) {
-        const std::vector<Index> c = sel.unit_columns({u});
-        const Index pu = Index(c.size());
-        Small& fc = full_cc[std::size_t(u)];
-        Small& g = gram[std::size_t(u)];
-        fc.resize(pu, pu);
-        g.resize(pu, pu);
-        blocks(c.data(), pu, fc, g);
-      }
     }
-    void begin_removal(Index at_, Index pi_) {
+    void begin_removal(Index pos, Index at_, Index pi_) {
       at = at_;
       pi = pi_;
+      const Small& l = linv[std::size_t(pos)];
+      v.noalias() = ra.middleCols(at, pi) * l;
+      h.noalias() = qa.middleCols(at, pi) * l;
       ni = z.middleCols(at, pi).transpose() * gz.middleCols(at, pi);
       ni = (ni + ni.transpose()).eval() * 0.5;
       trace_rest = trace_full + ni.trace();
@@ -631,11 +728,11 @@ class ConditionalVarianceSelector {
       if (pu == 3 && pi == 3) {  // a marker for a marker, the common case: fixed-size 3 x 3 blocks
         using M3 = Eigen::Matrix3d;
         const Index col = 3 * units[0];
-        const M3 vc = v.block<3, 3>(col, at), hc = h.block<3, 3>(col, at);
-        M3 rcc = Eigen::Map<const M3>(full_cc[std::size_t(uj)].data());
+        const M3 vc = v.middleRows<3>(col), hc = h.middleRows<3>(col);
+        M3 rcc = Eigen::Map<const M3>(bb.data() + off[std::size_t(uj)]);
         rcc.noalias() += vc * vc.transpose();
         rcc.diagonal().array() += sel.delta_;
-        M3 q = Eigen::Map<const M3>(gram[std::size_t(uj)].data());
+        M3 q = Eigen::Map<const M3>(cb.data() + off[std::size_t(uj)]);
         const M3 hv = hc * vc.transpose();
         q += hv + hv.transpose();
         q.noalias() += vc * Eigen::Map<const M3>(ni.data()) * vc.transpose();
@@ -644,10 +741,51 @@ class ConditionalVarianceSelector {
       Small vc(pu, pi), hc(pu, pi);
       for (Index r = 0; r < pu; ++r) {
         const Index col = 3 * units[std::size_t(r / 3)] + r % 3;
-        vc.row(r) = v.block(col, at, 1, pi);
-        hc.row(r) = h.block(col, at, 1, pi);
+        vc.row(r) = v.row(col);
+        hc.row(r) = h.row(col);
       }
-      return swap_objective(trace_rest, sel.delta_, full_cc[std::size_t(uj)], gram[std::size_t(uj)], vc, hc, ni);
+      return swap_objective(trace_rest, sel.delta_, Small(block(bb, uj)), Small(block(cb, uj)), vc, hc, ni);
+    }
+    /// The swap chosen by the pass (chosen position pos, columns [at, at + pi) of A, by unit uj):
+    /// the removal (E = z_i, +) then the conditioning on uj (E = a, -) as one update, whose product
+    /// also gives uj's columns of RA and QA.
+    void apply_swap(Index, Index at_, Index pi_, Index uj) {
+      const Eigen::MatrixXd& y = sel.y_;
+      const std::vector<Index> cj = sel.unit_columns({uj});
+      const Index pj = Index(cj.size());
+      const Eigen::MatrixXd zi = z.middleCols(at_, pi_);
+      const Eigen::MatrixXd yj = y(Eigen::all, cj);
+      const Eigen::MatrixXd pyj = p * yj + zi * (zi.transpose() * yj);  // P_i Y_cj
+      Eigen::MatrixXd m = yj.transpose() * pyj;                         // Y_cj^T P_i Y_cj
+      m = (m + m.transpose()).eval() * 0.5;
+      m.diagonal().array() += sel.delta_;
+      const Eigen::LLT<Eigen::MatrixXd> lj(m);
+      const Eigen::MatrixXd a = lj.matrixL().solve(pyj.transpose()).transpose();
+      Eigen::MatrixXd e(y.rows(), pi_ + pj);
+      e << zi, a;
+      Eigen::VectorXd s(pi_ + pj);
+      s << Eigen::VectorXd::Ones(pi_), -Eigen::VectorXd::Ones(pj);
+      const Eigen::MatrixXd fresh = update(e, s, [&] {
+        const Eigen::MatrixXd py = p * yj;
+        Eigen::MatrixXd x(y.rows(), 2 * pj);
+        x << py, p * (sel.g_ * py);
+        return x;
+      });
+      // uj's columns replace the removed unit's in A, RA and QA.
+      const Index rest = Index(acols.size()) - at_ - pi_;
+      const auto splice = [&](Eigen::MatrixXd& mat, const Eigen::MatrixXd& cols) {
+        if (pj == pi_) {
+          mat.middleCols(at_, pj) = cols;
+          return;
+        }
+        Eigen::MatrixXd next(mat.rows(), mat.cols() - pi_ + pj);
+        next << mat.leftCols(at_), cols, mat.rightCols(rest);
+        mat.swap(next);
+      };
+      splice(ra, fresh.leftCols(pj));
+      splice(qa, fresh.rightCols(pj));
+      acols.erase(acols.begin() + at_, acols.begin() + at_ + pi_);
+      acols.insert(acols.begin() + at_, cj.begin(), cj.end());
     }
   };
 
