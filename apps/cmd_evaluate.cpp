@@ -150,7 +150,8 @@ int run(const EvalArgs& a) {
     log("the smallest optimized layout whose nested RMSE is at most %.3f mm (at most %lld markers)", a.max_rmse,
         static_cast<long long>(a.max_count));
     const auto method = optimark::make_method("optimized", settings);
-    const optimark::MethodComparison cmp(d, true);
+    optimark::MethodComparison cmp(d, true);
+    cmp.threads = threads;
     const optimark::TargetedLayout t = optimark::smallest_layout(cmp, *method, a.max_rmse, a.max_count, constraints);
     MethodRow row = t.row;
     row.requested = 0;

@@ -85,6 +85,7 @@ optimark::LayoutResult chosen_layout(const LayoutArgs& a, const Input& in, int t
     log("%s: the smallest layout whose nested RMSE is at most %.3f mm (at most %lld markers)", a.method.c_str(),
         a.max_rmse, static_cast<long long>(a.max_count));
     optimark::MethodComparison cmp(d, true);
+    cmp.threads = threads;
     const optimark::TargetedLayout t = optimark::smallest_layout(cmp, *method, a.max_rmse, a.max_count, constraints);
     char buf[160];
     std::snprintf(buf, sizeof buf, "%s %lld markers, nested RMSE %.3f mm (target %.3f mm)",

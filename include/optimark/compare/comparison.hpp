@@ -17,11 +17,13 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "../errors.hpp"
+#include "../parallel.hpp"
 #include "../types.hpp"
 #include "../select/constraints.hpp"
 #include "../eval/fold_error.hpp"
@@ -142,44 +144,48 @@ class MethodComparison {
   bool nested() const { return nested_; }
   const std::vector<EvaluationData>& training() const { return train_; }
 
-  /// Called with a line of progress before each piece of work (e.g. the CLI's stderr). default = none.
+  /// Called with a line of progress before each piece of work (e.g. the CLI's stderr), one call
+  /// at a time; with threads > 1 the pieces run (and report) in whichever order the threads take
+  /// them. default = none.
   std::function<void(const std::string&)> progress;
+  /// Threads for the pieces of work that are independent (parallel.hpp): the choices on all kept
+  /// frames and on each fold's training frames, the rows of each K, the draws of run_draws. Any
+  /// count gives the same rows, bit for bit. default = 1.
+  int threads = 1;
 
   /// One row per K of `counts`, in order (see the top). Refuses constraints the method cannot
   /// honour (check_constraints).
   std::vector<MethodRow> run(const LayoutMethod& method, const std::vector<Index>& counts,
                              const SelectionConstraints& constraints = {}) const {
     check_constraints(method, constraints);
-    say(method.name() + ": choosing on all kept frames");
-    const std::vector<ClusteredLayout> plain = choose(method, data_, counts, constraints);
-    std::vector<MethodRow> rows;
-    for (std::size_t i = 0; i < counts.size(); ++i) {
-      MethodRow r;
+    // chosen[0]: on all kept frames; chosen[1 + b]: without block b (nested). Each [K].
+    const Index blocks = nested_ ? data_.protocol.folds : 0;
+    std::vector<std::vector<ClusteredLayout>> chosen(std::size_t(1 + blocks));
+    parallel_for(1 + blocks, threads, [&](Index t) {
+      say(method.name() + (t == 0 ? ": choosing on all kept frames"
+                                  : ": choosing without block " + std::to_string(t) + " of " + std::to_string(blocks)));
+      chosen[std::size_t(t)] = choose(method, t == 0 ? data_ : train_[std::size_t(t - 1)], counts, constraints);
+    });
+    std::vector<MethodRow> rows(counts.size());
+    parallel_for(Index(counts.size()), threads, [&](Index k) {
+      const std::size_t i = std::size_t(k);
+      MethodRow& r = rows[i];
       r.method = method.name();
       r.requested = counts[i];
       r.honours_constraints = method.honours_constraints();
-      r.layout = plain[i];
+      r.layout = chosen[0][i];
       r.linear = evaluate_linear(data_, r.layout.selected);
       r.influence = evaluate_weights(data_, r.layout.selected,
                                      evaluation_influence(data_, r.layout.selected, r.layout.owner, influence_));
-      rows.push_back(std::move(r));
-    }
-    if (!nested_) return rows;
-    std::vector<std::vector<ClusteredLayout>> folds;  // [block][K]
-    for (Index b = 0; b < data_.protocol.folds; ++b) {
-      say(method.name() + ": choosing without block " + std::to_string(b + 1) + " of " +
-          std::to_string(data_.protocol.folds));
-      folds.push_back(choose(method, train_[std::size_t(b)], counts, constraints));
-    }
-    for (std::size_t i = 0; i < counts.size(); ++i) {
+      if (!nested_) return;
       const NestedEvaluation lin =
-          nested_linear(data_, [&](Index b) { return folds[std::size_t(b)][i].selected; }, grams_.get());
-      rows[i].nested_rmse = lin.rmse;
-      rows[i].nested_layouts = lin.layouts;
-      rows[i].nested_block_rmse = lin.block_rmse;
-      rows[i].nested_rmse_influence =
-          nested_influence(data_, [&](Index b) { return folds[std::size_t(b)][i]; }, influence_).rmse;
-    }
+          nested_linear(data_, [&](Index b) { return chosen[std::size_t(1 + b)][i].selected; }, grams_.get());
+      r.nested_rmse = lin.rmse;
+      r.nested_layouts = lin.layouts;
+      r.nested_block_rmse = lin.block_rmse;
+      r.nested_rmse_influence =
+          nested_influence(data_, [&](Index b) { return chosen[std::size_t(1 + b)][i]; }, influence_).rmse;
+    });
     return rows;
   }
 
@@ -187,11 +193,12 @@ class MethodComparison {
   std::vector<MethodRow> run_draws(const std::vector<std::unique_ptr<LayoutMethod>>& draws,
                                    const std::vector<Index>& counts, const SelectionConstraints& constraints = {}) const {
     if (draws.empty()) throw invalid_input("evaluate.draws", "averaging needs at least one draw");
+    std::vector<std::vector<MethodRow>> per_draw(draws.size());  // each draw's run() runs serially inside
+    parallel_for(Index(draws.size()), threads,
+                 [&](Index d) { per_draw[std::size_t(d)] = run(*draws[std::size_t(d)], counts, constraints); });
     std::vector<std::vector<MethodRow>> per_k(counts.size());
-    for (const auto& m : draws) {
-      const std::vector<MethodRow> rows = run(*m, counts, constraints);
+    for (const auto& rows : per_draw)
       for (std::size_t i = 0; i < counts.size(); ++i) per_k[i].push_back(rows[i]);
-    }
     std::vector<MethodRow> out;
     for (const auto& rows : per_k) out.push_back(mean_of_draws(rows));
     return out;
@@ -208,7 +215,9 @@ class MethodComparison {
     return out;
   }
   void say(const std::string& s) const {
-    if (progress) progress(s);
+    if (!progress) return;
+    const std::lock_guard<std::mutex> lock(say_);
+    progress(s);
   }
 
   const EvaluationData& data_;
@@ -216,6 +225,7 @@ class MethodComparison {
   std::unique_ptr<FoldErrors> grams_;  // nested only
   std::vector<EvaluationData> train_;
   InfluenceParameters influence_;  // the evaluation's default radius
+  mutable std::mutex say_;         // one progress line at a time
 };
 
 /// The best method at one K on the nested linear error.

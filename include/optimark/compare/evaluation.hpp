@@ -54,7 +54,8 @@ struct EvaluationRequest {
     c.one_per_region = false;
     return c;
   }();
-  /// The covariance kernel's team (any count gives the same numbers).
+  /// Threads: the covariance kernel's team, the comparison's independent pieces of work
+  /// (MethodComparison::threads) and optimized's inner folds (any count gives the same numbers).
   int threads = 1;
 };
 
@@ -130,6 +131,7 @@ inline void run_evaluation(EvaluationRun& run, const EvaluationData& d, const Ev
   check_request(d, q, run);
   MethodComparison cmp(d, q.nested);
   cmp.progress = progress;
+  cmp.threads = q.threads;
   std::string counts;
   for (Index k : q.counts) counts += (counts.empty() ? "" : ",") + std::to_string(k);
   for (const auto& name : q.methods) {

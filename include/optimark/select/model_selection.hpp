@@ -18,8 +18,10 @@
 //
 // Cost: for every K, F inner choices per candidate, and one on all of T for the candidate
 // taken (and for those passed over by the region rule); choose_all() runs each candidate's
-// inner chooser for every K of a request before building the next,
-// so the memory held is one candidate's on one inner training set at a time.
+// inner chooser for every K of a request before building the next, so the memory held is one
+// candidate's on one inner training set at a time per thread. With `threads` > 1 the inner
+// blocks run on several threads (parallel.hpp; each block's errors are summed in block order
+// afterwards, so the layouts and numbers are the same for any count).
 #pragma once
 
 #include <algorithm>
@@ -31,6 +33,7 @@
 #include <vector>
 
 #include "../errors.hpp"
+#include "../parallel.hpp"
 #include "../types.hpp"
 #include "../eval/fold_error.hpp"
 #include "../eval/gram_cv.hpp"
@@ -45,9 +48,10 @@ class InnerCvSelection : public PreparedMethod {
  public:
   /// `inner_folds`: the contiguous blocks the training frames are cut into for the inner
   /// cross-validation (>= 3). default = 5.
+  /// `threads`: for the inner blocks (see the top). default = 1.
   explicit InnerCvSelection(std::vector<std::shared_ptr<const LayoutMethod>> candidates,
-                            std::string name = "optimized", Index inner_folds = 5)
-      : candidates_(std::move(candidates)), name_(std::move(name)), inner_folds_(inner_folds) {
+                            std::string name = "optimized", Index inner_folds = 5, int threads = 1)
+      : candidates_(std::move(candidates)), name_(std::move(name)), inner_folds_(inner_folds), threads_(threads) {
     if (inner_folds_ < 3)
       throw invalid_input("select.inner_folds", "inner cross-validation needs at least 3 blocks, got " +
                                                     std::to_string(inner_folds_));
@@ -75,7 +79,7 @@ class InnerCvSelection : public PreparedMethod {
     for (const auto& c : candidates_)
       if (!constraints.restricts() || c->honours_constraints()) eligible.push_back(c.get());
     if (eligible.empty()) check_constraints(*this, constraints);  // no candidate honours them
-    return std::make_unique<Chooser>(training, constraints, std::move(eligible), inner_folds_);
+    return std::make_unique<Chooser>(training, constraints, std::move(eligible), inner_folds_, threads_);
   }
 
  private:
@@ -84,8 +88,9 @@ class InnerCvSelection : public PreparedMethod {
     SelectionConstraints constraints;
     std::vector<const LayoutMethod*> eligible;
     Index inner_folds;
-    Chooser(const EvaluationData& d, SelectionConstraints c, std::vector<const LayoutMethod*> e, Index f)
-        : data(d), constraints(std::move(c)), eligible(std::move(e)), inner_folds(f) {}
+    int threads;
+    Chooser(const EvaluationData& d, SelectionConstraints c, std::vector<const LayoutMethod*> e, Index f, int t)
+        : data(d), constraints(std::move(c)), eligible(std::move(e)), inner_folds(f), threads(t) {}
 
     ClusteredLayout choose(Index k) override { return choose_all({k}).front(); }
 
@@ -110,18 +115,25 @@ class InnerCvSelection : public PreparedMethod {
       for (Index b = 0; b <= inner_folds; ++b) cut.fold_begin.push_back(b * data.frame_count() / inner_folds);
       const FoldErrors grams(cut);
       const double samples = double(grams.total_count() * data.marker_count());
-      // sse[c][i]: candidate c's inner nested squared error at counts[i].
-      std::vector<std::vector<double>> sse(eligible.size(), std::vector<double>(counts.size(), 0.0));
-      for (Index b = 0; b < inner_folds; ++b) {
+      // block_sse[b][c][i]: candidate c's squared error on inner block b at counts[i]; summed in
+      // block order into sse[c][i], its inner nested squared error.
+      std::vector<std::vector<std::vector<double>>> block_sse(static_cast<std::size_t>(inner_folds));
+      parallel_for(inner_folds, threads, [&](Index b) {
         const EvaluationData inner = training_data(cut, b);
+        auto& mine = block_sse[std::size_t(b)];
+        mine.assign(eligible.size(), std::vector<double>(counts.size(), 0.0));
         for (std::size_t c = 0; c < eligible.size(); ++c) {
           const std::vector<ClusteredLayout> layouts = eligible[c]->prepare(inner, constraints)->choose_all(counts);
           for (std::size_t i = 0; i < counts.size(); ++i) {
             check_layout(*eligible[c], inner, counts[i], layouts[i]);
-            sse[c][i] += grams.sse(layouts[i].selected, std::size_t(b));
+            mine[c][i] = grams.sse(layouts[i].selected, std::size_t(b));
           }
         }
-      }
+      });
+      std::vector<std::vector<double>> sse(eligible.size(), std::vector<double>(counts.size(), 0.0));
+      for (const auto& mine : block_sse)
+        for (std::size_t c = 0; c < eligible.size(); ++c)
+          for (std::size_t i = 0; i < counts.size(); ++i) sse[c][i] += mine[c][i];
       // Per K the best-ranked candidate whose layout meets the region rule (one_per_region: a marker in every region when K allows; the
       // candidates that honour constraints meet it themselves).
       // Chosen on all the training frames only for the candidates looked at (without the region
@@ -169,6 +181,7 @@ class InnerCvSelection : public PreparedMethod {
   std::vector<std::shared_ptr<const LayoutMethod>> candidates_;
   std::string name_;
   Index inner_folds_;
+  int threads_;
 };
 
 }  // namespace optimark

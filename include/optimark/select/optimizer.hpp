@@ -687,11 +687,8 @@ class ConditionalVarianceSelector {
       if (!exchange) {  // RA, QA once: Y^T [P Y_A, P G P Y_A]
         acols = sel.unit_columns(chosen);
         const Eigen::MatrixXd pya = p * y(Eigen::all, acols);
-        Eigen::MatrixXd x(y.rows(), 2 * pya.cols());
-        x << pya, p * (sel.g_ * pya);
-        const Eigen::MatrixXd t = y.transpose() * x;
-        ra = t.leftCols(pya.cols());
-        qa = t.rightCols(pya.cols());
+        ra.noalias() = y.transpose() * pya;  // two products, not one of twice the width: no [q, 6|A|] temporary
+        qa.noalias() = y.transpose() * (p * (sel.g_ * pya));
         exchange = true;
       }
       trace_full = p.cwiseProduct(sel.g_).sum();  // tr(Y^T P Y) = tr(P G)

@@ -23,7 +23,8 @@ namespace optimark {
 /// What the registry's methods are built with.
 struct MethodSettings {
   /// seed: the capture the evaluation data comes from (must outlive the method), its region
-  /// map, the layout parameters (stride and target count are set per call) and threads.
+  /// map, the layout parameters (stride and target count are set per call); threads: the
+  /// seed's covariance team and optimized's inner blocks (any count gives the same layouts).
   const Capture* capture = nullptr;
   RegionMap regions;
   LayoutParameters seed;
@@ -72,7 +73,7 @@ std::unique_ptr<LayoutMethod> make_method(const std::string& name, const Setting
   if (name == "qr") return std::make_unique<QrMethod>();
   if (name == "greedy") return std::make_unique<GreedyMethod>(s.greedy);
   if (name == "variance") return std::make_unique<VarianceMethod>(s.variance);
-  if (name == "optimized") return std::make_unique<InnerCvSelection>(default_candidates(s));
+  if (name == "optimized") return std::make_unique<InnerCvSelection>(default_candidates(s), "optimized", 5, s.threads);
   std::string known;
   for (const auto& n : method_names()) known += (known.empty() ? "" : ", ") + n;
   throw invalid_input("select.unknown_method", "unknown method '" + name + "' (known: " + known + ")");
