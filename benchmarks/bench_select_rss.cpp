@@ -2,10 +2,11 @@
 // memory (no CSV): one region of all markers, stride 1, the evaluation protocol's data in its
 // automatic form (frame space above 2048 markers with fewer frames than coordinates).
 //
-//   /usr/bin/time -v ./bench_select_rss 35709 67 40 optimized    # markers frames K method [seed [passes]]
+//   /usr/bin/time -v ./bench_select_rss 35709 67 40 optimized    # markers frames K method [seed [passes [threads]]]
 //
 // `passes`: the conditional-variance optimiser's exchange passes (variance, optimized; default
-// 20): 0 times its greedy alone, so the difference is the exchange's.
+// 20): 0 times its greedy alone, so the difference is the exchange's (-1: the default).
+// `threads`: MethodSettings::threads (optimized's inner blocks; default 1, as the library's).
 //
 // Prints the input size, the form, the preparation and selection times; compare "Maximum
 // resident set size" from time -v with the input bytes printed here (the dense form's [3M, 3M]
@@ -26,6 +27,7 @@ int main(int argc, char** argv) {
   const std::string method = argc > 4 ? argv[4] : "optimized";
   const std::uint64_t seed = argc > 5 ? std::strtoull(argv[5], nullptr, 10) : 3;
   const long passes = argc > 6 ? std::atol(argv[6]) : -1;
+  const int threads = argc > 7 ? std::atoi(argv[7]) : 1;
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   const optimark::Capture capture = optimark::synthesize_dense(markers, frames, seed);
@@ -38,11 +40,12 @@ int main(int argc, char** argv) {
   settings.capture = &capture;
   settings.regions = regions;
   if (passes >= 0) settings.variance.max_exchange_passes = passes;
+  settings.threads = threads;
   const optimark::ClusteredLayout l = optimark::make_method(method, settings)->choose(d, k, {});
   const auto t2 = clock::now();
-  std::printf("markers %ld frames %ld: input %.3f GB, %s form, prepare %.2f s, %s K = %ld: %.2f s, %zu markers\n",
+  std::printf("markers %ld frames %ld: input %.3f GB, %s form, prepare %.2f s, %s K = %ld (%d thread%s): %.2f s, %zu markers\n",
               long(markers), long(frames), double(capture.positions.size()) * sizeof(double) / 1e9,
               d.frame_space ? "frame-space" : "dense", std::chrono::duration<double>(t1 - t0).count(), method.c_str(),
-              long(k), std::chrono::duration<double>(t2 - t1).count(), l.selected.size());
+              long(k), threads, threads == 1 ? "" : "s", std::chrono::duration<double>(t2 - t1).count(), l.selected.size());
   return l.selected.size() == std::size_t(k) ? 0 : 1;
 }

@@ -175,8 +175,8 @@ void BM_WideSvdQr(benchmark::State& state) {
   const optimark::EvaluationData d = prepared(state.range(0), state.range(1));
   for (auto _ : state) benchmark::DoNotOptimize(optimark::wide_right_singular_vectors(d.displacement).data());
 }
-BENCHMARK(BM_WideSvdReference)->ArgNames({"markers", "frames"})->Args({35709, 67})->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_WideSvdQr)->ArgNames({"markers", "frames"})->Args({35709, 67})->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_WideSvdReference)->ArgNames({"markers", "frames"})->Args({41, 30})->Args({35709, 67})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_WideSvdQr)->ArgNames({"markers", "frames"})->Args({41, 30})->Args({35709, 67})->Unit(benchmark::kMillisecond)->Iterations(1);
 
 /// One greedy step in frame space: every one-marker extension of a K-marker layout scored, by
 /// the naive reference (FoldErrors::cv_sse of each extension: a fit per candidate and block)
