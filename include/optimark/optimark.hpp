@@ -18,6 +18,7 @@
 // order; each folder below it is one stage with an umbrella header of the same name. A header
 // includes only headers of its own or an earlier stage (tests/hygiene checks it):
 //   core   types.hpp         Capture, Region, RegionMap, Matrix<Scalar>
+//          parallel.hpp      parallel_for: independent work on several threads, same results
 //          regions.hpp       region map -> marker indices (checks), regions by name prefix
 //          sample.hpp        steps 1-2: stride, listwise deletion, position matrices
 //          covariance.hpp    step 3's kernels: naive reference, rank-update
@@ -41,6 +42,7 @@
 #include "errors.hpp"
 #include "memory.hpp"
 #include "types.hpp"
+#include "parallel.hpp"
 #include "regions.hpp"
 #include "sample.hpp"
 #include "covariance.hpp"
