@@ -286,7 +286,7 @@ class ConditionalVarianceSelector {
   /// paragraph at the top). Both offer: condition(u), single_gains(), gain(u), objective(markers),
   /// and per exchange pass begin_pass(chosen units, candidate units) -> tr(Full),
   /// begin_removal(position, at, p_i) -> tr(R_i), swap(u) -> F with the removed unit replaced by
-  /// u, and apply_swap(position, at, p_i, u) for the swap taken (before `chosen` changes).
+  /// u, and apply_swap(at, p_i, u) for the swap taken (before `chosen` changes).
   template <typename Residual>
   OptimizedLayout run(Residual& res, Index k) const {
     if (k < 1 || k > allowed_count_)
@@ -363,7 +363,7 @@ class ConditionalVarianceSelector {
       res.begin_pass(chosen, candidates);
       const Index current_cost = minimum ? cover_cost(count) : 0;
       double best_f = f * (1 - 1e-9);
-      Index best_pos = -1, best_unit = -1;
+      Index best_pos = -1, best_unit = -1, best_at = 0;  // best_at: the removed unit's first column in A
       Index offset = 0;
       for (std::size_t pos = 0; pos < chosen.size(); ++pos) {
         const Index ui = chosen[pos];
@@ -385,15 +385,14 @@ class ConditionalVarianceSelector {
           if (fj < best_f) {
             best_f = fj;
             best_pos = Index(pos);
+            best_at = at;
             best_unit = uj;
           }
         }
       }
       if (best_pos < 0) break;
       const Index out_unit = chosen[std::size_t(best_pos)];
-      Index best_at = 0;
-      for (Index pos = 0; pos < best_pos; ++pos) best_at += 3 * Index(units_[std::size_t(chosen[std::size_t(pos)])].size());
-      res.apply_swap(best_pos, best_at, 3 * Index(units_[std::size_t(out_unit)].size()), best_unit);
+      res.apply_swap(best_at, 3 * Index(units_[std::size_t(out_unit)].size()), best_unit);
       taken[std::size_t(out_unit)] = false;
       taken[std::size_t(best_unit)] = true;
       add_counts(out_unit, count, used, -1);
@@ -498,7 +497,7 @@ class ConditionalVarianceSelector {
       ni = vi.transpose() * vi;
       trace_rest = trace_full + ni.trace();
     }
-    void apply_swap(Index, Index, Index, Index) {}  // begin_pass forms the next pass's blocks afresh
+    void apply_swap(Index, Index, Index) {}  // begin_pass forms the next pass's blocks afresh
     double swap(Index uj) const {
       const std::vector<Index>& c = unit_cols[std::size_t(uj)];
       const Index pu = Index(c.size());
@@ -615,30 +614,25 @@ class ConditionalVarianceSelector {
       omega.topLeftCorner(r, r) = s.asDiagonal() * (e.transpose() * ge) * s.asDiagonal();
       omega.topRightCorner(r, r) = s.asDiagonal();
       omega.bottomLeftCorner(r, r) = s.asDiagonal();
-      Eigen::MatrixXd lhs(y.rows(), 2 * r);
-      lhs << e, p * ge;
+      const Eigen::MatrixXd pge = p * ge;  // with P before the update
       p.noalias() += e * s.asDiagonal() * e.transpose();
       const Eigen::MatrixXd x = extra();
       Eigen::MatrixXd all(y.rows(), 2 * r + x.cols());
-      all << lhs, x;
+      all << e, pge, x;
       const Eigen::MatrixXd t = y.transpose() * all;  // [T1 T2 Y^T X], [q, 2r + cols(X)]
       const auto u_all = t.leftCols(2 * r);
-      using Rows3 = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 48>;
+      // A unit's rows of U (3 per marker; 2r <= 24 columns), on the stack, and lazy products:
+      // no heap and no GEMM set-up per unit.
+      using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 48>;
       for (std::size_t u = 0; u < sel.units_.size(); ++u) {
         const auto& markers = sel.units_[u];
-        if (markers.size() == 1) {  // the common case: 3 x 3 blocks
-          const Rows3 uc = u_all.middleRows(3 * markers[0], 3);
-          const Rows3 t1 = uc.leftCols(r);
-          const Rows3 ts = t1 * s.asDiagonal(), uo = uc.lazyProduct(omega);  // lazy: no GEMM set-up per unit
-          Eigen::Map<Eigen::Matrix3d> b(bb.data() + off[u]), c(cb.data() + off[u]);
-          b.noalias() += ts.lazyProduct(t1.transpose());
-          c.noalias() += uo.lazyProduct(uc.transpose());
-          continue;
-        }
-        const std::vector<Index> cols = sel.unit_columns({Index(u)});
-        const Eigen::MatrixXd uc = u_all(cols, Eigen::all);
-        block(bb, Index(u)).noalias() += uc.leftCols(r) * s.asDiagonal() * uc.leftCols(r).transpose();
-        block(cb, Index(u)).noalias() += uc * omega * uc.transpose();
+        const Index pu = 3 * Index(markers.size());
+        Rows uc(pu, 2 * r);
+        for (std::size_t k = 0; k < markers.size(); ++k) uc.middleRows(3 * Index(k), 3) = u_all.middleRows(3 * markers[k], 3);
+        const Rows t1 = uc.leftCols(r);
+        const Rows ts = t1 * s.asDiagonal(), uo = uc.lazyProduct(omega);
+        block(bb, Index(u)).noalias() += ts.lazyProduct(t1.transpose());
+        block(cb, Index(u)).noalias() += uo.lazyProduct(uc.transpose());
       }
       if (exchange) {
         const Eigen::MatrixXd ua = u_all(acols, Eigen::all);  // [|A|, 2r]
@@ -743,10 +737,10 @@ class ConditionalVarianceSelector {
       }
       return swap_objective(trace_rest, sel.delta_, Small(block(bb, uj)), Small(block(cb, uj)), vc, hc, ni);
     }
-    /// The swap chosen by the pass (chosen position pos, columns [at, at + pi) of A, by unit uj):
+    /// The swap chosen by the pass (the unit at columns [at, at + pi) of A, by unit uj):
     /// the removal (E = z_i, +) then the conditioning on uj (E = a, -) as one update, whose product
     /// also gives uj's columns of RA and QA.
-    void apply_swap(Index, Index at_, Index pi_, Index uj) {
+    void apply_swap(Index at_, Index pi_, Index uj) {
       const Eigen::MatrixXd& y = sel.y_;
       const std::vector<Index> cj = sel.unit_columns({uj});
       const Index pj = Index(cj.size());
