@@ -58,6 +58,10 @@ if(OPTIMARK_BUILD_TESTS OR OPTIMARK_BUILD_FUZZERS)
   enable_testing()  # before the examples and fuzzers, which add their own tests
 endif()
 
+if(OPTIMARK_BUILD_APPS OR OPTIMARK_BUILD_TESTS OR OPTIMARK_BUILD_PYTHON)
+  add_subdirectory(viewer_assets)  # three.js and viewer.js, embedded for --html and to_html()
+endif()
+
 if(OPTIMARK_BUILD_APPS OR OPTIMARK_BUILD_TESTS)
   # The CLI's JSON and argument parsing come from Debian's nlohmann-json3-dev and libcli11-dev.
   find_package(nlohmann_json 3.10 REQUIRED)

@@ -13,6 +13,8 @@
 #include <optimark/io/json.hpp>
 #include <optimark/rig/mirror.hpp>
 #include <optimark/svg/eval_svg.hpp>
+#include <optimark/eval/marker_error.hpp>
+#include <optimark/html/evaluate_page.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -23,6 +25,7 @@
 
 #include "cli.hpp"
 #include "svd_instances.hpp"
+#include "viewer_assets.hpp"
 
 namespace optimark_cli {
 namespace {
@@ -32,7 +35,7 @@ using optimark::Index;
 struct EvalArgs {
   Preprocess pre;
   std::string inputs, credit, counts = "6,10,15,20", methods = "seed,random,farthest,kmedoids,qr,greedy,variance,optimized", json_out,
-      svg_out, fixed, forbidden;
+      svg_out, html_out, fixed, forbidden;
   Index stride = 5, folds = 5, draws = 20, max_count = 60;
   double ridge = 1e-6, max_rmse = 0, min_spacing = 0;
   std::uint64_t seed = 1;
@@ -59,10 +62,50 @@ Input load_takes(Preprocess& pre, const std::vector<std::string>& files, const L
 
 using optimark::MethodRow;
 
+/// --html: the evaluate page (html/evaluate_page.hpp). Each row's per-marker held-out error
+/// (eval/marker_error.hpp) from its nested layouts with --nested, else from its layout;
+/// random's from its first draw (the row's RMSE is the draws' mean).
+std::string evaluate_html(const Input& in, const optimark::EvaluationData& d, const std::vector<MethodRow>& rows,
+                          const std::vector<optimark::Recommendation>& recommended, const EvalArgs& a,
+                          const std::string& chart, const optimark::html::ViewerAssets& assets, const Log& log) {
+  log("viewer: each marker's held-out error for %zu rows", rows.size());
+  std::vector<optimark::html::EvaluatedRow> out;
+  for (const MethodRow& r : rows) {
+    if (r.requested == 0) continue;  // --max-rmse-mm's row: the table and the JSON have it
+    optimark::html::EvaluatedRow e;
+    e.method = r.method;
+    e.k = Index(r.layout.selected.size());
+    e.layout = r.layout.selected;
+    const bool nested = a.nested && r.nested_layouts.size() == std::size_t(d.protocol.folds);
+    e.rmse_mm = nested ? r.nested_rmse : r.linear.overall.rmse_mm;
+    e.marker_rmse_mm = optimark::marker_rmse(
+        d, [&](Index b) { return nested ? r.nested_layouts[std::size_t(b)] : r.layout.selected; });
+    out.push_back(std::move(e));
+  }
+  optimark::html::EvaluatePageOptions o;
+  o.credit = in.credit;
+  o.chart_svg = chart.substr(chart.find("<svg"));
+  o.error_label = a.nested ? "nested held-out RMSE" : "held-out RMSE";
+  o.summary = {std::to_string(d.frame_count()) + " frames used (stride " + std::to_string(a.stride) + "), " +
+                   std::to_string(a.folds) + "-block cross-validation" +
+                   (a.nested ? ", each fold's layout chosen on its training blocks alone (--nested)" : ""),
+               "Colour: each marker's " + o.error_label + " of the linear map (random: its first draw's layout)."};
+  if (!recommended.empty()) {
+    o.initial_method = recommended.back().method;
+    o.initial_k = recommended.back().k;
+  }
+  return optimark::html::evaluate_page(in.capture, d, out, o).text(assets);
+}
+
 int run(const EvalArgs& a) {
   const Log log{a.quiet};
   refuse_overwrite(a.json_out, {a.pre.input, a.pre.regions});
   refuse_overwrite(a.svg_out, {a.pre.input, a.pre.regions});
+  refuse_overwrite(a.html_out, {a.pre.input, a.pre.regions});
+  for (const auto& f : split_names(a.inputs))
+    for (const auto& o : {a.json_out, a.svg_out, a.html_out}) refuse_overwrite(o, {f});
+  const optimark::html::ViewerAssets assets =
+      a.html_out.empty() ? optimark::html::ViewerAssets{} : optimark::html::embedded_viewer_assets();
   if (!a.inputs.empty() && !a.pre.input.empty())
     throw optimark::invalid_input("cli.inputs", "--input and --inputs exclude each other");
   const std::vector<std::string> methods = split_names(a.methods);
@@ -232,7 +275,7 @@ int run(const EvalArgs& a) {
     if (a.nested) j["recommended"] = optimark::io::recommendations_to_json(recommended);
     write_output(log, a.json_out, j.dump(2) + "\n");
   }
-  if (!a.svg_out.empty()) {
+  if (!a.svg_out.empty() || !a.html_out.empty()) {
     std::vector<optimark::EvalSeries> series;
     for (const auto& method : methods) {
       optimark::EvalSeries s{method, {}};
@@ -253,7 +296,9 @@ int run(const EvalArgs& a) {
       o.linear_label = "linear (nested)";
       o.influence_label = "influence (nested)";
     }
-    write_output(log, a.svg_out, optimark::eval_svg(series, o));
+    const std::string chart = optimark::eval_svg(series, o);
+    if (!a.svg_out.empty()) write_output(log, a.svg_out, chart);
+    if (!a.html_out.empty()) write_output(log, a.html_out, evaluate_html(in, d, rows, recommended, a, chart, assets, log));
   }
   return 0;
 }
@@ -296,6 +341,9 @@ Command add_evaluate_command(CLI::App& app) {
   cmd->add_option("--credit", args->credit, "data credit line for the JSON and the picture (e.g. the data's licence)");
   cmd->add_option("--json", args->json_out, "write the evaluation (JSON) here");
   cmd->add_option("--svg", args->svg_out, "write the RMSE-versus-K plot (SVG) here");
+  cmd->add_option("--html", args->html_out,
+                  "write the 3D viewer here: each marker's held-out error on the face, by method and K (one "
+                  "self-contained HTML file)");
   add_threads_option(cmd, args->threads);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress messages on stderr");
   return {cmd, [args] { return run(*args); }};

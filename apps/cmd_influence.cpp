@@ -3,19 +3,21 @@
 // weights as CSV or JSON, and the influence picture (SVG).
 #include <optimark/rig/influence.hpp>
 #include <optimark/svg/influence_svg.hpp>
+#include <optimark/html/influence_page.hpp>
 #include <optimark/io/weights.hpp>
 #include <optimark/io/json.hpp>
 #include <optimark/io/mesh_file.hpp>
 
 #include "cli.hpp"
 #include "layout_input.hpp"
+#include "viewer_assets.hpp"
 
 namespace optimark_cli {
 namespace {
 
 struct InfluenceArgs {
   Preprocess pre;
-  std::string layout, mesh, out, json_out, svg_out, kernel = "wendland-c2", mesh_units = "auto";
+  std::string layout, mesh, out, json_out, svg_out, html_out, kernel = "wendland-c2", mesh_units = "auto";
   double radius = 0;
   optimark::Index max_influences = 0;
   bool quiet = false;
@@ -23,7 +25,10 @@ struct InfluenceArgs {
 
 int run(const InfluenceArgs& a) {
   const Log log{a.quiet};
-  for (const auto& o : {a.out, a.json_out, a.svg_out}) refuse_overwrite(o, {a.pre.input, a.pre.regions, a.layout, a.mesh});
+  for (const auto& o : {a.out, a.json_out, a.svg_out, a.html_out})
+    refuse_overwrite(o, {a.pre.input, a.pre.regions, a.layout, a.mesh});
+  const optimark::html::ViewerAssets assets =
+      a.html_out.empty() ? optimark::html::ViewerAssets{} : optimark::html::embedded_viewer_assets();
   Preprocess pre = a.pre;
   Input in = pre.load(log);
   const LayoutInput layout = read_layout_for(a.layout, in.capture);
@@ -32,12 +37,17 @@ int run(const InfluenceArgs& a) {
     mesh = optimark::io::read_mesh(a.mesh, mesh_mm_per_unit(a.mesh_units));
     log("mesh %s: %lld vertices, %zu faces", a.mesh.c_str(), static_cast<long long>(mesh.vertex_count()),
         mesh.faces.size());
-  } else {
+  }
+  std::vector<std::string> vertex_names;
+  if (a.mesh.empty()) {
     std::vector<optimark::Index> rows;
     for (optimark::Index i = 0; i < layout.sources.size(); ++i)
       if (!layout.sources.reflected[std::size_t(i)]) rows.push_back(i);
     mesh.vertices.resize(optimark::Index(rows.size()), 3);
-    for (std::size_t i = 0; i < rows.size(); ++i) mesh.vertices.row(optimark::Index(i)) = layout.sources.positions.row(rows[i]);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      mesh.vertices.row(optimark::Index(i)) = layout.sources.positions.row(rows[i]);
+      vertex_names.push_back(layout.sources.names[std::size_t(rows[i])]);
+    }
     log("no --mesh: weights for the %zu dense markers themselves (their rest positions)", rows.size());
   }
   optimark::InfluenceParameters p;
@@ -60,6 +70,13 @@ int run(const InfluenceArgs& a) {
     o.credit = in.credit;
     write_output(log, a.svg_out, optimark::influence_svg(mesh.vertices, mesh.faces, w, layout.positions, o));
   }
+  if (!a.html_out.empty()) {
+    optimark::html::InfluencePageOptions o;
+    o.credit = in.credit;
+    o.vertex_names = vertex_names;
+    write_output(log, a.html_out,
+                 optimark::html::influence_page(w, mesh.vertices, mesh.faces, layout.positions, o).text(assets));
+  }
   return 0;
 }
 
@@ -78,6 +95,7 @@ Command add_influence_command(CLI::App& app) {
   cmd->add_option("--out", args->out, "weights: .csv (vertex,marker,weight) or .json")->required();
   cmd->add_option("--json", args->json_out, "also write the weights as JSON here");
   cmd->add_option("--svg", args->svg_out, "write the influence picture (SVG) here");
+  cmd->add_option("--html", args->html_out, "write the 3D viewer of the weights here (one self-contained HTML file)");
   cmd->add_option("--radius", args->radius,
                   "fall-off radius in mm (default 0: 2 x the median nearest-neighbour distance of the dense markers)");
   cmd->add_option("--kernel", args->kernel, "fall-off: wendland-c2 (default) or gaussian")

@@ -8,9 +8,12 @@
 #include <optimark/io/json.hpp>
 #include <optimark/rig/mirror.hpp>
 #include <optimark/svg/layout_svg.hpp>
+#include <optimark/html/layout_page.hpp>
+#include <optimark/io/mesh_file.hpp>
 
 #include "cli.hpp"
 #include "svd_instances.hpp"
+#include "viewer_assets.hpp"
 #include "seed_layout.hpp"
 
 namespace optimark_cli {
@@ -18,7 +21,7 @@ namespace {
 
 struct LayoutArgs {
   Preprocess pre;
-  std::string json_out, svg_out, metric = "pearson-sum", scalar = "double", midline, side_tokens = "L,R";
+  std::string json_out, svg_out, html_out, mesh, mesh_units = "auto", metric = "pearson-sum", scalar = "double", midline, side_tokens = "L,R";
   std::string method = "seed", fixed, forbidden;
   optimark::Index stride = 5, target_count = 0, max_count = 60;
   double refinement = 1.0, mirror_tolerance = 3.0, max_rmse = 0, min_spacing = 0;
@@ -112,6 +115,12 @@ int run(const LayoutArgs& a) {
   const Log log{a.quiet};
   refuse_overwrite(a.json_out, {a.pre.input, a.pre.regions});
   refuse_overwrite(a.svg_out, {a.pre.input, a.pre.regions});
+  refuse_overwrite(a.html_out, {a.pre.input, a.pre.regions, a.mesh});
+  if (!a.mesh.empty() && a.html_out.empty())
+    throw optimark::invalid_input("cli.mesh_needs_html", "--mesh is drawn under the markers of --html: give --html OUT.html");
+  // Before any work: a build without three.js refuses here, not after the layout.
+  const optimark::html::ViewerAssets assets =
+      a.html_out.empty() ? optimark::html::ViewerAssets{} : optimark::html::embedded_viewer_assets();
   const int threads = checked_threads(a.threads);
   Preprocess pre = a.pre;
   Input in = pre.load(log);
@@ -188,6 +197,20 @@ int run(const LayoutArgs& a) {
       o.stable_markers = pre.report["stabilization"]["markers"].get<std::vector<std::string>>();
     write_output(log, a.svg_out, optimark::layout_svg(in.capture, result, o));
   }
+  if (!a.html_out.empty()) {
+    optimark::html::LayoutPageOptions o;
+    o.credit = in.credit;
+    o.twins = twins;
+    if (a.method != "seed") o.method_line = "method " + a.method + ", stride " + std::to_string(a.stride);
+    optimark::Mesh mesh;
+    if (!a.mesh.empty()) {
+      mesh = optimark::io::read_mesh(a.mesh, mesh_mm_per_unit(a.mesh_units));
+      log("mesh %s: %lld vertices, %zu faces", a.mesh.c_str(), static_cast<long long>(mesh.vertex_count()),
+          mesh.faces.size());
+      o.mesh = &mesh;
+    }
+    write_output(log, a.html_out, optimark::html::layout_page(in.capture, result, o).text(assets));
+  }
   return 0;
 }
 
@@ -231,6 +254,10 @@ Command add_layout_command(CLI::App& app) {
   cmd->add_option("--side-tokens", args->side_tokens, "left and right name tokens for pairs (default L,R)");
   cmd->add_option("--json", args->json_out, "write the layout report (JSON) here");
   cmd->add_option("--svg", args->svg_out, "write the layout picture (SVG) here");
+  cmd->add_option("--html", args->html_out,
+                  "write the 3D viewer here: one self-contained HTML file (orbit, click a marker, play the capture)");
+  cmd->add_option("--mesh", args->mesh, "with --html: a mesh (.obj, .gltf, .glb) drawn under the markers");
+  add_mesh_units_option(cmd, args->mesh_units);
   add_threads_option(cmd, args->threads);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress messages on stderr");
   return {cmd, [args] { return run(*args); }};

@@ -8,12 +8,14 @@
 //   eval/gram_cv.hpp          the same 4b error from per-block Gram matrices (dense form)
 //   eval/fold_error.hpp       one block's 4b error in either form (frame space: the frame Gram)
 //   eval/nested.hpp           every layout chosen again without its test block
+//   eval/marker_error.hpp     each marker's held-out error (where a layout fails)
 #pragma once
 
 #include "eval/fold_error.hpp"
 #include "eval/gram_cv.hpp"
 #include "eval/influence_error.hpp"
 #include "eval/linear_map.hpp"
+#include "eval/marker_error.hpp"
 #include "eval/nested.hpp"
 #include "eval/protocol.hpp"
 #include "eval/statistics.hpp"

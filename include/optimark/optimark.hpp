@@ -34,8 +34,9 @@
 //   compare/ (compare.hpp)   methods side by side at several K, the recommendation
 //   io/    (io.hpp)          C3D, TRC, Maya ASCII, CSV, OBJ; JSON and glTF need their packages
 //   svg/   (svg.hpp)         the pictures
+//   html/  (html.hpp)        the 3D viewer: one self-contained page (three.js) per layout, evaluation, influence
 //   synth/ (synth.hpp)       the built-in capture and large synthetic inputs
-// This header includes the library without io/, svg/ and synth/ (include those by name).
+// This header includes the library without io/, svg/, html/ and synth/ (include those by name).
 #pragma once
 
 #include "version.hpp"
