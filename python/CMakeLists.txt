@@ -36,5 +36,11 @@ if(OPTIMARK_BUILD_TESTS)
   add_test(NAME python.bench_correlation_smoke
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/benchmarks/python/correlation.py --smoke)
   set_tests_properties(python.bench_correlation_smoke PROPERTIES LABELS "python;benchmarks" ENVIRONMENT "${_env}")
+  # The viewer benchmark's smoke run (page size and load time in headless Chromium; skipped
+  # with the reason printed where Chromium or Selenium is missing).
+  add_test(NAME python.bench_viewer_smoke
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/benchmarks/viewer/viewer_load.py --smoke)
+  set_tests_properties(python.bench_viewer_smoke PROPERTIES LABELS "python;benchmarks;viewer" SKIP_REGULAR_EXPRESSION "SKIPPED: "
+    ENVIRONMENT "${_env};OPTIMARK_CLI=$<TARGET_FILE:optimark_cli>")
 
 endif()

@@ -23,6 +23,7 @@
 #include <optimark/select/registry.hpp>
 #include <optimark/fast/default_kernel.hpp>
 #include <optimark/fast/simd_covariance.hpp>
+#include <optimark/html/layout_page.hpp>
 #include <optimark/io/capture_file.hpp>
 #include <optimark/io/evaluation_json.hpp>
 #include <optimark/io/json.hpp>
@@ -39,6 +40,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "viewer_assets.hpp"
 
 namespace py = pybind11;
 using optimark::Index;
@@ -246,6 +249,7 @@ py::tuple synthesize_dense(Index markers, Index frames, std::uint64_t seed, bool
 struct PyLayout {
   optimark::LayoutResult result;
   optimark::io::LayoutReport report;
+  optimark::Capture capture;  // the capture laid out (after stabilisation): to_html() draws it
 };
 
 template <typename Metric>
@@ -292,6 +296,7 @@ PyLayout layout(const py::array& positions, const std::optional<std::vector<std:
                : metric == "rv"         ? run_layout<optimark::RvCoefficient>(*c, map, p, team)
                                         : run_layout<optimark::PearsonSum>(*c, map, p, team);
   out.report = optimark::io::layout_report(out.result, *c, report);
+  out.capture = *c;
   // As the CLI's report: the kernel's team (the output is the same for any) and the method.
   out.report.extra_parameters["threads"] = team;
   out.report.extra_parameters["method"] = "seed";
@@ -602,7 +607,18 @@ PYBIND11_MODULE(_optimark, m) {
       .def_property_readonly("refinement", [](const PyLayout& l) { return l.result.refinement; })
       .def_property_readonly("kernel", [](const PyLayout& l) { return l.result.kernel; })
       .def("to_json", [](const PyLayout& l) { return optimark::io::format_layout_json(l.report); },
-           "The report, byte for byte what `optimark layout --json` writes");
+           "The report, byte for byte what `optimark layout --json` writes")
+      .def(
+          "to_html",
+          [](const PyLayout& l, const std::string& credit, const std::string& title) {
+            optimark::html::LayoutPageOptions o;
+            o.credit = credit;
+            o.title = title;
+            return optimark::html::layout_page(l.capture, l.result, o).text(optimark::html::embedded_viewer_assets());
+          },
+          py::arg("credit") = "", py::arg("title") = "",
+          "The 3D viewer page (one self-contained HTML file, three.js inlined): what `optimark layout --html` "
+          "writes for the same layout");
   m.def("layout", &layout, py::arg("positions"), py::arg("names") = py::none(), py::arg("regions") = py::none(),
         py::arg("stride") = 5, py::arg("refinement") = 1.0, py::arg("target_count") = py::none(),
         py::arg("metric") = "pearson-sum", py::arg("stabilize") = py::none(), py::arg("threads") = py::none(),

@@ -1,6 +1,7 @@
 # Tests. The folders under tests/ mirror include/optimark/ (core = the top-level headers,
-# fast, clean, rig, eval, select, compare, io, svg, synth), plus three that cut across stages: hardening
-# (hostile input, numerics, regressions), cli (the built tool) and packaging (consumers).
+# fast, clean, rig, eval, select, compare, io, svg, html, synth), plus four that cut across stages: hardening
+# (hostile input, numerics, regressions), cli (the built tool), packaging (consumers) and viewer
+# (the HTML pages in a real browser: pytest + selenium + chromium, tests/viewer).
 # Two binaries, so that the library's tests link once: optimark_tests (every folder but cli
 # and packaging) and optimark_tests_cli. doctest's TEST_SUITE names become ctest labels.
 find_package(doctest 2.4 REQUIRED)
@@ -33,7 +34,7 @@ function(optimark_add_test_binary target name timeout)
 endfunction()
 
 set(_library_sources)
-foreach(suite core fast clean rig eval select compare io svg synth hardening)
+foreach(suite core fast clean rig eval select compare io svg html synth hardening)
   file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*.cpp)
   list(APPEND _library_sources ${_sources})
 endforeach()
@@ -60,3 +61,16 @@ set_tests_properties(hygiene.absent_data_is_skipped PROPERTIES LABELS hygiene
   PASS_REGULAR_EXPRESSION "[*][*][*]Skipped" FAIL_REGULAR_EXPRESSION "[*][*][*]Failed|Passed")
 
 add_subdirectory(packaging)
+
+# The viewer pages in a real browser (tests/viewer/test_viewer.py: pytest, Selenium, headless
+# Chromium started and stopped by the test, on loopback), and the viewer benchmark's smoke run;
+# both are skipped with the reason printed where Chromium or Selenium is missing.
+if(NOT Python3_EXECUTABLE)
+  find_package(Python3 COMPONENTS Interpreter)
+endif()
+if(Python3_EXECUTABLE)
+  add_test(NAME viewer.browser
+    COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/viewer)
+  set_tests_properties(viewer.browser PROPERTIES LABELS viewer TIMEOUT 900 SKIP_REGULAR_EXPRESSION "SKIPPED \\["
+    ENVIRONMENT "OPTIMARK_CLI=$<TARGET_FILE:optimark_cli>;OPTIMARK_VIEWER_OUT=${CMAKE_CURRENT_BINARY_DIR}/viewer")
+endif()

@@ -105,3 +105,14 @@ def test_gil_is_released():
     print(f"two layouts at once: {time.perf_counter() - t0:.2f} s, {both_inside} ticks with both inside")
     assert not errors and results == [expected, expected]
     assert both_inside > 20, "this thread did not run while both layouts ran: the GIL was held"
+
+
+def test_to_html_is_the_cli_s(tmp_path, cli):
+    """Layout.to_html() writes the viewer page of `optimark layout --html`, byte for byte."""
+    out = tmp_path / "builtin.html"
+    cli("layout", "--quiet", "--html", out)
+    pos, names, rate = optimark.builtin_capture()
+    page = optimark.layout(pos, names).to_html(credit="built-in synthetic dense capture (optimark synth, seed 1)")
+    assert page == out.read_text()
+    assert page.startswith("<!DOCTYPE html>")
+    assert "optimark-positions" in page

@@ -42,9 +42,8 @@
   } else {  // influence on the dense markers: one still frame of the weights' vertices
     M = data.vertices.count;
     frameCount = 1;
-    pos = floats('optimark-vertices', 3 * M);
+    pos = floats('optimark-vertices', 3 * M);  // already about the centre (influence_page.hpp)
     centre = data.vertices.centre;
-    for (let i = 0; i < pos.length; ++i) pos[i] -= centre[i % 3];
   }
   const names = data.markers.names;
   const byName = new Map(names.map((n, i) => [n, i]));
@@ -62,7 +61,7 @@
   }
   const palette = data.markers.palette.map(hex);
   const cluster = data.markers.cluster;  // global cluster number per marker, -1 = none
-  const grey = [0.55, 0.57, 0.6], dim = [0.3, 0.32, 0.35];
+  const grey = [0.55, 0.57, 0.6], dim = [0.4, 0.42, 0.46];
   // Low error blue, high red (ColorBrewer RdYlBu, reversed): readable on the dark stage.
   const ramp = ['#4575b4', '#91bfdb', '#e0f3f8', '#fee090', '#fc8d59', '#d73027'].map(hex);
   function rampColour(t) {
@@ -313,6 +312,18 @@
     if (li >= 0) {
       li = chosen.drawn[li];
       m = fixedLayout ? -1 : layout[li];
+    } else if (nearest(twins, x, y, 12) >= 0) {  // a mirrored twin: its name and its original
+      const t = data.layout.twins[twins.drawn[nearest(twins, x, y, 12)]];
+      selected = byName.has(t.mirror_of) ? byName.get(t.mirror_of) : -1;
+      info.textContent = '';
+      const h = document.createElement('div');
+      h.className = 'name';
+      h.id = 'selected-name';
+      h.textContent = t.name;
+      info.appendChild(h);
+      line('mirrored twin of', t.mirror_of + ' (its cluster highlighted), at rest');
+      update();
+      return;
     } else {
       const d = data.hide_dense ? -1 : nearest(dense, x, y, 6);
       if (d < 0) {
@@ -453,12 +464,15 @@
     frameCount: frameCount,
     frame: () => frame,
     setFrame: setFrame,
+    names: () => names.slice(),
     markerIndex: (name) => (byName.has(name) ? byName.get(name) : -1),
     // Screen position (CSS px, page coordinates) of a marker at the current frame, or null.
     screenOf: (name) => {
       let q = null;
+      const twin = (data.layout.twins || []).find((t) => t.name === name);
       if (fixedLayout && data.layout.names.indexOf(name) >= 0) q = fixedLayout[data.layout.names.indexOf(name)];
       else if (byName.has(name)) q = at(byName.get(name), frame);
+      else if (twin) q = twin.position.map((v, k) => v - centre[k]);
       if (!q) return null;
       const s = toScreen(q), rect = canvas.getBoundingClientRect();
       return {x: rect.left + s.x, y: rect.top + s.y};

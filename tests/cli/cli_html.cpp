@@ -1,0 +1,106 @@
+// The tool's --html (the viewer page, include/optimark/html/): written on layout, evaluate and
+// influence; never over an input; --mesh only with --html; the built-in capture's page within
+// 2 MB and the same bytes every run. The pages are drawn in a browser by tests/viewer.
+#include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "test_support.hpp"
+
+using optimark_test::read_text;
+using optimark_test::run_cli;
+using optimark_test::temp_path;
+using optimark_test::write_text;
+
+namespace {
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+void expect_error(const optimark_test::CliResult& r, const std::string& id) {
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find(id) != std::string::npos);
+  CHECK(r.output.find("internal error") == std::string::npos);
+}
+/// A small capture as CSV: 5 markers, 40 frames of smooth motion.
+std::string small_csv() {
+  std::string s = "frame";
+  for (int k = 0; k < 5; ++k) s += ",m" + std::to_string(k) + "_x,m" + std::to_string(k) + "_y,m" + std::to_string(k) + "_z";
+  s += "\n";
+  for (int t = 0; t < 40; ++t) {
+    s += std::to_string(t);
+    for (int k = 0; k < 5; ++k)
+      for (int a = 0; a < 3; ++a) s += "," + std::to_string(10.0 * k + a + std::sin(0.2 * t * (k + 1) + a));
+    s += "\n";
+  }
+  return s;
+}
+nlohmann::json page_data(const std::string& text) {
+  const std::string open = "<script type=\"application/json\" id=\"optimark-data\">";
+  const auto b = text.find(open);
+  REQUIRE(b != std::string::npos);
+  const auto e = text.find("</script>", b);
+  return nlohmann::json::parse(text.substr(b + open.size(), e - b - open.size()));
+}
+}  // namespace
+
+TEST_SUITE("cli") {
+  TEST_CASE("cli html: the built-in capture's layout page - within 2 MB - the same bytes every run") {
+    const auto a = temp_path("builtin_a.html"), b = temp_path("builtin_b.html");
+    REQUIRE(run_cli("layout -q --mirror --html " + q(a)).exit_code == 0);
+    REQUIRE(run_cli("layout -q --mirror --html " + q(b)).exit_code == 0);
+    const std::string text = read_text(a);
+    CHECK(text == read_text(b));
+    CHECK(text.size() <= 2'000'000);
+    CHECK(text.rfind("<!DOCTYPE html>", 0) == 0);
+    CHECK(text.find("REVISION=\"111\"") != std::string::npos);  // three.js r111, inlined
+    CHECK(text.find("OrbitControls") != std::string::npos);
+    CHECK(text.find("window.optimarkViewer") != std::string::npos);  // viewer.js
+    const auto d = page_data(text);
+    CHECK(d["kind"] == "layout");
+    CHECK(d["layout"]["twins"].size() > 0);
+    CHECK(d["credit"].get<std::string>().find("built-in") != std::string::npos);
+  }
+
+  TEST_CASE("cli html: evaluate and influence pages - a mesh under the layout") {
+    const auto layout = temp_path("h_layout.json"), eval = temp_path("h_eval.html"), infl = temp_path("h_infl.html");
+    const auto mesh = temp_path("h_mesh.obj"), lmesh = temp_path("h_lmesh.html"), w = temp_path("h_w.csv");
+    REQUIRE(run_cli("layout -q --json " + q(layout)).exit_code == 0);
+    REQUIRE(run_cli("evaluate -q --methods qr,farthest --counts 4,8 --html " + q(eval)).exit_code == 0);
+    auto e = page_data(read_text(eval));
+    CHECK(e["kind"] == "evaluate");
+    CHECK(e["evaluation"]["rows"].size() == 4);
+    CHECK(e["evaluation"]["rows"][0]["layout"].size() == 4);
+    CHECK(e["evaluation"]["chart_svg"].get<std::string>().rfind("<svg", 0) == 0);
+    // A square of two triangles around the face.
+    write_text(mesh, "v -80 -80 0\nv 80 -80 0\nv 80 80 0\nv -80 80 0\nf 1 2 3 4\n");
+    REQUIRE(run_cli("influence -q --layout " + q(layout) + " --mesh " + q(mesh) + " --out " + q(w) + " --html " +
+                    q(infl)).exit_code == 0);
+    auto i = page_data(read_text(infl));
+    CHECK(i["kind"] == "influence");
+    CHECK(i["influence"]["vertex_count"] == 4);
+    CHECK(i["mesh"]["faces"] == 2);  // the quad as a triangle fan
+    REQUIRE(run_cli("layout -q --mesh " + q(mesh) + " --html " + q(lmesh)).exit_code == 0);
+    CHECK(page_data(read_text(lmesh))["mesh"]["vertices"] == 4);
+  }
+
+  TEST_CASE("cli html: an --html path that names an input is refused - the input kept") {
+    const auto csv = temp_path("h_in.csv"), layout = temp_path("h_in.json"), w = temp_path("h_in_w.csv");
+    write_text(csv, small_csv());
+    const std::string before = read_text(csv);
+    expect_error(run_cli("layout -q --input " + q(csv) + " --html " + q(csv)), "cli.output_is_input");
+    expect_error(run_cli("evaluate -q --input " + q(csv) + " --counts 4 --methods qr --html " + q(csv)),
+                 "cli.output_is_input");
+    expect_error(run_cli("evaluate -q --inputs " + q(csv) + "," + q(csv) + " --counts 4 --methods qr --html " + q(csv)),
+                 "cli.output_is_input");
+    CHECK(read_text(csv) == before);
+    REQUIRE(run_cli("layout -q --input " + q(csv) + " --json " + q(layout)).exit_code == 0);
+    const std::string layout_text = read_text(layout);
+    expect_error(run_cli("influence -q --input " + q(csv) + " --layout " + q(layout) + " --out " + q(w) + " --html " +
+                         q(layout)),
+                 "cli.output_is_input");
+    CHECK(read_text(layout) == layout_text);
+    expect_error(run_cli("layout -q --mesh " + q(csv)), "cli.mesh_needs_html");
+  }
+}
