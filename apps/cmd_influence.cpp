@@ -17,7 +17,7 @@ namespace {
 
 struct InfluenceArgs {
   Preprocess pre;
-  std::string layout, mesh, out, json_out, svg_out, html_out, kernel = "wendland-c2", mesh_units = "auto";
+  std::string layout, mesh, out, json_out, svg_out, html_out, credit, kernel = "wendland-c2", mesh_units = "auto";
   double radius = 0;
   optimark::Index max_influences = 0;
   bool quiet = false;
@@ -31,6 +31,7 @@ int run(const InfluenceArgs& a) {
       a.html_out.empty() ? optimark::html::ViewerAssets{} : optimark::html::embedded_viewer_assets();
   Preprocess pre = a.pre;
   Input in = pre.load(log);
+  if (!a.credit.empty()) in.credit += "; " + a.credit;
   const LayoutInput layout = read_layout_for(a.layout, in.capture);
   optimark::Mesh mesh;
   if (!a.mesh.empty()) {
@@ -96,6 +97,7 @@ Command add_influence_command(CLI::App& app) {
   cmd->add_option("--json", args->json_out, "also write the weights as JSON here");
   cmd->add_option("--svg", args->svg_out, "write the influence picture (SVG) here");
   cmd->add_option("--html", args->html_out, "write the 3D viewer of the weights here (one self-contained HTML file)");
+  cmd->add_option("--credit", args->credit, "data credit line for the pictures (e.g. the data's licence)");
   cmd->add_option("--radius", args->radius,
                   "fall-off radius in mm (default 0: 2 x the median nearest-neighbour distance of the dense markers)");
   cmd->add_option("--kernel", args->kernel, "fall-off: wendland-c2 (default) or gaussian")

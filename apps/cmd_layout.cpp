@@ -21,7 +21,7 @@ namespace {
 
 struct LayoutArgs {
   Preprocess pre;
-  std::string json_out, svg_out, html_out, mesh, mesh_units = "auto", metric = "pearson-sum", scalar = "double", midline, side_tokens = "L,R";
+  std::string json_out, svg_out, html_out, mesh, mesh_units = "auto", credit, metric = "pearson-sum", scalar = "double", midline, side_tokens = "L,R";
   std::string method = "seed", fixed, forbidden;
   optimark::Index stride = 5, target_count = 0, max_count = 60;
   double refinement = 1.0, mirror_tolerance = 3.0, max_rmse = 0, min_spacing = 0;
@@ -124,6 +124,7 @@ int run(const LayoutArgs& a) {
   const int threads = checked_threads(a.threads);
   Preprocess pre = a.pre;
   Input in = pre.load(log);
+  if (!a.credit.empty()) in.credit += "; " + a.credit;
 
   optimark::LayoutParameters p;
   p.stride = a.stride;
@@ -257,6 +258,8 @@ Command add_layout_command(CLI::App& app) {
   cmd->add_option("--html", args->html_out,
                   "write the 3D viewer here: one self-contained HTML file (orbit, click a marker, play the capture)");
   cmd->add_option("--mesh", args->mesh, "with --html: a mesh (.obj, .gltf, .glb) drawn under the markers");
+  cmd->add_option("--credit", args->credit,
+                  "data credit line for the pictures (e.g. the data's licence: \"AnimFace, CC BY-SA 4.0\")");
   add_mesh_units_option(cmd, args->mesh_units);
   add_threads_option(cmd, args->threads);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress messages on stderr");

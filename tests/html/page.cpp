@@ -15,14 +15,14 @@
 using namespace optimark;
 
 namespace {
-html::ViewerAssets fake_assets() {
+html::ViewerAssets html_fake_assets() {
   html::ViewerAssets a;
   a.three_js = "var THREE = {};";
   a.orbit_controls_js = "THREE.OrbitControls = function () {};";
   a.viewer_js = "window.viewer = 1;";
   return a;
 }
-Capture small_capture(Index frames) {
+Capture html_small_capture(Index frames) {
   Capture c;
   c.source = "test";
   c.marker_names = {"a", "b", "c"};
@@ -31,12 +31,12 @@ Capture small_capture(Index frames) {
     for (Index k = 0; k < 9; ++k) c.positions(t, k) = 10.0 * double(k) + 0.37 * double(t) * double(k % 3 + 1);
   return c;
 }
-std::size_t count(const std::string& s, const std::string& what) {
+std::size_t html_occurrences(const std::string& s, const std::string& what) {
   std::size_t n = 0;
   for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
   return n;
 }
-nlohmann::json page_data(const std::string& text) {
+nlohmann::json html_page_data(const std::string& text) {
   const std::string open = "<script type=\"application/json\" id=\"optimark-data\">";
   const auto b = text.find(open) + open.size();
   return nlohmann::json::parse(text.substr(b, text.find("</script>", b) - b));
@@ -60,7 +60,7 @@ TEST_SUITE("html") {
   }
 
   TEST_CASE("html: 16-bit positions - within the stated error - gaps stay missing") {
-    Capture c = small_capture(40);
+    Capture c = html_small_capture(40);
     c.positions(7, 3) = std::nan("");  // marker b, frame 7: a gap (x only: the whole sample is missing)
     const html::QuantisedFrames q = html::quantise_frames(c);
     REQUIRE(q.frames == 40);
@@ -83,15 +83,15 @@ TEST_SUITE("html") {
   }
 
   TEST_CASE("html: a long capture keeps every k-th frame - refusals") {
-    const Capture c = small_capture(2000);
+    const Capture c = html_small_capture(2000);
     const html::QuantisedFrames q = html::quantise_frames(c, 800);
     CHECK(q.frame_stride == 3);  // ceil(2000 / 800)
     CHECK(q.frames == 667);      // frames 0, 3, ..., 1998
     CHECK(std::fabs(q.decode(1, 0, 0) - c.positions(3, 0)) <= q.max_error_mm());  // stored frame 1 is frame 3
     // The byte budget binds too: 3 markers x 6 bytes = 18 bytes a frame, 180 bytes = 10 frames.
     CHECK(html::quantise_frames(c, 800, 180).frames == 10);
-    CHECK_THROWS_WITH(html::quantise_frames(small_capture(0)), doctest::Contains("html.empty_capture"));
-    Capture gaps = small_capture(3);
+    CHECK_THROWS_WITH(html::quantise_frames(html_small_capture(0)), doctest::Contains("html.empty_capture"));
+    Capture gaps = html_small_capture(3);
     gaps.positions.setConstant(std::nan(""));
     CHECK_THROWS_WITH(html::quantise_frames(gaps), doctest::Contains("html.no_positions"));
     CHECK_THROWS_WITH(html::quantise_frames(c, 0), doctest::Contains("html.max_frames"));
@@ -108,12 +108,12 @@ TEST_SUITE("html") {
     const LayoutResult result = compute_layout(s.capture, s.regions, p);
     html::LayoutPageOptions o;
     o.credit = "test credit";
-    const std::string text = html::layout_page(s.capture, result, o).text(fake_assets());
-    CHECK(text == html::layout_page(s.capture, result, o).text(fake_assets()));
+    const std::string text = html::layout_page(s.capture, result, o).text(html_fake_assets());
+    CHECK(text == html::layout_page(s.capture, result, o).text(html_fake_assets()));
     // Every "</script" is an element's end: three scripts, the data, the positions.
-    CHECK(count(text, "</script") == count(text, "<script"));
+    CHECK(html_occurrences(text, "</script") == html_occurrences(text, "<script"));
     CHECK(text.find("</script><b>x") == std::string::npos);
-    const nlohmann::json d = page_data(text);
+    const nlohmann::json d = html_page_data(text);
     CHECK(d["kind"] == "layout");
     CHECK(d["credit"] == "test credit");
     CHECK(d["markers"]["names"][0] == "</script><b>x");
@@ -131,12 +131,12 @@ TEST_SUITE("html") {
     // Each region's count of layout markers is its clusters'.
     for (std::size_t r = 0; r < result.regions.size(); ++r)
       CHECK(d["regions"][r]["layout"] == result.regions[r].clustering.clusters.size());
-    CHECK(d["frames"]["count"] == 796);  // 19,095 frames at most 800: every 24th
+    CHECK(d["frames"]["count"] == 796);  // 19,093 frames, at most 800: every 24th
     CHECK(d["frames"]["stride"] == 24);
   }
 
   TEST_CASE("html: refusals - assets that would end their script - pages with nothing to show") {
-    html::ViewerAssets bad = fake_assets();
+    html::ViewerAssets bad = html_fake_assets();
     bad.viewer_js = "x = '</script>';";
     html::Page page;
     page.kind = "layout";
@@ -144,7 +144,7 @@ TEST_SUITE("html") {
     bad.viewer_js.clear();
     CHECK_THROWS_WITH(page.text(bad), doctest::Contains("html.assets"));
     CHECK_THROWS_WITH(html::read_viewer_assets("/nonexistent/three"), doctest::Contains("html.assets"));
-    const Capture c = small_capture(10);
+    const Capture c = html_small_capture(10);
     RegionMap map = RegionMap::single(c);
     EvaluationProtocol protocol;
     protocol.stride = 1;
@@ -164,7 +164,7 @@ TEST_SUITE("html") {
   }
 
   TEST_CASE("html: the evaluate page carries each row's marker errors and layout in capture numbering") {
-    const Capture c = small_capture(10);
+    const Capture c = html_small_capture(10);
     RegionMap map;
     map.regions.push_back(Region{"r", {"c", "a"}});  // evaluated markers: c, a (capture 2, 0)
     EvaluationProtocol protocol;
@@ -176,8 +176,8 @@ TEST_SUITE("html") {
     row.rmse_mm = 0.5;
     row.layout = {0};  // marker c
     row.marker_rmse_mm = Eigen::Vector2d(0.25, 0.75);
-    const std::string text = html::evaluate_page(c, d, {row}).text(fake_assets());
-    const nlohmann::json j = page_data(text);
+    const std::string text = html::evaluate_page(c, d, {row}).text(html_fake_assets());
+    const nlohmann::json j = html_page_data(text);
     CHECK(j["evaluation"]["rows"][0]["layout"][0] == 2);
     CHECK(j["evaluation"]["markers"] == nlohmann::json::array({2, 0}));
     CHECK(j["markers"]["region"] == nlohmann::json::array({0, -1, 0}));

@@ -50,7 +50,7 @@ def pages():
     os.makedirs(OUT, exist_ok=True)
     p = {k: os.path.join(OUT, k + ".html") for k in ("layout", "evaluate", "influence", "gaps")}
     layout_json = os.path.join(OUT, "layout.json")
-    run("layout", "-q", "--mirror", "--json", layout_json, "--html", p["layout"])
+    run("layout", "-q", "--mirror", "--json", layout_json, "--html", p["layout"], "--credit", "test credit")
     run("evaluate", "-q", "--methods", "qr,variance,farthest", "--counts", "6,12", "--nested",
         "--html", p["evaluate"])
     run("influence", "-q", "--layout", layout_json, "--out", os.path.join(OUT, "weights.csv"),
@@ -119,7 +119,8 @@ def test_layout_page_loads_without_console_messages(browser, pages):
     summary = browser.find_element(By.ID, "summary").text
     assert summary.startswith(f"{len(chosen)} layout markers from 141")
     assert f"+ {len(layout) - len(chosen)} mirrored twins" in summary
-    assert "built-in synthetic" in browser.find_element(By.ID, "credit").text
+    assert browser.find_element(By.ID, "credit").text == \
+        "built-in synthetic dense capture (optimark synth, seed 1); test credit"
 
 
 def test_markers_are_drawn_where_they_project(browser, pages):
@@ -201,14 +202,19 @@ def test_evaluate_lists_change_the_colours(browser, pages):
     def colours():
         return browser.execute_script("return optimarkViewer.names().map(optimarkViewer.colourOf)")
 
+    def drawn():  # the rendered pixel at every 10th dense marker
+        return [pixel(browser, xy) for xy in browser.execute_script(
+            "return optimarkViewer.names().filter((n, i) => i % 10 == 0).map(optimarkViewer.screenOf)")]
+
     method.select_by_visible_text("farthest")
     count.select_by_visible_text("K = 6")
-    a = colours()
+    a, pa = colours(), drawn()
     summary_a = browser.find_element(By.ID, "row-summary").text
     method.select_by_visible_text("variance")
     Select(browser.find_element(By.ID, "count")).select_by_visible_text("K = 12")
-    b = colours()
+    b, pb = colours(), drawn()
     assert a != b
+    assert sum(x != y for x, y in zip(pa, pb)) >= 3  # the face's colours changed, as drawn
     assert summary_a.startswith("farthest, K = 6")
     assert browser.find_element(By.ID, "row-summary").text.startswith("variance, K = 12")
     assert browser.find_element(By.ID, "chart").find_element(By.TAG_NAME, "svg")
