@@ -249,7 +249,10 @@ py::tuple synthesize_dense(Index markers, Index frames, std::uint64_t seed, bool
 struct PyLayout {
   optimark::LayoutResult result;
   optimark::io::LayoutReport report;
-  optimark::Capture capture;  // the capture laid out (after stabilisation): to_html() draws it
+  // The capture laid out (after stabilisation), which to_html() draws: shared with the
+  // capture's owner, not copied (a copy would double the memory of a dense capture;
+  // python/tests/test_matrix_free.py).
+  std::shared_ptr<const optimark::Capture> capture;
 };
 
 template <typename Metric>
@@ -296,7 +299,8 @@ PyLayout layout(const py::array& positions, const std::optional<std::vector<std:
                : metric == "rv"         ? run_layout<optimark::RvCoefficient>(*c, map, p, team)
                                         : run_layout<optimark::PearsonSum>(*c, map, p, team);
   out.report = optimark::io::layout_report(out.result, *c, report);
-  out.capture = *c;
+  if (stab) out.capture = std::make_shared<const optimark::Capture>(std::move(st.capture));
+  else out.capture = std::shared_ptr<const optimark::Capture>(owner, &owner->capture);  // aliasing: keeps owner alive
   // As the CLI's report: the kernel's team (the output is the same for any) and the method.
   out.report.extra_parameters["threads"] = team;
   out.report.extra_parameters["method"] = "seed";
@@ -614,7 +618,7 @@ PYBIND11_MODULE(_optimark, m) {
             optimark::html::LayoutPageOptions o;
             o.credit = credit;
             o.title = title;
-            return optimark::html::layout_page(l.capture, l.result, o).text(optimark::html::embedded_viewer_assets());
+            return optimark::html::layout_page(*l.capture, l.result, o).text(optimark::html::embedded_viewer_assets());
           },
           py::arg("credit") = "", py::arg("title") = "",
           "The 3D viewer page (one self-contained HTML file, three.js inlined): what `optimark layout --html` "

@@ -25,7 +25,7 @@ double marker_error_pooled(const Eigen::VectorXd& per_marker) { return std::sqrt
 }  // namespace
 
 TEST_SUITE("eval") {
-  TEST_CASE("marker error: marker_error_pooled over the markers it is the linear report's RMSE - both forms agree marker by marker") {
+  TEST_CASE("marker error: pooled over the markers it is the linear report's RMSE - both forms agree marker by marker") {
     const Capture c = eval_support::combination_capture(90, 20, 5, 0.3);
     const EvaluationData dense = marker_error_prepared(c, EvaluationForm::dense);
     const EvaluationData frame = marker_error_prepared(c, EvaluationForm::frame_space);

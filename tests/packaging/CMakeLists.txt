@@ -1,7 +1,9 @@
 # Packaging tests: a consumer built against the installed package (find_package), and one
 # that pulls the source tree in with add_subdirectory. Both use the build's own compiler: left
 # to CMake's default (c++, GCC) each took about 380 s of the suite's 2 cores compiling the
-# umbrella header; GCC's compile of it is packaging.find_package_gcc's job alone.
+# umbrella header; GCC's compile of it is packaging.find_package_gcc's job alone. The build
+# folders are named by compiler: a consumer's cache from another compiler would be discarded
+# with the options given here.
 set(_pkg ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME packaging.install
   COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${_pkg}/prefix)
@@ -9,7 +11,7 @@ set_tests_properties(packaging.install PROPERTIES FIXTURES_SETUP optimark_instal
 
 add_test(NAME packaging.find_package
   COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test
-    ${CMAKE_CURRENT_SOURCE_DIR}/find_package ${_pkg}/find_package
+    ${CMAKE_CURRENT_SOURCE_DIR}/find_package ${_pkg}/find_package_${CMAKE_CXX_COMPILER_ID}
     --build-generator ${CMAKE_GENERATOR}
     --build-options -DCMAKE_PREFIX_PATH=${_pkg}/prefix -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     --test-command consumer)
@@ -36,7 +38,7 @@ endif()
 
 add_test(NAME packaging.add_subdirectory
   COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test
-    ${CMAKE_CURRENT_SOURCE_DIR}/add_subdirectory ${_pkg}/add_subdirectory
+    ${CMAKE_CURRENT_SOURCE_DIR}/add_subdirectory ${_pkg}/add_subdirectory_${CMAKE_CXX_COMPILER_ID}
     --build-generator ${CMAKE_GENERATOR}
     --build-options -DOPTIMARK_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     --test-command consumer)
