@@ -50,7 +50,7 @@ def pages():
     os.makedirs(OUT, exist_ok=True)
     p = {k: os.path.join(OUT, k + ".html") for k in ("layout", "evaluate", "influence", "gaps")}
     layout_json = os.path.join(OUT, "layout.json")
-    run("layout", "-q", "--mirror", "--json", layout_json, "--html", p["layout"], "--credit", "test credit")
+    run("layout", "-q", "--mirror", "--json", layout_json, "--html", p["layout"], "--credit", "picture: tests/viewer/test_viewer.py")
     run("evaluate", "-q", "--methods", "qr,variance,farthest", "--counts", "6,12", "--nested",
         "--html", p["evaluate"])
     run("influence", "-q", "--layout", layout_json, "--out", os.path.join(OUT, "weights.csv"),
@@ -120,7 +120,7 @@ def test_layout_page_loads_without_console_messages(browser, pages):
     assert summary.startswith(f"{len(chosen)} layout markers from 141")
     assert f"+ {len(layout) - len(chosen)} mirrored twins" in summary
     assert browser.find_element(By.ID, "credit").text == \
-        "built-in synthetic dense capture (optimark synth, seed 1); test credit"
+        "built-in synthetic dense capture (optimark synth, seed 1); picture: tests/viewer/test_viewer.py"
 
 
 def test_markers_are_drawn_where_they_project(browser, pages):
@@ -158,14 +158,15 @@ def test_dragging_orbits_the_view_and_the_readme_picture(browser, pages):
     before = browser.execute_script("return optimarkViewer.screenOf(arguments[0])", chosen[0])
     canvas = browser.find_element(By.ID, "view")
     ActionChains(browser).move_to_element_with_offset(canvas, 250, 250).click_and_hold() \
-        .move_by_offset(-25, 0).move_by_offset(-20, -12).release().perform()
+        .move_by_offset(-8, 0).move_by_offset(-8, -6).release().perform()
     after = browser.execute_script("return optimarkViewer.screenOf(arguments[0])", chosen[0])
     assert math.hypot(after["x"] - before["x"], after["y"] - before["y"]) > 5
-    # The README's picture: turned, with a cluster chosen (its members highlighted).
-    name = "cheek02" if "cheek02" in chosen else chosen[len(chosen) // 2]
+    # The README's picture: turned a little, every cluster in its colour.
+    browser.save_screenshot(os.path.join(OUT, "layout.png"))
+    # A click still finds the marker where it is drawn now.
+    name = chosen[len(chosen) // 2]
     click_at(browser, browser.execute_script("return optimarkViewer.screenOf(arguments[0])", name))
     assert browser.find_element(By.ID, "selected-name").text == name
-    browser.save_screenshot(os.path.join(OUT, "layout.png"))
 
 
 def test_the_timeline_moves_the_markers(browser, pages):
