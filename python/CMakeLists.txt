@@ -36,6 +36,13 @@ if(OPTIMARK_BUILD_TESTS)
   add_test(NAME python.bench_correlation_smoke
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/benchmarks/python/correlation.py --smoke)
   set_tests_properties(python.bench_correlation_smoke PROPERTIES LABELS "python;benchmarks" ENVIRONMENT "${_env}")
+  # `pip install --no-build-isolation .` in a fresh venv, then import without PYTHONPATH
+  # (tests/packaging/pip_install.py). Label packaging: not in the sanitizer stage.
+  add_test(NAME packaging.pip_install
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/packaging/pip_install.py ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/pip_venv)
+  set_tests_properties(packaging.pip_install PROPERTIES LABELS "packaging;python" TIMEOUT 1200
+    SKIP_REGULAR_EXPRESSION "SKIPPED: " ENVIRONMENT "OPTIMARK_CLI=$<TARGET_FILE:optimark_cli>")
   # The viewer benchmark's smoke run (page size and load time in headless Chromium; skipped
   # with the reason printed where Chromium or Selenium is missing).
   add_test(NAME python.bench_viewer_smoke
