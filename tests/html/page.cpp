@@ -9,6 +9,7 @@
 #include <optimark/synth/face.hpp>
 
 #include <cmath>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -161,6 +162,18 @@ TEST_SUITE("html") {
     w.weights.resize(3, 1);
     CHECK_THROWS_WITH(html::influence_page(w, Eigen::MatrixXd::Zero(2, 3), {}, Eigen::MatrixXd::Zero(1, 3)),
                       doctest::Contains("html.influence_sizes"));
+  }
+
+  TEST_CASE("html: read_viewer_assets finds three.js and the viewer's script") {
+    if (!std::ifstream("/usr/share/javascript/three/three.min.js")) {
+      MESSAGE("SKIPPED: Debian's libjs-three is not installed");
+      return;
+    }
+    const html::ViewerAssets a = html::read_viewer_assets();
+    CHECK(a.three_js.find("REVISION=\"111\"") != std::string::npos);
+    CHECK(a.orbit_controls_js.find("OrbitControls") != std::string::npos);
+    CHECK(a.viewer_js.find("window.optimarkViewer") != std::string::npos);  // viewer.js, next to assets.hpp
+    CHECK(a.three_origin == "/usr/share/javascript/three");
   }
 
   TEST_CASE("html: the evaluate page carries each row's marker errors and layout in capture numbering") {

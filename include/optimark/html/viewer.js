@@ -1,7 +1,8 @@
 // optimark's viewer: the page's own code. three.js (Debian's libjs-three, inlined before this
 // script) draws; this file decodes the page's data, builds the scene and wires the panels.
-// html/viewer_script.hpp carries this file into the library as a string (scripts/embed_viewer
-// regenerates it); the page is written by html/page.hpp.
+// html/page.hpp writes the page and inlines this file: viewer_assets/embed.cmake embeds it into
+// the tool and the Python module at build time, html/assets.hpp's read_viewer_assets() reads it
+// from next to the headers. window.optimarkViewer (at the end) is for tests and scripts.
 (function () {
   'use strict';
   const $ = (id) => document.getElementById(id);
@@ -380,11 +381,11 @@
     $('legend-bar').style.background =
         'linear-gradient(to right, ' + ramp.map((c) => 'rgb(' + c.map((v) => Math.round(255 * v)).join(',') + ')').join(',') + ')';
     $('legend-lo').textContent = '0';
-    $('legend-hi').textContent = '\u2265 ' + top.toFixed(unit === 'mm' ? 2 : 2) + ' ' + unit;
+    $('legend-hi').textContent = '\u2265 ' + top.toFixed(2) + ' ' + unit;
   }
   if (data.evaluation) {
     const E = data.evaluation, method = $('method'), count = $('count');
-    const errors = E.rows.map((r, i) => floats('optimark-error-' + i, E.markers.length));
+    const errors = E.rows.map((_, i) => floats('optimark-error-' + i, E.markers.length));
     const methods = [...new Set(E.rows.map((r) => r.method))];
     methods.forEach((m) => method.add(new Option(m, m)));
     function counts() {
@@ -425,7 +426,7 @@
     selectWeights = (k) => {
       target.value = String(k);
       const w = weights[k];
-      scalar = data.mesh ? w : w;
+      scalar = w;
       scalarTop = Math.max(1e-12, w.reduce((a, b) => Math.max(a, b), 0));
       legend(scalarTop, '(weight)');
       update();
