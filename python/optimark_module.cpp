@@ -9,7 +9,7 @@
 // builtin_capture, synthesize_dense and Capture(frames, markers) hand out such views, whose
 // base is the Capture that owns the memory, and every call given one uses the capture in place:
 // no copy. Any other array is copied once into a capture (a transpose the kernels need).
-// correlation() reads any array whose frames are contiguous (strides[0] = item size) in place.
+// correlation() reads F-order, C-order and the library's own arrays in place (any positive strides).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -351,19 +351,26 @@ optimark::AxisCorrelations<Scalar> listwise(const optimark::Capture& c, Index st
 template <typename Scalar>
 py::object correlation_of(const py::array& positions, const std::string& metric, const std::string& kernel,
                           int threads, Index stride) {
-  // The SIMD kernel reads the three axes as column-major [T, M] matrices with a leading
-  // dimension: in place when the array's frames are contiguous (strides[0] = item size: the
-  // library's views, F order), else from one blocked copy into the library's layout. A NaN (a
-  // gap) shows in the result; the call then goes the listwise way (frames with a gap
-  // dropped), as the library's layout does.
+  // The SIMD kernel reads the three axes in place, whatever the array's (positive) strides:
+  // frame t of marker j on axis a at base + t * frame_step + j * ld + a * axis_step. Frames
+  // contiguous (the library's views, F order: frame_step 1) are packed directly; a frame-major
+  // array (C order, numpy's default: frame_step 3M) is gathered panel by panel as it is packed
+  // (fast/detail/simd_engine.hpp), the same results bit for bit. Other strides take one
+  // blocked copy into the library's layout. A NaN (a gap) shows in the result; the call then
+  // goes the listwise way (frames with a gap dropped), as the library's layout does.
   const py::ssize_t sz = py::ssize_t(sizeof(Scalar));
   if (kernel == "simd" && stride == 1 && positions.shape(0) >= 2) {
     const Index n = Index(positions.shape(0)), m = Index(positions.shape(1));
     optimark::Matrix<Scalar> copy;
     const Scalar* base = nullptr;
-    Index ld = 0, axis_step = 0;
-    if (positions.strides(0) == sz && positions.strides(1) % sz == 0 && positions.strides(2) % sz == 0) {
+    Index ld = 0, axis_step = 0, frame_step = 1;
+    bool in_place = true;
+    for (int d = 0; d < 3; ++d) in_place = in_place && positions.strides(d) > 0 && positions.strides(d) % sz == 0;
+    // Frames contiguous need columns at least n apart (the kernel's leading dimension).
+    if (in_place && positions.strides(0) == sz) in_place = positions.strides(1) / sz >= n;
+    if (in_place) {
       base = static_cast<const Scalar*>(positions.data());
+      frame_step = Index(positions.strides(0) / sz);
       ld = Index(positions.strides(1) / sz);
       axis_step = Index(positions.strides(2) / sz);
     }
@@ -379,7 +386,7 @@ py::object correlation_of(const py::array& positions, const std::string& metric,
       }
       const Scalar* data[3] = {base, base + axis_step, base + 2 * axis_step};
       const Index lds[3] = {ld, ld, ld};
-      r = optimark::SimdCovariance(threads).fused_correlation(data, lds, n, m);
+      r = optimark::SimdCovariance(threads).fused_correlation(data, lds, n, m, frame_step);
     }
     bool finite = true;
     for (const auto& a : r) finite = finite && a.allFinite();

@@ -5,7 +5,7 @@
 
 Prints the median (and best) of N wall times per call (one kernel thread, double) of
   optimark.correlation(F-ordered (T, M, 3) array, metric="per-axis")  (read in place)
-  optimark.correlation(C-ordered array)                                (copied once first)
+  optimark.correlation(C-ordered array, numpy's default)               (read in place, gathered as packed)
   numpy.corrcoef per axis                                              (Debian's numpy)
 Compare the first with bench_correlation's BM_CorrelationOptimized<double>/markers:M/frames:T
 (the same kernel, from C++), run on the same machine:
@@ -58,5 +58,5 @@ numpy = best(lambda: [np.corrcoef(c_order[:, :, k], rowvar=False) for k in range
 print(f"{a.markers} markers x {a.frames} frames, double, one thread, {a.repeats} calls "
       f"({optimark.kernel_description()}):")
 show("optimark.correlation, in place", in_place)
-show("optimark.correlation, C order", copied)
+show("optimark.correlation, C order", copied, in_place)
 show("numpy.corrcoef x 3", numpy, in_place)

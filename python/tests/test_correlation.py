@@ -33,15 +33,21 @@ def test_sum_and_mean():
 
 
 def test_in_place_layouts_agree():
-    """C order (copied), F order and the library's own view (read in place) give one answer."""
-    pos = capture()
+    """C order, F order and the library's own view, all read in place, give one answer: the
+    C-order read gathers the same values in the same order, so bit for bit."""
+    pos = np.ascontiguousarray(capture())
     c = optimark.correlation(pos)
     f = optimark.correlation(np.asfortranarray(pos))
     cap = optimark.Capture(pos.shape[0], pos.shape[1])
     cap.positions[:] = pos
     v = optimark.correlation(cap.positions)
-    np.testing.assert_allclose(f, c, rtol=0, atol=1e-13)
-    np.testing.assert_allclose(v, c, rtol=0, atol=1e-13)
+    assert np.array_equal(c, f)
+    assert np.array_equal(v, c)
+    # Frames two apart (a view of every other frame): read in place too, the same answer as a copy.
+    assert np.array_equal(optimark.correlation(pos[::2].copy()), optimark.correlation(np.asfortranarray(pos[::2])))
+    for threads in (1, 2):
+        assert np.array_equal(optimark.correlation(pos, threads=threads, metric="per-axis")[1],
+                              optimark.correlation(np.asfortranarray(pos), threads=threads, metric="per-axis")[1])
     assert np.array_equal(optimark.correlation(np.asfortranarray(pos), threads=1),
                           optimark.correlation(np.asfortranarray(pos), threads=2))
 

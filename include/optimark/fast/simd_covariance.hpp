@@ -98,7 +98,7 @@ class SimdCovariance {
     const Eigen::Ref<const Matrix<Scalar>> x(X.derived());
     const Scalar* data[1] = {x.data()};
     const Index ld[1] = {x.outerStride()};
-    run(data, ld, 1, x.rows(), x.cols(), [&](auto& engine) { engine.covariance(0, C); });
+    run(data, ld, 1, x.rows(), x.cols(), 1, [&](auto& engine) { engine.covariance(0, C); });
   }
 
   /// Fused fast path (detected by pearson_per_axis through has_fused_correlation): the three
@@ -118,20 +118,28 @@ class SimdCovariance {
     return fused_correlation(data, ld, n, m);
   }
 
-  /// The same on three axis matrices read in place: axis a is column-major [n, m] at
-  /// data[a] with leading dimension ld[a] >= n (column j = marker j). A capture's positions
-  /// ([T, 3M], types.hpp) are such matrices: data[a] = positions.data() + a * T, ld = 3 T. No
-  /// missing samples (a NaN gives NaN correlations; sample_region drops frames with gaps).
+  /// The same on three axis matrices read in place: frame t of marker j on axis a at
+  /// data[a][j * ld[a] + t * frame_step]. frame_step 1: column-major [n, m] with leading
+  /// dimension ld[a] >= n; a capture's positions ([T, 3M], types.hpp) are such matrices
+  /// (data[a] = positions.data() + a * T, ld = 3 T). frame_step > 1 reads a frame-major layout
+  /// in place, e.g. a C-order numpy (T, M, 3) array: data[a] = base + a, ld = 3,
+  /// frame_step = 3 M (the same results, bit for bit, as from a column-major copy). No missing
+  /// samples (a NaN gives NaN correlations; sample_region drops frames with gaps).
   template <typename Scalar>
-  AxisCorrelations<Scalar> fused_correlation(const Scalar* const data[3], const Index ld[3], Index n, Index m) {
+  AxisCorrelations<Scalar> fused_correlation(const Scalar* const data[3], const Index ld[3], Index n, Index m,
+                                             Index frame_step = 1) {
     check_scalar<Scalar>();
+    if (frame_step < 1)
+      throw invalid_input("simd_covariance.size", "SimdCovariance::fused_correlation: frame step " +
+                                                      std::to_string(frame_step) + " below 1");
     for (int a = 0; a < 3; ++a)
-      if (ld[a] < n)
+      if (frame_step == 1 ? ld[a] < n : ld[a] < 1)
         throw invalid_input("simd_covariance.size", "SimdCovariance::fused_correlation: leading dimension " +
-                                                        std::to_string(ld[a]) + " below the " + std::to_string(n) +
-                                                        " frames");
+                                                        std::to_string(ld[a]) + " below the " +
+                                                        std::to_string(frame_step == 1 ? n : 1) +
+                                                        (frame_step == 1 ? " frames" : " needed"));
     AxisCorrelations<Scalar> r;
-    run(data, ld, 3, n, m, [&](auto& engine) {
+    run(data, ld, 3, n, m, frame_step, [&](auto& engine) {
       for (int a = 0; a < 3; ++a) engine.correlation(a, r[std::size_t(a)]);
     });
     return r;
@@ -153,15 +161,15 @@ class SimdCovariance {
   }
 
   template <typename Scalar, typename Finish>
-  void run(const Scalar* const* data, const Index* ld, int axes, Index n, Index m, Finish&& finish) {
+  void run(const Scalar* const* data, const Index* ld, int axes, Index n, Index m, Index frame_step, Finish&& finish) {
     if constexpr (std::is_same<Scalar, double>::value) {
-      d_.sweep(data, ld, axes, n, m, isa_, threads_);
+      d_.sweep(data, ld, axes, n, m, isa_, threads_, frame_step);
       finish(d_);
     } else if (accumulation_ == Accumulation::double_precision) {
-      d_.sweep(data, ld, axes, n, m, isa_, threads_);
+      d_.sweep(data, ld, axes, n, m, isa_, threads_, frame_step);
       finish(d_);
     } else {
-      f_.sweep(data, ld, axes, n, m, isa_, threads_);
+      f_.sweep(data, ld, axes, n, m, isa_, threads_, frame_step);
       finish(f_);
     }
   }

@@ -134,10 +134,19 @@ class Engine {
   /// Frames per block (the cache blocking of the frame dimension). default = 256.
   Index block_frames = 256;
 
-  /// Sweeps n frames of `axes` (1..3) axis matrices, each column-major [n, m] with column
-  /// stride ld[a]. Results stay in the workspace until the next call.
+  /// Sweeps n frames of `axes` (1..3) axis matrices: frame t of column j of axis a at
+  /// data[a][j * ld[a] + t * frame_step]. frame_step 1 is a column-major [n, m] matrix; a
+  /// C-order numpy (T, M, 3) array has frame_step 3M, ld 3. Results stay in the workspace until
+  /// the next call.
+  ///
+  /// Why the strided case gathers: the packers read each column's kc frames contiguously. With
+  /// frame_step > 1 each panel's W columns are first gathered, frame by frame (the W values of
+  /// one frame lie close together in the source), into a per-thread block of W x kc, and packed
+  /// from there: the same values in the same order as from a contiguous copy, so the same
+  /// results, bit for bit, without copying the whole input first.
   template <typename Src>
-  void sweep(const Src* const* data, const Index* ld, int axes, Index n, Index m, Isa isa, int threads) {
+  void sweep(const Src* const* data, const Index* ld, int axes, Index n, Index m, Isa isa, int threads,
+             Index frame_step = 1) {
     ks_ = kernel_set<T>(isa);
     n_ = n, m_ = m, axes_ = axes, threads_ = std::max(1, threads);
     const int W = ks_.W, MR = ks_.MR, NC = ks_.NC;
@@ -177,6 +186,7 @@ class Engine {
     run_team(team, [&](int th) {
       const Index p0 = panel_begin[std::size_t(th)], p1 = panel_begin[std::size_t(th) + 1];
       const Index c0 = col_begin[std::size_t(th)], c1 = col_begin[std::size_t(th) + 1];
+      std::vector<Src> gathered(frame_step == 1 ? 0 : std::size_t(W) * std::size_t(kc_max));
       for (Index t0 = 0; t0 < n; t0 += kc_max) {
         const Index kc = std::min(kc_max, n - t0);
         for (int a = 0; a < axes; ++a) {
@@ -184,7 +194,16 @@ class Engine {
             const Src* col[16];
             for (int c = 0; c < W; ++c) {
               const Index j = p * W + c;
-              col[c] = j < m ? data[a] + j * ld[a] + t0 : nullptr;
+              col[c] = j < m ? data[a] + j * ld[a] + t0 * frame_step : nullptr;
+            }
+            if (frame_step != 1 && p * W < m) {  // a panel of padding alone reads nothing
+              const Index width = std::min<Index>(W, m - p * W);
+              Src* g = gathered.data();
+              for (Index t = 0; t < kc; ++t) {
+                const Src* row = col[0] + t * frame_step;  // frame t0 + t of the panel's first column
+                for (Index c = 0; c < width; ++c) g[c * kc_max + t] = row[c * ld[a]];
+              }
+              for (Index c = 0; c < width; ++c) col[c] = g + c * kc_max;
             }
             T* dst = packed + std::size_t(p) * ps;
             const T* sh = shift_[a].data() + p * W;
@@ -198,12 +217,13 @@ class Engine {
                   if (col[c] == nullptr) col[c] = zeros;
                 // The packer prefetches the next panel's columns as it goes (see prefetch_ahead).
                 const Src* ahead[16];
-                if (p + 1 < p1)
+                const bool prefetch = p + 1 < p1 && frame_step == 1;  // gathered blocks are in cache
+                if (prefetch)
                   for (int c = 0; c < W; ++c) {
                     const Index j = (p + 1) * W + c;
                     ahead[c] = j < m ? data[a] + j * ld[a] + t0 : zeros;
                   }
-                ks_.pack_same(col, sh, kc, dst, su, nz, p + 1 < p1 ? ahead : nullptr);
+                ks_.pack_same(col, sh, kc, dst, su, nz, prefetch ? ahead : nullptr);
                 continue;
               }
             }
