@@ -192,6 +192,26 @@ def test_the_timeline_moves_the_markers(browser, pages):
     assert "frame" in browser.find_element(By.ID, "frame-label").text
 
 
+def test_play_advances_at_the_capture_rate_and_pause_stops(browser, pages):
+    load(browser, pages["layout"])
+    rate = browser.execute_script(
+        "return JSON.parse(document.getElementById('optimark-data').textContent).frames.rate")
+    assert rate == 60.0 / 24  # the built-in capture's 60 Hz, every 24th frame kept
+    play = browser.find_element(By.ID, "play")
+    play.click()
+    t0 = time.time()
+    time.sleep(2.0)
+    advanced = browser.execute_script("return optimarkViewer.frame()")
+    elapsed = time.time() - t0
+    play.click()  # pause
+    assert play.text == "Play"
+    # About rate x elapsed frames (the animation ticks on the browser's frames).
+    assert 1 <= advanced <= rate * (elapsed + 1)
+    stopped = browser.execute_script("return optimarkViewer.frame()")
+    time.sleep(1.0)
+    assert browser.execute_script("return optimarkViewer.frame()") == stopped
+
+
 def test_evaluate_lists_change_the_colours(browser, pages):
     log = load(browser, pages["evaluate"])
     assert [e for e in log if e["level"] in ("WARNING", "SEVERE")] == []
