@@ -2,7 +2,9 @@
 #pragma once
 
 #include <doctest/doctest.h>
+#include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -73,6 +75,45 @@ inline CliResult run_cli(const std::string& args) {
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.output = read_text(out);
   return r;
+}
+
+/// `p` in single quotes, for the shell command lines run_cli takes (q: it is at every call site).
+inline std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+/// A refused command: exit 2, the single error line naming `id`, never an internal error.
+inline void expect_error(const CliResult& r, const std::string& id) {
+  INFO(r.output);
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find(id) != std::string::npos);
+  CHECK(r.output.find("optimark: error: ") != std::string::npos);
+  CHECK(r.output.find("internal error") == std::string::npos);
+}
+
+/// A small capture as CSV text: `markers` markers over `frames` frames at 60 Hz, mm, smooth
+/// and different per marker: enough for layout, influence, drive, evaluate.
+inline std::string wavy_csv(int markers = 6, int frames = 60) {
+  std::string s = "frame,time";
+  for (int m = 0; m < markers; ++m) s += ",m" + std::to_string(m) + "_x,m" + std::to_string(m) + "_y,m" + std::to_string(m) + "_z";
+  s += "\n";
+  for (int t = 0; t < frames; ++t) {
+    s += std::to_string(t) + "," + std::to_string(double(t) / 60.0);
+    for (int m = 0; m < markers; ++m)
+      for (int a = 0; a < 3; ++a) {
+        const double v = 10.0 * m + 5.0 * a + std::sin(0.21 * t * (m % 3 + 1) + a) * (1 + m % 2);
+        s += "," + std::to_string(v);
+      }
+    s += "\n";
+  }
+  return s;
+}
+
+/// The data (JSON) of a viewer page written by include/optimark/html/page.hpp.
+inline nlohmann::json viewer_page_data(const std::string& text) {
+  const std::string open = "<script type=\"application/json\" id=\"optimark-data\">";
+  const auto b = text.find(open);
+  REQUIRE(b != std::string::npos);
+  const auto e = text.find("</script>", b);
+  return nlohmann::json::parse(text.substr(b + open.size(), e - b - open.size()));
 }
 
 }  // namespace optimark_test

@@ -25,7 +25,7 @@ const char* kHandCsv =
     "2,0.2,2,5,2,4,3,2,1,3,2,0,2,2\n"
     "3,0.3,3,5,3,6,4,3,0,4,3,1,1,3\n";
 
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+using optimark_test::q;
 }  // namespace
 
 TEST_SUITE("cli") {

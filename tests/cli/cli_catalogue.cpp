@@ -18,28 +18,11 @@
 using optimark_test::read_text;
 using optimark_test::run_cli;
 using optimark_test::temp_path;
+using optimark_test::q;
+using optimark_test::wavy_csv;
 using optimark_test::write_text;
 
 namespace {
-
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
-
-/// Six markers over 60 frames at 60 Hz, mm: enough for layout, influence, drive, evaluate.
-std::string wavy_csv(int markers = 6, int frames = 60) {
-  std::string s = "frame,time";
-  for (int m = 0; m < markers; ++m) s += ",m" + std::to_string(m) + "_x,m" + std::to_string(m) + "_y,m" + std::to_string(m) + "_z";
-  s += "\n";
-  for (int t = 0; t < frames; ++t) {
-    s += std::to_string(t) + "," + std::to_string(double(t) / 60.0);
-    for (int m = 0; m < markers; ++m)
-      for (int a = 0; a < 3; ++a) {
-        const double v = 10.0 * m + 5.0 * a + std::sin(0.21 * t * (m % 3 + 1) + a) * (1 + m % 2);
-        s += "," + std::to_string(v);
-      }
-    s += "\n";
-  }
-  return s;
-}
 
 /// One CLI catalogue row: arguments and the id the single error line must carry.
 struct CliRow {

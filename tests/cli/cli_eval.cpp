@@ -12,18 +12,10 @@
 using optimark_test::read_text;
 using optimark_test::run_cli;
 using optimark_test::temp_path;
+using optimark_test::expect_error;
+using optimark_test::q;
 using optimark_test::write_text;
 
-namespace {
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
-
-void expect_error(const optimark_test::CliResult& r, const std::string& what) {
-  INFO(r.output);
-  CHECK(r.exit_code == 2);
-  CHECK(r.output.find(what) != std::string::npos);
-  CHECK(r.output.find("optimark: error: ") != std::string::npos);
-}
-}  // namespace
 
 TEST_SUITE("cli") {
   TEST_CASE("influence then drive then evaluate on the built-in capture") {

@@ -4,46 +4,19 @@
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
 
-#include <cmath>
 #include <filesystem>
 #include <string>
 
 #include "test_support.hpp"
 
+using optimark_test::expect_error;
+using optimark_test::q;
 using optimark_test::read_text;
 using optimark_test::run_cli;
 using optimark_test::temp_path;
+using optimark_test::viewer_page_data;
+using optimark_test::wavy_csv;
 using optimark_test::write_text;
-
-namespace {
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
-void expect_error(const optimark_test::CliResult& r, const std::string& id) {
-  INFO(r.output);
-  CHECK(r.exit_code == 2);
-  CHECK(r.output.find(id) != std::string::npos);
-  CHECK(r.output.find("internal error") == std::string::npos);
-}
-/// A small capture as CSV: 5 markers, 40 frames of smooth motion.
-std::string small_csv() {
-  std::string s = "frame";
-  for (int k = 0; k < 5; ++k) s += ",m" + std::to_string(k) + "_x,m" + std::to_string(k) + "_y,m" + std::to_string(k) + "_z";
-  s += "\n";
-  for (int t = 0; t < 40; ++t) {
-    s += std::to_string(t);
-    for (int k = 0; k < 5; ++k)
-      for (int a = 0; a < 3; ++a) s += "," + std::to_string(10.0 * k + a + std::sin(0.2 * t * (k + 1) + a));
-    s += "\n";
-  }
-  return s;
-}
-nlohmann::json page_data(const std::string& text) {
-  const std::string open = "<script type=\"application/json\" id=\"optimark-data\">";
-  const auto b = text.find(open);
-  REQUIRE(b != std::string::npos);
-  const auto e = text.find("</script>", b);
-  return nlohmann::json::parse(text.substr(b + open.size(), e - b - open.size()));
-}
-}  // namespace
 
 TEST_SUITE("cli") {
   TEST_CASE("cli html: the built-in capture's layout page - within 2 MB - the same bytes every run") {
@@ -57,7 +30,7 @@ TEST_SUITE("cli") {
     CHECK(text.find("REVISION=\"111\"") != std::string::npos);  // three.js r111, inlined
     CHECK(text.find("OrbitControls") != std::string::npos);
     CHECK(text.find("window.optimarkViewer") != std::string::npos);  // viewer.js
-    const auto d = page_data(text);
+    const auto d = viewer_page_data(text);
     CHECK(d["kind"] == "layout");
     CHECK(d["layout"]["twins"].size() > 0);
     CHECK(d["credit"].get<std::string>().find("built-in") != std::string::npos);
@@ -68,7 +41,7 @@ TEST_SUITE("cli") {
     const auto mesh = temp_path("h_mesh.obj"), lmesh = temp_path("h_lmesh.html"), w = temp_path("h_w.csv");
     REQUIRE(run_cli("layout -q --json " + q(layout)).exit_code == 0);
     REQUIRE(run_cli("evaluate -q --methods qr,farthest --counts 4,8 --html " + q(eval)).exit_code == 0);
-    auto e = page_data(read_text(eval));
+    auto e = viewer_page_data(read_text(eval));
     CHECK(e["kind"] == "evaluate");
     CHECK(e["evaluation"]["rows"].size() == 4);
     CHECK(e["evaluation"]["rows"][0]["layout"].size() == 4);
@@ -77,17 +50,17 @@ TEST_SUITE("cli") {
     write_text(mesh, "v -80 -80 0\nv 80 -80 0\nv 80 80 0\nv -80 80 0\nf 1 2 3 4\n");
     REQUIRE(run_cli("influence -q --layout " + q(layout) + " --mesh " + q(mesh) + " --out " + q(w) + " --html " +
                     q(infl)).exit_code == 0);
-    auto i = page_data(read_text(infl));
+    auto i = viewer_page_data(read_text(infl));
     CHECK(i["kind"] == "influence");
     CHECK(i["influence"]["vertex_count"] == 4);
     CHECK(i["mesh"]["faces"] == 2);  // the quad as a triangle fan
     REQUIRE(run_cli("layout -q --mesh " + q(mesh) + " --html " + q(lmesh)).exit_code == 0);
-    CHECK(page_data(read_text(lmesh))["mesh"]["vertices"] == 4);
+    CHECK(viewer_page_data(read_text(lmesh))["mesh"]["vertices"] == 4);
   }
 
   TEST_CASE("cli html: an --html path that names an input is refused - the input kept") {
     const auto csv = temp_path("h_in.csv"), layout = temp_path("h_in.json"), w = temp_path("h_in_w.csv");
-    write_text(csv, small_csv());
+    write_text(csv, wavy_csv(5, 40));
     const std::string before = read_text(csv);
     expect_error(run_cli("layout -q --input " + q(csv) + " --html " + q(csv)), "cli.output_is_input");
     expect_error(run_cli("evaluate -q --input " + q(csv) + " --counts 4 --methods qr --html " + q(csv)),

@@ -17,16 +17,11 @@
 
 using optimark_test::read_text;
 using optimark_test::run_cli;
+using optimark_test::expect_error;
+using optimark_test::q;
 using optimark_test::temp_path;
 
 namespace {
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
-void expect_error(const optimark_test::CliResult& r, const std::string& id) {
-  INFO(r.output);
-  CHECK(r.exit_code == 2);
-  CHECK(r.output.find(id) != std::string::npos);
-  CHECK(r.output.find("internal error") == std::string::npos);
-}
 /// The smallest rest distance between two layout markers of a layout JSON (mm).
 double closest_pair(const nlohmann::json& layout) {
   std::vector<std::array<double, 3>> p;

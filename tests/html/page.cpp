@@ -13,7 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "test_support.hpp"
+
 using namespace optimark;
+using optimark_test::viewer_page_data;
 
 namespace {
 html::ViewerAssets html_fake_assets() {
@@ -36,11 +39,6 @@ std::size_t html_occurrences(const std::string& s, const std::string& what) {
   std::size_t n = 0;
   for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
   return n;
-}
-nlohmann::json html_page_data(const std::string& text) {
-  const std::string open = "<script type=\"application/json\" id=\"optimark-data\">";
-  const auto b = text.find(open) + open.size();
-  return nlohmann::json::parse(text.substr(b, text.find("</script>", b) - b));
 }
 }  // namespace
 
@@ -114,7 +112,7 @@ TEST_SUITE("html") {
     // Every "</script" is an element's end: three scripts, the data, the positions.
     CHECK(html_occurrences(text, "</script") == html_occurrences(text, "<script"));
     CHECK(text.find("</script><b>x") == std::string::npos);
-    const nlohmann::json d = html_page_data(text);
+    const nlohmann::json d = viewer_page_data(text);
     CHECK(d["kind"] == "layout");
     CHECK(d["credit"] == "test credit");
     CHECK(d["markers"]["names"][0] == "</script><b>x");
@@ -190,7 +188,7 @@ TEST_SUITE("html") {
     row.layout = {0};  // marker c
     row.marker_rmse_mm = Eigen::Vector2d(0.25, 0.75);
     const std::string text = html::evaluate_page(c, d, {row}).text(html_fake_assets());
-    const nlohmann::json j = html_page_data(text);
+    const nlohmann::json j = viewer_page_data(text);
     CHECK(j["evaluation"]["rows"][0]["layout"][0] == 2);
     CHECK(j["evaluation"]["markers"] == nlohmann::json::array({2, 0}));
     CHECK(j["markers"]["region"] == nlohmann::json::array({0, -1, 0}));
