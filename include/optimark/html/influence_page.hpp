@@ -73,12 +73,13 @@ inline Page influence_page(const InfluenceWeights& w, const Eigen::MatrixXd& ver
                 faces.empty() ? "dense markers" : "mesh vertices", static_cast<long long>(k));
   page.data["summary"] = {buf, "kernel " + w.kernel + ", radius " + std::to_string(w.radius_mm).substr(0, 6) + " mm" +
                                    (w.max_influences > 0 ? ", at most " + std::to_string(w.max_influences) + " per vertex" : "")};
-  const Eigen::MatrixXd dense = Eigen::MatrixXd(w.weights);  // [V, K]
-  for (Index j = 0; j < k; ++j) {
-    std::vector<float> col(static_cast<std::size_t>(v));
-    for (Index i = 0; i < v; ++i) col[std::size_t(i)] = float(dense(i, j));
-    page.blocks.emplace_back("optimark-weights-" + std::to_string(j), little_endian_base64(col));
-  }
+  // Each layout marker's weights over every vertex, from the sparse rows in one pass.
+  std::vector<std::vector<float>> columns(std::size_t(k), std::vector<float>(static_cast<std::size_t>(v), 0.0f));
+  for (Index i = 0; i < v; ++i)
+    for (Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(w.weights, i); it; ++it)
+      columns[std::size_t(it.col())][std::size_t(i)] = float(it.value());
+  for (Index j = 0; j < k; ++j)
+    page.blocks.emplace_back("optimark-weights-" + std::to_string(j), little_endian_base64(columns[std::size_t(j)]));
   page.data["influence"] = {{"names", w.markers}, {"vertex_count", v}};
   return page;
 }
