@@ -26,7 +26,7 @@ namespace optimark {
 /// own: the same markers, regions and rest pose (frame t_0, the reference of every
 /// displacement), the displacement rows outside block b, the similarity recomputed on those
 /// rows, and the other blocks as its folds - 1 blocks (so that greedy's inner
-/// cross-validation runs on it too). Any method that chooses a layout from an EvaluationData
+/// cross-validation runs on it too); pooled captures (by_input.hpp) keep those with rows left. Any method that chooses a layout from an EvaluationData
 /// and runs on training_data(d, b) has never seen block b's motion.
 inline EvaluationData training_data(const EvaluationData& d, Index b) {
   if (b < 0 || b >= d.protocol.folds || d.protocol.folds < 3)
@@ -46,6 +46,15 @@ inline EvaluationData training_data(const EvaluationData& d, Index b) {
   t.displacement = detail::rows_outside(d.displacement, b0, b1);
   for (Index c = 0; c <= d.protocol.folds; ++c)
     if (c != b + 1) t.fold_begin.push_back(d.fold_begin[std::size_t(c)] - (c > b ? b1 - b0 : 0));
+  // The captures (pooled, by_input.hpp) with rows left: each boundary moved past the cut rows.
+  for (std::size_t c = 0; c + 1 < d.input_begin.size(); ++c) {
+    const auto moved = [&](Index row) { return row < b0 ? row : row < b1 ? b0 : row - (b1 - b0); };
+    const Index i0 = moved(d.input_begin[c]), i1 = moved(d.input_begin[c + 1]);
+    if (i1 == i0) continue;
+    if (t.input_begin.empty()) t.input_begin.push_back(i0);
+    t.input_begin.push_back(i1);
+    t.inputs.push_back(d.inputs[c]);
+  }
   if (d.frame_space) {  // the column statistics of these rows, their block of the frame Gram
     t.frame_space = true;
     detail::frame_statistics_of_rows(t, d.frame_gram, b0, b1);

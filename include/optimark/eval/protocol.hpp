@@ -98,6 +98,10 @@ struct EvaluationData {
   Eigen::VectorXd column_mean, column_scale;  // size = [3M] each (frame space), else empty
   /// Frame space: D D^T, size = [N, N] (mm^2), the displacements' frame Gram; else empty.
   Eigen::MatrixXd frame_gram;
+  /// Several captures pooled (eval/by_input.hpp): their names, and where each one's rows begin,
+  /// size = [C + 1]; empty for one capture. Leave-one-capture-out's blocks are these rows.
+  std::vector<std::string> inputs;
+  std::vector<Index> input_begin;
 
   Index marker_count() const { return Index(markers.size()); }
   Index frame_count() const { return Index(frames.size()); }

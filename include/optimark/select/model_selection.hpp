@@ -3,7 +3,9 @@
 // No single criterion wins on every capture (docs/evaluation.md: QR on the concatenated
 // AnimFace takes, k-medoids on the built-in capture, the conditional-variance optimiser on
 // others), and a user cannot know in advance which to trust. InnerCvSelection asks the data:
-// given training frames T with blocks 1..F and a K,
+// given training frames T with blocks 1..F (one per capture when T pools at least 3 captures,
+// eval/by_input.hpp, so that the choice is judged on captures it has not seen; else T cut into
+// `inner_folds` contiguous blocks) and a K,
 //   1. for every candidate method c and every block b of T, c chooses K markers on T without
 //      b (training_data(T, b)), the linear map is fitted on T's other blocks and tested on b
 //      (linear_fold_sse): the inner nested RMSE of c, e_c = sqrt(sum_b SSE_cb / (N_T M));
@@ -47,7 +49,8 @@ namespace optimark {
 class InnerCvSelection : public PreparedMethod {
  public:
   /// `inner_folds`: the contiguous blocks the training frames are cut into for the inner
-  /// cross-validation (>= 3). default = 5.
+  /// cross-validation (>= 3); training data of at least 3 pooled captures (eval/by_input.hpp)
+  /// holds out one capture at a time instead. default = 5.
   /// `threads`: for the inner blocks (see the top). default = 1.
   explicit InnerCvSelection(std::vector<std::shared_ptr<const LayoutMethod>> candidates,
                             std::string name = "optimized", Index inner_folds = 5, int threads = 1)
@@ -70,7 +73,7 @@ class InnerCvSelection : public PreparedMethod {
 
   std::unique_ptr<LayoutChooser> prepare(const EvaluationData& training,
                                          const SelectionConstraints& constraints) const override {
-    if (training.frame_count() < 2 * inner_folds_)
+    if (training.inputs.size() < 3 && training.frame_count() < 2 * inner_folds_)
       throw invalid_input("select.inner_folds",
                           "method '" + name_ + "' cuts its training frames into " + std::to_string(inner_folds_) +
                               " blocks for its inner cross-validation and needs at least 2 frames per block, got " +
@@ -108,17 +111,23 @@ class InnerCvSelection : public PreparedMethod {
     }
 
     std::vector<ClusteredLayout> choose_all(const std::vector<Index>& counts) override {
-      // The inner blocks: the training frames cut again into inner_folds contiguous blocks.
+      // The inner blocks: with at least 3 pooled captures (eval/by_input.hpp), one capture each,
+      // so the choice is judged as the outer protocol judges it, on a capture it has not seen;
+      // else the training frames cut again into inner_folds contiguous blocks.
       EvaluationData cut = data;
-      cut.protocol.folds = inner_folds;
+      const bool by_input = data.inputs.size() >= 3;
+      const Index blocks = by_input ? Index(data.inputs.size()) : inner_folds;
+      cut.protocol.folds = blocks;
       cut.fold_begin.clear();
-      for (Index b = 0; b <= inner_folds; ++b) cut.fold_begin.push_back(b * data.frame_count() / inner_folds);
+      if (by_input) cut.fold_begin = data.input_begin;
+      else
+        for (Index b = 0; b <= blocks; ++b) cut.fold_begin.push_back(b * data.frame_count() / blocks);
       const FoldErrors grams(cut);
       const double samples = double(grams.total_count() * data.marker_count());
       // block_sse[b][c][i]: candidate c's squared error on inner block b at counts[i]; summed in
       // block order into sse[c][i], its inner nested squared error.
-      std::vector<std::vector<std::vector<double>>> block_sse(static_cast<std::size_t>(inner_folds));
-      parallel_for(inner_folds, threads, [&](Index b) {
+      std::vector<std::vector<std::vector<double>>> block_sse(static_cast<std::size_t>(blocks));
+      parallel_for(blocks, threads, [&](Index b) {
         const EvaluationData inner = training_data(cut, b);
         auto& mine = block_sse[std::size_t(b)];
         mine.assign(eligible.size(), std::vector<double>(counts.size(), 0.0));
@@ -162,7 +171,9 @@ class InnerCvSelection : public PreparedMethod {
       }
       for (std::size_t i = 0; i < counts.size(); ++i) {
         ClusteredLayout& l = out[i];
-        std::string note = "inner cross-validation chose " + eligible[best[i]]->name() + " (";
+        std::string note = std::string(by_input ? "inner cross-validation (one capture held out at a time) chose "
+                                                : "inner cross-validation chose ") +
+                           eligible[best[i]]->name() + " (";
         for (std::size_t c = 0; c < eligible.size(); ++c) {
           const double rmse = std::sqrt(sse[c][i] / samples);
           l.details.emplace_back("inner_rmse_mm_" + eligible[c]->name(), rmse);

@@ -1,0 +1,298 @@
+// Leave-one-capture-out: a layout chosen on some captures, judged on a capture it has not seen.
+//
+// A studio wears one layout for a whole cast or a season of takes. Each capture (a file: one
+// actor, one take) is prepared on its own, as evaluate prepares one capture (protocol.hpp,
+// steps 1-2): its own gap filling and stabilisation (the caller's, io/preprocess.hpp), every
+// `stride`-th frame, frames with a missing evaluated marker dropped, and its own rest frame,
+// its first kept frame. What the methods and the protocol need of it is InputStatistics: the
+// evaluated markers and regions, its rest pose and its kept frames' displacements from that
+// rest pose, [N_c, 3M]. Every method works on the displacements (the dense form's correlation
+// and covariances are functions of them, the frame space form holds them), so this is the
+// whole of what a capture contributes; its size is O(N_c M), the size of its kept frames.
+//
+// Pooling (pool_inputs) stacks the captures' displacement rows in the order given: exact, and
+// the same bytes whatever order the per-capture work finished in. prepare_by_input makes the
+// pooled rows an EvaluationData whose blocks are the captures: block c is capture c's rows,
+// so training_data(d, c) is every other capture, a nested evaluation (nested.hpp) holds out
+// one whole capture per fold, and rmse_mm_nested_per_block is the held-out RMSE per capture.
+// The positions the methods see (the seed method's capture, the rest pose of farthest, the
+// influence weights and the spacing rule) are the first capture's rest pose plus each
+// capture's displacements: one stencil, laid on the first capture's face.
+//
+// Serialised form (InputStatistics::serialize): the line "optimark-input-statistics 1", then
+// little-endian fields: u64 counts, length-prefixed strings, IEEE doubles bit for bit. Exact and
+// platform-independent, so a worker's result is the bytes the client would have computed.
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "../errors.hpp"
+#include "../regions.hpp"
+#include "../sample.hpp"
+#include "../types.hpp"
+#include "protocol.hpp"
+
+namespace optimark {
+
+/// One capture's share of a leave-one-capture-out evaluation (see the top).
+struct InputStatistics {
+  std::string source;                // the file (or a name), as messages and the JSON show it
+  double frame_rate = 60;            // Hz
+  Index frames_read = 0;             // frames in the capture
+  Index sampled_frames = 0;          // every stride-th frame, before frames with a gap were dropped
+  std::vector<std::string> markers;  // size = [M]: evaluated markers, region order
+  std::vector<Index> region;         // size = [M]: region number of each marker
+  std::vector<std::string> regions;  // region names
+  std::vector<Index> frames;         // size = [N_c]: kept capture frames; frames[0] = its rest frame
+  Eigen::MatrixXd rest;              // size = [M, 3], mm: positions at its rest frame
+  Eigen::MatrixXd displacement;      // size = [N_c, 3M], mm: column 3j + a, from its rest frame
+  std::string preprocessing;         // what was done to it before sampling (JSON text), or empty
+
+  Index marker_count() const { return Index(markers.size()); }
+  Index frame_count() const { return Index(frames.size()); }
+
+  std::string serialize() const;
+  /// Reads serialize()'s bytes. Throws parse_error "archive.parse" naming what was expected.
+  static InputStatistics deserialize(const std::string& bytes);
+};
+
+/// `capture` (with `regions`) sampled as evaluate samples it: every `stride`-th frame, frames
+/// with a missing evaluated marker dropped, displacements from the first kept frame. Refuses a
+/// capture with fewer than 2 usable frames (select_frames' error, naming the capture).
+inline InputStatistics input_statistics(const Capture& capture, const RegionMap& regions, Index stride,
+                                        std::string preprocessing = {}) {
+  require_stride(stride);
+  validate_capture(capture);
+  const ResolvedRegions resolved = resolve_regions(capture, regions);
+  InputStatistics s;
+  s.source = capture.source;
+  s.frame_rate = capture.frame_rate;
+  s.frames_read = capture.frames();
+  s.preprocessing = std::move(preprocessing);
+  ResolvedRegion all{"all evaluated markers", {}};
+  for (std::size_t r = 0; r < resolved.regions.size(); ++r) {
+    s.regions.push_back(resolved.regions[r].name);
+    for (Index m : resolved.regions[r].markers) {
+      all.markers.push_back(m);
+      s.region.push_back(Index(r));
+      s.markers.push_back(capture.marker_names[std::size_t(m)]);
+    }
+  }
+  const RegionSample<double> x = sample_region<double>(capture, all, stride);
+  const Index n = x.frame_count(), m = x.marker_count();
+  s.frames = x.frames;
+  s.sampled_frames = x.sampled_frames;
+  s.rest.resize(m, 3);
+  s.displacement.resize(n, 3 * m);
+  for (Index j = 0; j < m; ++j)
+    for (Index a = 0; a < 3; ++a) {
+      s.rest(j, a) = x.axis[std::size_t(a)](0, j);
+      s.displacement.col(3 * j + a) = x.axis[std::size_t(a)].col(j).array() - x.axis[std::size_t(a)](0, j);
+    }
+  return s;
+}
+
+/// The captures pooled (pool_inputs): a capture of their kept frames, in order, each frame the
+/// first capture's rest pose plus that capture's displacement; its region map; where each
+/// capture's rows begin.
+struct PooledInputs {
+  Capture capture;                   // [sum N_c frames, M markers]: the evaluated markers only
+  RegionMap regions;                 // the first capture's regions, over capture.marker_names
+  std::vector<std::string> sources;  // size = [C]
+  std::vector<Index> input_begin;    // size = [C + 1]: capture c is rows [input_begin[c], input_begin[c + 1])
+};
+
+/// Stacks `inputs` in the order given (see the top). Every capture must have the same evaluated
+/// markers in the same regions and order ("archive.markers", naming the capture that differs).
+inline PooledInputs pool_inputs(const std::vector<InputStatistics>& inputs) {
+  if (inputs.empty()) throw invalid_input("archive.inputs", "pooling needs at least one capture");
+  const InputStatistics& first = inputs.front();
+  const Index m = first.marker_count();
+  Index rows = 0;
+  for (const InputStatistics& s : inputs) {
+    if (s.markers != first.markers || s.region != first.region || s.regions != first.regions) {
+      std::string what = "its evaluated markers or regions differ";
+      for (std::size_t j = 0; j < first.markers.size(); ++j)
+        if (std::find(s.markers.begin(), s.markers.end(), first.markers[j]) == s.markers.end()) {
+          what = "it has no marker '" + first.markers[j] + "'";
+          break;
+        }
+      throw invalid_input("archive.markers", "capture '" + s.source + "' cannot be pooled with '" + first.source +
+                                                 "': " + what + " (every capture needs the same markers and regions)");
+    }
+    if (s.displacement.rows() != s.frame_count() || s.displacement.cols() != 3 * m || s.rest.rows() != m)
+      throw invalid_input("archive.inputs", "capture '" + s.source + "': its statistics have inconsistent sizes");
+    rows += s.frame_count();
+  }
+  PooledInputs p;
+  p.capture.marker_names = first.markers;
+  p.capture.frame_rate = first.frame_rate;
+  p.capture.positions.resize(rows, 3 * m);
+  std::string joined;
+  Index row = 0;
+  for (const InputStatistics& s : inputs) {
+    p.sources.push_back(s.source);
+    p.input_begin.push_back(row);
+    joined += (joined.empty() ? "" : ",") + s.source;
+    for (Index i = 0; i < s.frame_count(); ++i, ++row)
+      for (Index j = 0; j < m; ++j)
+        for (Index a = 0; a < 3; ++a)
+          p.capture.positions(row, 3 * j + a) = first.rest(j, a) + s.displacement(i, 3 * j + a);
+  }
+  p.input_begin.push_back(row);
+  p.capture.source = joined;
+  for (std::size_t r = 0; r < first.regions.size(); ++r) {
+    Region g{first.regions[r], {}};
+    for (Index j = 0; j < m; ++j)
+      if (first.region[std::size_t(j)] == Index(r)) g.markers.push_back(first.markers[std::size_t(j)]);
+    p.regions.regions.push_back(std::move(g));
+  }
+  return p;
+}
+
+/// The pooled captures prepared for evaluation with one block per capture (see the top):
+/// prepare_evaluation at stride 1 (the captures are already sampled), then the blocks set to
+/// the captures' rows and d.inputs / d.input_begin filled. `protocol.stride` is kept as given
+/// (the captures' sampling, for the report); `protocol.folds` becomes the number of captures.
+/// Refuses fewer than 3 captures ("evaluate.by_input": a fold's training data must still hold
+/// two, and nested evaluation needs 3 blocks) and a capture of fewer than 2 kept frames.
+template <typename Kernel = DefaultKernel>
+EvaluationData prepare_by_input(const PooledInputs& pooled, EvaluationProtocol protocol = {}, Kernel&& kernel = Kernel()) {
+  const Index c = Index(pooled.sources.size());
+  if (c < 3)
+    throw invalid_input("evaluate.by_input", "leave-one-capture-out needs at least 3 captures, got " + std::to_string(c));
+  for (Index i = 0; i < c; ++i)
+    if (pooled.input_begin[std::size_t(i + 1)] - pooled.input_begin[std::size_t(i)] < 2)
+      throw invalid_input("evaluate.too_few_frames", "capture '" + pooled.sources[std::size_t(i)] +
+                                                         "' keeps fewer than 2 frames; each held-out capture needs 2");
+  const Index stride = protocol.stride;
+  protocol.stride = 1;
+  protocol.folds = 2;  // any count the frames allow: the blocks are replaced below
+  EvaluationData d = prepare_evaluation(pooled.capture, pooled.regions, protocol, std::forward<Kernel>(kernel));
+  d.protocol.stride = stride;
+  d.protocol.folds = c;
+  d.fold_begin = pooled.input_begin;
+  d.input_begin = pooled.input_begin;
+  d.inputs = pooled.sources;
+  return d;
+}
+
+// ---- serialisation ---------------------------------------------------------------------------
+
+namespace detail {
+struct ByteWriter {
+  std::string out;
+  void u64(std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) out += char((v >> (8 * i)) & 0xff);
+  }
+  void f64(double v) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    u64(bits);
+  }
+  void text(const std::string& s) {
+    u64(s.size());
+    out += s;
+  }
+};
+
+struct ByteReader {
+  const std::string& in;
+  std::size_t at;
+  std::uint64_t u64(const char* what) {
+    if (in.size() - at < 8) fail(what);
+    std::uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= std::uint64_t(static_cast<unsigned char>(in[at + std::size_t(i)])) << (8 * i);
+    at += 8;
+    return v;
+  }
+  /// A count of items of `item_bytes` each that must fit in what is left.
+  Index count(const char* what, std::size_t item_bytes) {
+    const std::uint64_t n = u64(what);
+    if (item_bytes > 0 && n > (in.size() - at) / item_bytes) fail(what);
+    return Index(n);
+  }
+  double f64(const char* what) {
+    const std::uint64_t bits = u64(what);
+    double v;
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+  std::string text(const char* what) {
+    const Index n = count(what, 1);
+    std::string s = in.substr(at, std::size_t(n));
+    at += std::size_t(n);
+    return s;
+  }
+  [[noreturn]] void fail(const char* what) const {
+    throw parse_error("archive.parse", "<input statistics>", "byte " + std::to_string(at),
+                      std::string("the bytes end or are inconsistent before ") + what);
+  }
+};
+inline const char* input_statistics_magic() { return "optimark-input-statistics 1\n"; }
+}  // namespace detail
+
+inline std::string InputStatistics::serialize() const {
+  detail::ByteWriter w;
+  w.out = detail::input_statistics_magic();
+  w.text(source);
+  w.f64(frame_rate);
+  w.u64(std::uint64_t(frames_read));
+  w.u64(std::uint64_t(sampled_frames));
+  w.u64(markers.size());
+  for (std::size_t j = 0; j < markers.size(); ++j) {
+    w.text(markers[j]);
+    w.u64(std::uint64_t(region[j]));
+  }
+  w.u64(regions.size());
+  for (const auto& r : regions) w.text(r);
+  w.u64(frames.size());
+  for (Index f : frames) w.u64(std::uint64_t(f));
+  for (Index j = 0; j < rest.rows(); ++j)
+    for (Index a = 0; a < 3; ++a) w.f64(rest(j, a));
+  for (Index c = 0; c < displacement.cols(); ++c)
+    for (Index i = 0; i < displacement.rows(); ++i) w.f64(displacement(i, c));
+  w.text(preprocessing);
+  return std::move(w.out);
+}
+
+inline InputStatistics InputStatistics::deserialize(const std::string& bytes) {
+  const std::string magic = detail::input_statistics_magic();
+  if (bytes.compare(0, magic.size(), magic) != 0)
+    throw parse_error("archive.parse", "<input statistics>", "byte 0", "expected 'optimark-input-statistics 1'");
+  detail::ByteReader r{bytes, magic.size()};
+  InputStatistics s;
+  s.source = r.text("the source");
+  s.frame_rate = r.f64("the frame rate");
+  s.frames_read = Index(r.u64("the frame count"));
+  s.sampled_frames = Index(r.u64("the sampled frame count"));
+  const Index m = r.count("the markers", 16);
+  for (Index j = 0; j < m; ++j) {
+    s.markers.push_back(r.text("a marker name"));
+    s.region.push_back(Index(r.u64("a marker's region")));
+  }
+  const Index g = r.count("the regions", 8);
+  for (Index i = 0; i < g; ++i) s.regions.push_back(r.text("a region name"));
+  for (Index reg : s.region)
+    if (reg < 0 || reg >= g) r.fail("a marker's region (out of range)");
+  const Index n = r.count("the frames", 8);
+  for (Index i = 0; i < n; ++i) s.frames.push_back(Index(r.u64("a frame index")));
+  if (double(m) * double(3 + 3 * n) * 8.0 > double(bytes.size() - r.at)) r.fail("the rest pose and displacements");
+  s.rest.resize(m, 3);
+  for (Index j = 0; j < m; ++j)
+    for (Index a = 0; a < 3; ++a) s.rest(j, a) = r.f64("the rest pose");
+  s.displacement.resize(n, 3 * m);
+  for (Index c = 0; c < 3 * m; ++c)
+    for (Index i = 0; i < n; ++i) s.displacement(i, c) = r.f64("the displacements");
+  s.preprocessing = r.text("the preprocessing report");
+  if (r.at != bytes.size()) r.fail("the end (trailing bytes)");
+  return s;
+}
+
+}  // namespace optimark
