@@ -154,18 +154,43 @@ class MethodComparison {
   int threads = 1;
 
   /// One row per K of `counts`, in order (see the top). Refuses constraints the method cannot
-  /// honour (check_constraints).
+  /// honour (check_constraints). The same as rows() of choose_on() for every choice, which is
+  /// how a distributed run (python/optimark/archive.py) splits the work.
   std::vector<MethodRow> run(const LayoutMethod& method, const std::vector<Index>& counts,
                              const SelectionConstraints& constraints = {}) const {
     check_constraints(method, constraints);
-    // chosen[0]: on all kept frames; chosen[1 + b]: without block b (nested). Each [K].
-    const Index blocks = nested_ ? data_.protocol.folds : 0;
-    std::vector<std::vector<ClusteredLayout>> chosen(std::size_t(1 + blocks));
-    parallel_for(1 + blocks, threads, [&](Index t) {
-      say(method.name() + (t == 0 ? ": choosing on all kept frames"
-                                  : ": choosing without block " + std::to_string(t) + " of " + std::to_string(blocks)));
-      chosen[std::size_t(t)] = choose(method, t == 0 ? data_ : train_[std::size_t(t - 1)], counts, constraints);
-    });
+    std::vector<std::vector<ClusteredLayout>> chosen(static_cast<std::size_t>(choices()));
+    parallel_for(choices(), threads, [&](Index t) { chosen[std::size_t(t)] = choose_on(method, t, counts, constraints); });
+    return rows(method, counts, chosen);
+  }
+
+  /// The choices a row needs: 1 (on all kept frames), and with `nested` one per block.
+  Index choices() const { return 1 + (nested_ ? data_.protocol.folds : 0); }
+
+  /// Choice `t` of `method` at every K of `counts`: t = 0 on all kept frames, t = 1 + b without
+  /// block b (nested). Each layout checked (check_layout).
+  std::vector<ClusteredLayout> choose_on(const LayoutMethod& method, Index t, const std::vector<Index>& counts,
+                                         const SelectionConstraints& constraints = {}) const {
+    if (t < 0 || t >= choices())
+      throw invalid_input("evaluate.choice", "choice " + std::to_string(t) + " is outside 0.." +
+                                                 std::to_string(choices() - 1));
+    say(method.name() + (t == 0 ? ": choosing on all kept frames"
+                                : ": choosing without block " + std::to_string(t) + " of " +
+                                      std::to_string(choices() - 1)));
+    return choose(method, t == 0 ? data_ : train_[std::size_t(t - 1)], counts, constraints);
+  }
+
+  /// The rows of `method` at `counts` from its choices, chosen[t][i] = choose_on(method, t,
+  /// counts)[i] for every t < choices().
+  std::vector<MethodRow> rows(const LayoutMethod& method, const std::vector<Index>& counts,
+                              const std::vector<std::vector<ClusteredLayout>>& chosen) const {
+    if (Index(chosen.size()) != choices())
+      throw invalid_input("evaluate.choice", std::to_string(chosen.size()) + " choices given, " +
+                                                 std::to_string(choices()) + " needed");
+    for (const auto& c : chosen)
+      if (c.size() != counts.size())
+        throw invalid_input("evaluate.choice", "a choice holds " + std::to_string(c.size()) + " layouts for " +
+                                                   std::to_string(counts.size()) + " counts");
     std::vector<MethodRow> rows(counts.size());
     parallel_for(Index(counts.size()), threads, [&](Index k) {
       const std::size_t i = std::size_t(k);
@@ -196,9 +221,15 @@ class MethodComparison {
     std::vector<std::vector<MethodRow>> per_draw(draws.size());  // each draw's run() runs serially inside
     parallel_for(Index(draws.size()), threads,
                  [&](Index d) { per_draw[std::size_t(d)] = run(*draws[std::size_t(d)], counts, constraints); });
-    std::vector<std::vector<MethodRow>> per_k(counts.size());
+    return mean_rows(per_draw);
+  }
+
+  /// The rows of draws' rows per_draw[d][i] (draw d at the i-th K): per K, mean_of_draws.
+  static std::vector<MethodRow> mean_rows(const std::vector<std::vector<MethodRow>>& per_draw) {
+    if (per_draw.empty()) throw invalid_input("evaluate.draws", "averaging needs at least one draw");
+    std::vector<std::vector<MethodRow>> per_k(per_draw.front().size());
     for (const auto& rows : per_draw)
-      for (std::size_t i = 0; i < counts.size(); ++i) per_k[i].push_back(rows[i]);
+      for (std::size_t i = 0; i < per_k.size(); ++i) per_k[i].push_back(rows.at(i));
     std::vector<MethodRow> out;
     for (const auto& rows : per_k) out.push_back(mean_of_draws(rows));
     return out;

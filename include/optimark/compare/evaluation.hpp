@@ -123,9 +123,38 @@ inline EvaluationRun evaluation_setup(const Capture& capture, const RegionMap& r
   return run;
 }
 
+/// The methods behind the name `name` of `q`: random's `q.draws` draws (seed + i), else the
+/// registry's one method with run.settings.
+inline std::vector<std::unique_ptr<LayoutMethod>> request_methods(const std::string& name, const EvaluationRun& run,
+                                                                  const EvaluationRequest& q) {
+  std::vector<std::unique_ptr<LayoutMethod>> out;
+  if (name == "random")
+    for (Index i = 0; i < q.draws; ++i) out.push_back(std::make_unique<RandomMethod>(q.seed + std::uint64_t(i)));
+  else
+    out.push_back(make_method(name, run.settings));
+  return out;
+}
+
+/// The constraints `method` runs with: the run's when it honours them, else none.
+inline SelectionConstraints method_constraints(const LayoutMethod& method, const EvaluationRun& run) {
+  return method.honours_constraints() ? run.constraints : SelectionConstraints{};
+}
+
+/// Rows K-major (every method at the first K, then the next) and the recommendation: the last
+/// step of run_evaluation, once every method's rows are in run.rows in request order.
+inline void finish_evaluation(EvaluationRun& run, const EvaluationRequest& q) {
+  std::stable_sort(run.rows.begin(), run.rows.end(), [&](const MethodRow& x, const MethodRow& y) {
+    return std::find(q.counts.begin(), q.counts.end(), x.requested) <
+           std::find(q.counts.begin(), q.counts.end(), y.requested);
+  });
+  run.recommended = recommend(run.rows, run.constrained);
+}
+
 /// Fills `run` (from evaluation_setup on `d`) with every method of `q` at every K, K-major,
 /// and the recommendation; refuses a bad request first (check_request). `progress` gets a
-/// line before each piece of work (default none).
+/// line before each piece of work (default none). A distributed run does the same work in
+/// pieces: per method of request_methods(), MethodComparison::choose_on() for every choice,
+/// rows() of them (random: mean_rows() of the draws' rows), then finish_evaluation().
 inline void run_evaluation(EvaluationRun& run, const EvaluationData& d, const EvaluationRequest& q,
                            const std::function<void(const std::string&)>& progress = {}) {
   check_request(d, q, run);
@@ -136,23 +165,14 @@ inline void run_evaluation(EvaluationRun& run, const EvaluationData& d, const Ev
   for (Index k : q.counts) counts += (counts.empty() ? "" : ",") + std::to_string(k);
   for (const auto& name : q.methods) {
     if (progress) progress(name + " at K = " + counts);
-    std::vector<MethodRow> got;
-    if (name == "random") {
-      // Each draw is a method of its own, the rows their means.
-      std::vector<std::unique_ptr<LayoutMethod>> draws;
-      for (Index i = 0; i < q.draws; ++i) draws.push_back(std::make_unique<RandomMethod>(q.seed + std::uint64_t(i)));
-      got = cmp.run_draws(draws, q.counts);
-    } else {
-      const auto method = make_method(name, run.settings);
-      got = cmp.run(*method, q.counts, method->honours_constraints() ? run.constraints : SelectionConstraints{});
-    }
+    const std::vector<std::unique_ptr<LayoutMethod>> methods = request_methods(name, run, q);
+    // Each random draw is a method of its own, the rows their means.
+    const std::vector<MethodRow> got = name == "random"
+                                           ? cmp.run_draws(methods, q.counts)
+                                           : cmp.run(*methods.front(), q.counts, method_constraints(*methods.front(), run));
     run.rows.insert(run.rows.end(), got.begin(), got.end());
   }
-  std::stable_sort(run.rows.begin(), run.rows.end(), [&](const MethodRow& x, const MethodRow& y) {
-    return std::find(q.counts.begin(), q.counts.end(), x.requested) <
-           std::find(q.counts.begin(), q.counts.end(), y.requested);
-  });
-  run.recommended = recommend(run.rows, run.constrained);
+  finish_evaluation(run, q);
 }
 
 /// Every method of `q` at every K on `d` (prepared from `capture` with `regions`, which must
