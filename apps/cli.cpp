@@ -5,11 +5,11 @@
 #include <sstream>
 #include <thread>
 
-#include <optimark/clean/gap_fill.hpp>
+#include <optimark/eval/by_input.hpp>
+#include <optimark/io/evaluation_json.hpp>
 #include <optimark/io/capture_file.hpp>
 #include <optimark/io/files.hpp>
 #include <optimark/io/json.hpp>
-#include <optimark/clean/stabilize.hpp>
 #include <optimark/synth/face.hpp>
 
 namespace optimark_cli {
@@ -110,38 +110,43 @@ Input Preprocess::load(const Log& log) {
 }
 
 void Preprocess::apply(Input& in, const Log& log) {
-  if (fill_gaps > 0) {
-    const auto method = fill_method == "cubic" ? optimark::GapFill::cubic : optimark::GapFill::linear;
-    optimark::GapFillResult filled = optimark::fill_gaps(in.capture, fill_gaps, method);
-    log("filled %lld gap(s) (%lld samples) of at most %lld frames; %lld gap(s) left",
-        static_cast<long long>(filled.report.gaps_filled), static_cast<long long>(filled.report.samples_filled),
-        static_cast<long long>(fill_gaps), static_cast<long long>(filled.report.gaps_left));
-    report["gap_filling"] = {{"max_frames", fill_gaps},
-                             {"method", fill_method},
-                             {"gaps_filled", filled.report.gaps_filled},
-                             {"samples_filled", filled.report.samples_filled},
-                             {"gaps_left", filled.report.gaps_left}};
-    json per_marker = json::object();
-    for (std::size_t m = 0; m < filled.report.filled_per_marker.size(); ++m)
-      if (filled.report.filled_per_marker[m] > 0)
-        per_marker[in.capture.marker_names[m]] = filled.report.filled_per_marker[m];
-    report["gap_filling"]["samples_filled_per_marker"] = per_marker;
-    samples_filled_per_marker = filled.report.filled_per_marker;
-    in.capture = std::move(filled.capture);
+  optimark::io::Preprocessed p = optimark::io::preprocess(std::move(in.capture), options(), std::move(in.regions));
+  for (const auto& line : p.log) log("%s", line.c_str());
+  for (const auto& item : p.report.items()) report[item.key()] = item.value();
+  if (fill_gaps > 0) samples_filled_per_marker = p.samples_filled_per_marker;
+  in.capture = std::move(p.capture);
+  in.regions = std::move(p.regions);
+}
+
+optimark::io::PreprocessOptions Preprocess::options() const {
+  optimark::io::PreprocessOptions o;
+  o.fill_gaps = fill_gaps;
+  o.fill_method = fill_method;
+  o.stabilize = stabilize;
+  o.regions_file = regions;
+  o.regions_by_prefix = regions_by_prefix;
+  return o;
+}
+
+/// evaluate --folds by-input, layout --inputs (eval/by_input.hpp): each file of --inputs read and prepared on its own
+/// (io::read_input_statistics: its own gap filling, stabilisation and rest frame), then pooled
+/// in the order given; `in` gets the pooled capture, which the methods and pictures see.
+std::vector<optimark::InputStatistics> load_inputs(const Preprocess& pre, const std::vector<std::string>& files,
+                                                   optimark::Index stride, Input& in, const Log& log) {
+  std::vector<optimark::InputStatistics> stats;
+  for (const auto& f : files) {
+    log("reading %s", f.c_str());
+    stats.push_back(optimark::io::read_input_statistics(f, pre.options(), stride));
+    const optimark::InputStatistics& s = stats.back();
+    log("%s: %lld of %lld frames kept (stride %lld), rest frame %lld, %lld markers", f.c_str(),
+        static_cast<long long>(s.frame_count()), static_cast<long long>(s.frames_read), static_cast<long long>(stride),
+        static_cast<long long>(s.frames.front()), static_cast<long long>(s.marker_count()));
   }
-  if (stabilize != "none") {
-    optimark::StabilizeOptions o;
-    if (stabilize != "auto") o.markers = split_names(stabilize);
-    optimark::StabilizeResult st = optimark::stabilize(in.capture, o);
-    std::string names;
-    for (const auto& n : st.report.markers) names += (names.empty() ? "" : ",") + n;
-    log("stabilised on %s (%s): RMS residual %.3f mm, max %.3f mm", names.c_str(),
-        st.report.automatic ? "automatic" : "given", st.report.rms_residual_mm, st.report.max_residual_mm);
-    report["stabilization"] = optimark::io::stabilization_to_json(st.report);
-    in.capture = std::move(st.capture);
-  }
-  if (!regions.empty()) in.regions = optimark::io::read_regions_json(regions);
-  if (regions_by_prefix) in.regions = optimark::regions_by_prefix(in.capture);
+  optimark::PooledInputs pooled = optimark::pool_inputs(stats);
+  in.capture = std::move(pooled.capture);
+  in.regions = std::move(pooled.regions);
+  in.credit = optimark::io::inputs_credit(files);
+  return stats;
 }
 
 }  // namespace optimark_cli

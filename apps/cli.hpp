@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <optimark/errors.hpp>
+#include <optimark/io/preprocess.hpp>
 #include <optimark/types.hpp>
 
 namespace optimark_cli {
@@ -94,8 +95,17 @@ struct Preprocess {
   void add_options(CLI::App* app);
   /// Reads the input (or builds the built-in capture) and applies the steps above.
   Input load(const Log& log);
-  /// The steps above on a capture already read (e.g. several takes back to back).
+  /// The steps above on a capture already read (e.g. several takes back to back):
+  /// io::preprocess with options().
   void apply(Input& in, const Log& log);
+  /// The options above as the library's (io/preprocess.hpp).
+  optimark::io::PreprocessOptions options() const;
 };
+
+/// Several captures, each read and prepared on its own and sampled every `stride`-th frame
+/// (io::read_input_statistics: its own gap filling, stabilisation and rest frame), pooled in
+/// the order given (eval/by_input.hpp); `in` gets the pooled capture and its regions.
+std::vector<optimark::InputStatistics> load_inputs(const Preprocess& pre, const std::vector<std::string>& files,
+                                                   optimark::Index stride, Input& in, const Log& log);
 
 }  // namespace optimark_cli
