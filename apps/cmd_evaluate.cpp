@@ -9,7 +9,9 @@
 #include <optimark/compare/evaluation.hpp>
 #include <optimark/select/registry.hpp>
 #include <optimark/io/capture_file.hpp>
+#include <optimark/eval/by_input.hpp>
 #include <optimark/io/evaluation_json.hpp>
+#include <optimark/io/preprocess.hpp>
 #include <optimark/io/json.hpp>
 #include <optimark/rig/mirror.hpp>
 #include <optimark/svg/eval_svg.hpp>
@@ -35,8 +37,8 @@ using optimark::Index;
 struct EvalArgs {
   Preprocess pre;
   std::string inputs, credit, counts = "6,10,15,20", methods = "seed,random,farthest,kmedoids,qr,greedy,variance,optimized", json_out,
-      svg_out, html_out, fixed, forbidden;
-  Index stride = 5, folds = 5, draws = 20, max_count = 60;
+      svg_out, html_out, fixed, forbidden, folds = "5";
+  Index stride = 5, draws = 20, max_count = 60;
   double ridge = 1e-6, max_rmse = 0, min_spacing = 0;
   std::uint64_t seed = 1;
   int threads = 1;  // set by add_threads_option: all cores
@@ -61,6 +63,12 @@ Input load_takes(Preprocess& pre, const std::vector<std::string>& files, const L
 }
 
 using optimark::MethodRow;
+
+/// "5-block cross-validation", or "leave-one-capture-out (4 captures)".
+std::string folds_text(const optimark::EvaluationData& d) {
+  if (!d.inputs.empty()) return "leave-one-capture-out (" + std::to_string(d.inputs.size()) + " captures)";
+  return std::to_string(d.protocol.folds) + "-block cross-validation";
+}
 
 /// --html: the evaluate page (html/evaluate_page.hpp). Each row's per-marker held-out error
 /// (eval/marker_error.hpp) from its nested layouts with --nested, else from its layout;
@@ -87,7 +95,7 @@ std::string evaluate_html(const Input& in, const optimark::EvaluationData& d, co
   o.chart_svg = chart.substr(chart.find("<svg"));
   o.error_label = a.nested ? "nested held-out RMSE" : "held-out RMSE";
   o.summary = {std::to_string(d.frame_count()) + " frames used (stride " + std::to_string(a.stride) + "), " +
-                   std::to_string(a.folds) + "-block cross-validation" +
+                   folds_text(d) +
                    (a.nested ? ", each fold's layout chosen on its training blocks alone (--nested)" : ""),
                "Colour: each marker's " + o.error_label + " of the linear map (random: its first draw's layout)."};
   if (!recommended.empty()) {
@@ -97,7 +105,8 @@ std::string evaluate_html(const Input& in, const optimark::EvaluationData& d, co
   return optimark::html::evaluate_page(in.capture, d, out, o).text(assets);
 }
 
-int run(const EvalArgs& a) {
+int run(const EvalArgs& given) {
+  EvalArgs a = given;  // --folds by-input sets nested
   const Log log{a.quiet};
   refuse_overwrite(a.json_out, {a.pre.input, a.pre.regions});
   refuse_overwrite(a.svg_out, {a.pre.input, a.pre.regions});
@@ -130,23 +139,45 @@ int run(const EvalArgs& a) {
   if (a.max_rmse < 0 || !std::isfinite(a.max_rmse))
     throw optimark::invalid_input("cli.max_rmse", "--max-rmse-mm must be a positive number of mm");
 
+  // --folds: a number of contiguous blocks, or by-input (leave one capture of --inputs out).
+  const bool by_input = a.folds == "by-input";
+  optimark::Index folds = 0;
+  if (!by_input) {
+    char* end = nullptr;
+    const long long v = std::strtoll(a.folds.c_str(), &end, 10);
+    if (a.folds.empty() || end != a.folds.c_str() + a.folds.size() || v < 2)
+      throw optimark::invalid_input("cli.folds", "--folds must be a number of blocks (at least 2) or by-input, got '" +
+                                                     a.folds + "'");
+    folds = optimark::Index(v);
+  } else if (a.inputs.empty()) {
+    throw optimark::invalid_input("cli.folds", "--folds by-input holds out one capture of --inputs A,B,C,... at a "
+                                               "time; give at least 3 with --inputs");
+  } else if (a.max_rmse > 0) {
+    throw optimark::invalid_input("cli.folds", "--max-rmse-mm is not available with --folds by-input");
+  }
+  a.nested = a.nested || by_input;  // by-input: the layout is chosen again without each capture
+
   Preprocess pre = a.pre;
-  Input in = a.inputs.empty() ? pre.load(log) : load_takes(pre, split_names(a.inputs), log);
+  std::vector<optimark::InputStatistics> stats;
+  Input in;
+  if (by_input) stats = load_inputs(pre, split_names(a.inputs), a.stride, in, log);
+  else in = a.inputs.empty() ? pre.load(log) : load_takes(pre, split_names(a.inputs), log);
   if (!a.credit.empty()) in.credit += "; " + a.credit;
   optimark::EvaluationProtocol protocol;
   protocol.stride = a.stride;
-  protocol.folds = a.folds;
+  protocol.folds = folds;
   protocol.ridge = a.ridge;
   const int threads = checked_threads(a.threads);
   const optimark::EvaluationData d =
-      optimark::prepare_evaluation(in.capture, in.regions, protocol, optimark::SimdCovariance(threads));
+      by_input ? optimark::prepare_by_input(optimark::pool_inputs(stats), protocol, optimark::SimdCovariance(threads))
+               : optimark::prepare_evaluation(in.capture, in.regions, protocol, optimark::SimdCovariance(threads));
   const Index m = d.marker_count();
   for (Index k : counts)
     if (k > m)
       throw optimark::invalid_input("cli.counts", "count " + std::to_string(k) + " exceeds the " + std::to_string(m) +
                                                       " evaluated markers");
-  log("evaluating on %lld frames (stride %lld, %lld blocks), %lld markers in %zu regions",
-      static_cast<long long>(d.frame_count()), static_cast<long long>(a.stride), static_cast<long long>(a.folds),
+  log("evaluating on %lld frames (stride %lld, %s), %lld markers in %zu regions",
+      static_cast<long long>(d.frame_count()), static_cast<long long>(a.stride), folds_text(d).c_str(),
       static_cast<long long>(m), d.regions.size());
 
   // The comparison (compare/evaluation.hpp): greedy's pairs and region rule, the seed method's
@@ -234,7 +265,9 @@ int run(const EvalArgs& a) {
                     r.linear.overall.rmse_mm, r.nested_rmse, r.influence.overall.rmse_mm, r.nested_rmse_influence);
   }
 
-  if (!a.json_out.empty()) {
+  if (!a.json_out.empty() && by_input) {
+    write_output(log, a.json_out, optimark::io::by_input_evaluation_json(stats, d, run, q, in.credit).dump(2) + "\n");
+  } else if (!a.json_out.empty()) {
     json j;
     j["optimark_version"] = optimark::version_string;
     j["input"] = {{"source", in.capture.source}, {"frames", in.capture.frames()}, {"markers", in.capture.markers()},
@@ -248,7 +281,7 @@ int run(const EvalArgs& a) {
         {"rest_frame", d.frames.front()},
         {"markers_evaluated", m},
         {"regions", d.regions},
-        {"folds", a.folds},
+        {"folds", folds},
         {"split", "contiguous blocks of the kept frames; each block tested once, fitted on the others"},
         {"reconstruction_linear",
          "least squares with intercept and ridge, per output coordinate over all 3K layout coordinates"},
@@ -290,7 +323,7 @@ int run(const EvalArgs& a) {
     }
     optimark::EvalSvgOptions o;
     o.credit = in.credit + "; " + std::to_string(d.frame_count()) + " frames used, " + std::to_string(m) +
-               " markers, " + std::to_string(a.folds) + "-block cross-validation (docs/evaluation.md)" +
+               " markers, " + folds_text(d) + " (docs/evaluation.md)" +
                (a.nested ? "; every line: each fold's layout chosen on its training blocks alone (--nested)" : "");
     if (a.nested) {
       o.linear_label = "linear (nested)";
@@ -324,7 +357,9 @@ Command add_evaluate_command(CLI::App& app) {
   cmd->add_flag("--region-minimum", args->optimized_region_minimum,
                 "optimized, variance: at least one marker per region when K allows (default off; greedy's is on)");
   cmd->add_option("--stride", args->stride, "use every N-th frame (default 5, as the layout)");
-  cmd->add_option("--folds", args->folds, "contiguous cross-validation blocks (default 5)");
+  cmd->add_option("--folds", args->folds,
+                  "contiguous cross-validation blocks (default 5), or by-input: hold out one capture of --inputs at a "
+                  "time, each prepared on its own (its gap filling, stabilisation, rest frame); implies --nested");
   cmd->add_option("--ridge", args->ridge, "relative ridge term of the linear map (default 1e-6)");
   cmd->add_option("--draws", args->draws, "random layouts per count (default 20)");
   cmd->add_option("--seed", args->seed, "seed of the first random draw (default 1; draw i uses seed + i)");

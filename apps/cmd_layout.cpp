@@ -3,6 +3,7 @@
 // with optional pre-processing and mirroring; a summary on stdout, the report (JSON) and
 // picture (SVG).
 #include <optimark/compare/comparison.hpp>
+#include <optimark/io/evaluation_json.hpp>
 #include <optimark/select/method_layout.hpp>
 #include <optimark/select/registry.hpp>
 #include <optimark/io/json.hpp>
@@ -22,7 +23,7 @@ namespace {
 struct LayoutArgs {
   Preprocess pre;
   std::string json_out, svg_out, html_out, mesh, mesh_units = "auto", credit, metric = "pearson-sum", scalar = "double", midline, side_tokens = "L,R";
-  std::string method = "seed", fixed, forbidden;
+  std::string method = "seed", fixed, forbidden, inputs;
   optimark::Index stride = 5, target_count = 0, max_count = 60;
   double refinement = 1.0, mirror_tolerance = 3.0, max_rmse = 0, min_spacing = 0;
   bool refinement_given = false;
@@ -48,7 +49,10 @@ optimark::SymmetryPlane estimate_plane(const LayoutArgs& a, const Input& in, con
 /// protocol's frames (every stride-th, 5 blocks for the methods that cross-validate), or with
 /// --max-rmse-mm the smallest layout whose nested error meets the target; then clusters per
 /// region (select/method_layout.hpp).
-optimark::LayoutResult chosen_layout(const LayoutArgs& a, const Input& in, int threads, const Log& log,
+/// With --inputs (`stats`, the captures pooled in `in`), the pooled frames at stride 1 (each capture
+/// already sampled from its own rest frame), one block per capture when there are at least 3.
+optimark::LayoutResult chosen_layout(const LayoutArgs& a, const Input& in,
+                                     const std::vector<optimark::InputStatistics>& stats, int threads, const Log& log,
                                      std::string& note) {
   const auto refuse = [&](const std::string& what) {
     return optimark::invalid_input("cli.method_options", what + " applies to --method seed only");
@@ -65,9 +69,11 @@ optimark::LayoutResult chosen_layout(const LayoutArgs& a, const Input& in, int t
   if (a.max_rmse < 0 || !std::isfinite(a.max_rmse))
     throw optimark::invalid_input("cli.max_rmse", "--max-rmse-mm must be a positive number of mm");
   optimark::EvaluationProtocol protocol;
-  protocol.stride = a.stride;
+  protocol.stride = stats.empty() ? a.stride : 1;
   const optimark::EvaluationData d =
-      optimark::prepare_evaluation(in.capture, in.regions, protocol, optimark::SimdCovariance(threads));
+      stats.size() >= 3
+          ? optimark::prepare_by_input(optimark::pool_inputs(stats), protocol, optimark::SimdCovariance(threads))
+          : optimark::prepare_evaluation(in.capture, in.regions, protocol, optimark::SimdCovariance(threads));
   if (a.target_count > d.marker_count())
     throw optimark::invalid_input("cli.target_count", "--target-count " + std::to_string(a.target_count) +
                                                           " exceeds the " + std::to_string(d.marker_count()) +
@@ -123,11 +129,18 @@ int run(const LayoutArgs& a) {
       a.html_out.empty() ? optimark::html::ViewerAssets{} : optimark::html::embedded_viewer_assets();
   const int threads = checked_threads(a.threads);
   Preprocess pre = a.pre;
-  Input in = pre.load(log);
+  if (!a.inputs.empty() && !a.pre.input.empty())
+    throw optimark::invalid_input("cli.inputs", "--input and --inputs exclude each other");
+  for (const auto& f : split_names(a.inputs))
+    for (const auto& o : {a.json_out, a.svg_out, a.html_out}) refuse_overwrite(o, {f});
+  std::vector<optimark::InputStatistics> stats;
+  Input in;
+  if (a.inputs.empty()) in = pre.load(log);
+  else stats = load_inputs(pre, split_names(a.inputs), a.stride, in, log);
   if (!a.credit.empty()) in.credit += "; " + a.credit;
 
   optimark::LayoutParameters p;
-  p.stride = a.stride;
+  p.stride = stats.empty() ? a.stride : 1;  // --inputs: every capture is sampled already
   p.refinement = a.refinement;
   p.target_count = a.target_count;
   p.pairwise_complete = a.pairwise;
@@ -136,7 +149,7 @@ int run(const LayoutArgs& a) {
     throw optimark::invalid_input("cli.method_options", "--min-spacing applies to --method optimized or variance, "
                                                         "not to the seed method");
   const optimark::LayoutResult result =
-      a.method != "seed" ? chosen_layout(a, in, threads, log, note)
+      a.method != "seed" ? chosen_layout(a, in, stats, threads, log, note)
                          : seed_layout(a.scalar, a.metric, in.capture, in.regions, p, threads);
 
   optimark::io::LayoutReportOptions report;
@@ -165,7 +178,7 @@ int run(const LayoutArgs& a) {
   if (a.method == "seed") std::snprintf(how, sizeof how, "refinement %.6g, %s", result.refinement, result.metric.c_str());
   else std::snprintf(how, sizeof how, "method %s", a.method.c_str());
   std::printf("layout: %zu markers (%s, stride %lld)%s\n", result.layout.size(), how,
-              static_cast<long long>(result.parameters.stride),
+              static_cast<long long>(stats.empty() ? result.parameters.stride : a.stride),
               twins.empty() ? "" : (" + " + std::to_string(twins.size()) + " mirrored twins").c_str());
   if (a.method == "seed" && a.target_count > 0 && !result.target.exact) {
     if (result.target.exhaustive)
@@ -187,6 +200,12 @@ int run(const LayoutArgs& a) {
     if (a.max_rmse > 0) full.extra_parameters["max_rmse_mm"] = a.max_rmse;
     if (a.min_spacing > 0) full.extra_parameters["min_spacing_mm"] = a.min_spacing;
     if (!note.empty()) full.extra_parameters["method_note"] = note;
+    if (!stats.empty()) {  // parameters.stride is the pooled frames' (1): each capture's sampling is here
+      json inputs = json::array();
+      for (const auto& st : stats) inputs.push_back(optimark::io::input_to_json(st));
+      full.extra_parameters["input_stride"] = a.stride;
+      full.extra_parameters["inputs"] = inputs;
+    }
     const auto text = optimark::io::format_layout_json(full);
     write_output(log, a.json_out, text);
   }
@@ -222,6 +241,9 @@ Command add_layout_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("layout", "compute the optimized marker layout (docs/method.md)");
   args->pre.add_options(cmd);
   cmd->add_option("--stride", args->stride, "use every N-th frame (default 5)");
+  cmd->add_option("--inputs", args->inputs,
+                  "several captures FILE,FILE,... (instead of --input), pooled: each prepared on its own (gap filling, "
+                  "stabilisation), sampled every --stride-th frame, its displacements from its own rest frame");
   auto* refine = cmd->add_option("--refinement", args->refinement,
                                  "refinement factor f, threshold = f * mean correlation (default 1.0)");
   auto* target = cmd->add_option("--target-count", args->target_count,

@@ -15,6 +15,7 @@ using optimark_test::temp_path;
 using optimark_test::expect_error;
 using optimark_test::q;
 using optimark_test::write_text;
+using optimark_test::wavy_csv;
 
 
 TEST_SUITE("cli") {
@@ -368,5 +369,61 @@ TEST_SUITE("cli") {
     expect_error(run_cli("evaluate --quiet --draws 0"), "[optimark.cli.draws]");
     expect_error(run_cli("evaluate --quiet --max-rmse-mm -1"), "[optimark.cli.max_rmse]");
     expect_error(run_cli("evaluate --quiet --counts 3 --folds 1"), "[optimark.evaluate.folds]");
+  }
+
+  TEST_CASE("evaluate --folds by-input: one capture held out per fold - per capture and pooled - refusals") {
+    const auto a = temp_path("by_a.csv"), b = temp_path("by_b.csv"), c = temp_path("by_c.csv"),
+               json_out = temp_path("by_input.json"), lay = temp_path("by_layout.json");
+    write_text(a, wavy_csv(7, 60));
+    write_text(b, wavy_csv(7, 50));
+    write_text(c, wavy_csv(7, 40));
+    const std::string inputs = q(a) + "," + q(b) + "," + q(c);
+    const auto r = run_cli("evaluate --quiet --inputs " + inputs + " --folds by-input --stride 2 --methods qr,variance "
+                           "--counts 2,3 --json " + q(json_out));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const auto j = nlohmann::json::parse(read_text(json_out));
+    CHECK(j["protocol"]["folds"] == "by-input");
+    REQUIRE(j["inputs"].size() == 3);
+    CHECK(j["inputs"][1]["frames_used"] == 25);  // 50 frames at stride 2
+    CHECK(j["inputs"][2]["source"] == c.string());
+    CHECK(j["credit"] == "inputs: by_a.csv, by_b.csv, by_c.csv");
+    REQUIRE(j["results"].size() == 4);
+    for (const auto& row : j["results"]) {
+      REQUIRE(row["rmse_mm_nested_per_input"].size() == 3);
+      REQUIRE(row["nested_layouts"].size() == 3);
+      // The pooled error is the frames' weighted mean square of the captures'.
+      double sse = 0;
+      const double n[3] = {30, 25, 20};
+      for (int i = 0; i < 3; ++i) sse += n[i] * std::pow(double(row["rmse_mm_nested_per_input"][i]["rmse_mm"]), 2);
+      CHECK(double(row["rmse_mm_nested"]) == doctest::Approx(std::sqrt(sse / 75)));
+      CHECK(row["rmse_mm_nested_per_input"][0]["input"] == a.string());
+    }
+    CHECK(j["recommended"].size() == 2);
+
+    // layout --inputs: the captures pooled, each recorded.
+    const auto l = run_cli("layout --quiet --inputs " + inputs + " --stride 2 --method qr --target-count 3 --json " + q(lay));
+    INFO(l.output);
+    REQUIRE(l.exit_code == 0);
+    const auto lj = nlohmann::json::parse(read_text(lay));
+    CHECK(lj["layout"].size() == 3);
+    CHECK(lj["parameters"]["inputs"].size() == 3);
+    CHECK(lj["parameters"]["input_stride"] == 2);
+
+    expect_error(run_cli("evaluate --quiet --folds by-input --counts 2"), "[optimark.cli.folds]");
+    expect_error(run_cli("evaluate --quiet --inputs " + q(a) + "," + q(b) + " --folds by-input --counts 2"),
+                 "[optimark.evaluate.by_input]");
+    expect_error(run_cli("evaluate --quiet --folds two --counts 2"), "[optimark.cli.folds]");
+    expect_error(run_cli("evaluate --quiet --inputs " + inputs + " --folds by-input --max-rmse-mm 1"),
+                 "[optimark.cli.folds]");
+    expect_error(run_cli("layout --quiet --input " + q(a) + " --inputs " + inputs + " --method qr --target-count 2"),
+                 "[optimark.cli.inputs]");
+    // A capture without one of the markers is named.
+    std::string other = wavy_csv(7, 40);
+    other.replace(other.find("m6_x"), 4, "zz_x");
+    write_text(c, other);
+    const auto bad = run_cli("evaluate --quiet --inputs " + inputs + " --folds by-input --counts 2 --methods qr");
+    expect_error(bad, "[optimark.archive.markers]");
+    CHECK(bad.output.find("by_c.csv") != std::string::npos);
   }
 }

@@ -11,11 +11,16 @@
 // This shape is a contract: fields may be added, never renamed or removed.
 #pragma once
 
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "../compare/evaluation.hpp"
+#include "../eval/by_input.hpp"
+#include "../version.hpp"
 #include "../types.hpp"
 
 namespace optimark {
@@ -99,6 +104,124 @@ inline nlohmann::ordered_json recommendations_to_json(const std::vector<Recommen
   nlohmann::ordered_json rec = nlohmann::ordered_json::array();
   for (const auto& r : recommended) rec.push_back({{"K", r.k}, {"method", r.method}, {"rmse_mm_nested", r.rmse_mm_nested}});
   return rec;
+}
+
+
+/// One capture of several (eval/by_input.hpp) as the JSON outputs list it: source, frames,
+/// frames_sampled, frames_used, rest_frame, frame_rate, then its preprocessing report's sections.
+inline nlohmann::ordered_json input_to_json(const InputStatistics& s) {
+  using json = nlohmann::ordered_json;
+  json e = {{"source", s.source},
+            {"frames", s.frames_read},
+            {"frames_sampled", s.sampled_frames},
+            {"frames_used", s.frame_count()},
+            {"rest_frame", s.frames.empty() ? Index(-1) : s.frames.front()},
+            {"frame_rate", s.frame_rate}};
+  if (!s.preprocessing.empty()) {
+    const json report = json::parse(s.preprocessing);  // (items() of a temporary would dangle)
+    for (const auto& item : report.items()) e[item.key()] = item.value();
+  }
+  return e;
+}
+
+/// "inputs: A.c3d, B.c3d, C.c3d" (the files' names), then "; " and `extra` when given: the credit
+/// line of several captures.
+inline std::string inputs_credit(const std::vector<std::string>& sources, const std::string& extra = {}) {
+  std::string names;
+  for (const auto& f : sources) names += (names.empty() ? "" : ", ") + std::filesystem::path(f).filename().string();
+  return "inputs: " + names + (extra.empty() ? "" : "; " + extra);
+}
+
+/// A leave-one-capture-out evaluation (eval/by_input.hpp) as the JSON document of
+/// `optimark evaluate --inputs ... --folds by-input --json` and of optimark.archive.evaluate:
+/// {"optimark_version", "inputs": [per capture: source, frames, frames_sampled, frames_used,
+/// rest_frame, frame_rate, then its preprocessing report], "credit", "protocol", "results",
+/// "recommended"}. Each row also gets "rmse_mm_nested_per_input": [{"input", "rmse_mm"}], its
+/// held-out RMSE on each capture (the pooled one is "rmse_mm_nested").
+inline nlohmann::ordered_json by_input_evaluation_json(const std::vector<InputStatistics>& inputs,
+                                                       const EvaluationData& d, const EvaluationRun& run,
+                                                       const EvaluationRequest& q, const std::string& credit) {
+  using json = nlohmann::ordered_json;
+  json j;
+  j["optimark_version"] = version_string;
+  json in = json::array();
+  for (const InputStatistics& s : inputs) in.push_back(input_to_json(s));
+  j["inputs"] = in;
+  j["credit"] = credit;
+  j["protocol"] = {
+      {"folds", "by-input"},
+      {"inputs", Index(inputs.size())},
+      {"frames", "per capture: every " + std::to_string(d.protocol.stride) + "-th frame; frames where any evaluated "
+                 "marker is missing dropped; its first kept frame is its rest pose; its own gap filling and "
+                 "stabilisation before that"},
+      {"stride", d.protocol.stride},
+      {"frames_used", d.frame_count()},
+      {"markers_evaluated", d.marker_count()},
+      {"regions", d.regions},
+      {"split", "leave one capture out: each capture is a block, tested once, with the layout chosen and the map "
+                "fitted on the other captures"},
+      {"displacements", "each capture's positions minus its own rest pose; the methods see the first capture's rest "
+                        "pose plus each capture's displacements (one stencil on the first capture's face)"},
+      {"reconstruction_linear",
+       "least squares with intercept and ridge, per output coordinate over all 3K layout coordinates"},
+      {"ridge_relative", d.protocol.ridge},
+      {"ridge_definition", "lambda = ridge_relative * trace(Xc^T Xc) / (3K), Xc the centred training inputs"},
+      {"error", "3D Euclidean distance (mm) between true and reconstructed displacement from the capture's rest "
+                "frame, over every frame of the held-out capture and every evaluated marker"},
+      {"selection", "rmse_mm_nested (the honest number): the layout chosen again without the held-out capture, on the "
+                    "other captures alone; optimized's inner cross-validation holds out one training capture at a "
+                    "time when it has at least 3, else 5 contiguous blocks of its training frames; rmse_mm: the "
+                    "layout chosen on every capture, only the map held out"},
+      {"recommended", "per K, the method of lowest rmse_mm_nested (with --fixed/--forbidden/--min-spacing: among the "
+                      "methods that honour them: optimized, variance)"}};
+  json rows = evaluation_rows_to_json(run, d, q.seed);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const MethodRow& r = run.rows[i];
+    json per = json::array();
+    for (std::size_t c = 0; c < r.nested_block_rmse.size() && c < d.inputs.size(); ++c)
+      per.push_back({{"input", d.inputs[c]}, {"rmse_mm", r.nested_block_rmse[c]}});
+    if (r.nested_rmse >= 0) rows[i]["rmse_mm_nested_per_input"] = per;
+  }
+  j["results"] = rows;
+  j["recommended"] = recommendations_to_json(run.recommended);
+  return j;
+}
+
+// ---- layouts between processes (the archive's tasks) -------------------------------------------
+
+/// A ClusteredLayout as JSON, every number exact (doubles as C99 hexadecimal floats), for a
+/// choice made in one process and turned into rows in another (python/optimark/archive.py).
+inline nlohmann::ordered_json clustered_layout_to_json(const ClusteredLayout& l) {
+  using json = nlohmann::ordered_json;
+  json details = json::array(), flags = json::array();
+  for (const auto& [key, value] : l.details) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%a", value);
+    details.push_back({key, buf});
+  }
+  for (const auto& [key, value] : l.flags) flags.push_back({key, value});
+  return {{"selected", l.selected}, {"owner", l.owner}, {"details", details}, {"flags", flags}, {"note", l.note}};
+}
+
+/// clustered_layout_to_json's inverse. Throws invalid_input "archive.layout" on another shape.
+inline ClusteredLayout clustered_layout_from_json(const nlohmann::ordered_json& j) {
+  try {
+    ClusteredLayout l;
+    l.selected = j.at("selected").get<std::vector<Index>>();
+    l.owner = j.at("owner").get<std::vector<Index>>();
+    for (const auto& e : j.at("details")) {
+      const std::string hex = e.at(1).get<std::string>();
+      char* end = nullptr;
+      const double v = std::strtod(hex.c_str(), &end);
+      if (end != hex.c_str() + hex.size()) throw invalid_input("archive.layout", "a detail is not a number: " + hex);
+      l.details.emplace_back(e.at(0).get<std::string>(), v);
+    }
+    for (const auto& e : j.at("flags")) l.flags.emplace_back(e.at(0).get<std::string>(), e.at(1).get<bool>());
+    l.note = j.at("note").get<std::string>();
+    return l;
+  } catch (const nlohmann::json::exception& e) {
+    throw invalid_input("archive.layout", std::string("not a layout: ") + e.what());
+  }
 }
 
 }  // namespace io
