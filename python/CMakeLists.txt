@@ -6,7 +6,7 @@
 # it where GCC fuses multiply-adds, so the stabilisation's last bits (and a threshold printed
 # from them) differed from the tool's; without it the module's numbers are the tool's, byte
 # for byte (python/tests/test_layout.py), and the link is a minute shorter.
-pybind11_add_module(optimark_python MODULE NO_EXTRAS optimark_module.cpp)
+pybind11_add_module(optimark_python MODULE NO_EXTRAS optimark_module.cpp archive_module.cpp)
 set_target_properties(optimark_python PROPERTIES OUTPUT_NAME _optimark
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/optimark)
 target_link_libraries(optimark_python PRIVATE optimark::optimark optimark_dev_flags optimark_viewer_assets

@@ -46,6 +46,8 @@
 namespace py = pybind11;
 using optimark::Index;
 
+void bind_archive(py::module_& m);  // python/archive_module.cpp: the archive's tasks
+
 namespace {
 
 /// A capture owned by C++ and shared with Python (positions views keep it alive).
@@ -557,6 +559,7 @@ py::object evaluate(const py::array& positions, const std::optional<std::vector<
 }  // namespace
 
 PYBIND11_MODULE(_optimark, m) {
+  bind_archive(m);
   m.doc() = "optimark: optimized facial motion-capture marker layouts (the C++ library, from Python)";
   m.attr("__version__") = optimark::version_string;
 
