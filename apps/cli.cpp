@@ -132,12 +132,17 @@ optimark::io::PreprocessOptions Preprocess::options() const {
 /// (io::read_input_statistics: its own gap filling, stabilisation and rest frame), then pooled
 /// in the order given; `in` gets the pooled capture, which the methods and pictures see.
 std::vector<optimark::InputStatistics> load_inputs(const Preprocess& pre, const std::vector<std::string>& files,
-                                                   optimark::Index stride, Input& in, const Log& log) {
+                                                   optimark::Index stride, optimark::Index rank, Input& in,
+                                                   const Log& log) {
+  if (rank < 0) throw optimark::invalid_input("cli.input_rank", "--input-rank must be at least 0 (0 = exact)");
   std::vector<optimark::InputStatistics> stats;
   for (const auto& f : files) {
     log("reading %s", f.c_str());
     stats.push_back(optimark::io::read_input_statistics(f, pre.options(), stride));
+    if (rank > 0) stats.back() = optimark::low_rank(stats.back(), rank);
     const optimark::InputStatistics& s = stats.back();
+    if (s.rank() > 0) log("%s: rank %lld form, %.4f%% of its displacements' sum of squares kept", f.c_str(),
+                          static_cast<long long>(s.rank()), 100.0 * s.variance_kept);
     log("%s: %lld of %lld frames kept (stride %lld), rest frame %lld, %lld markers", f.c_str(),
         static_cast<long long>(s.frame_count()), static_cast<long long>(s.frames_read), static_cast<long long>(stride),
         static_cast<long long>(s.frames.front()), static_cast<long long>(s.marker_count()));

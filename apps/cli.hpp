@@ -104,8 +104,10 @@ struct Preprocess {
 
 /// Several captures, each read and prepared on its own and sampled every `stride`-th frame
 /// (io::read_input_statistics: its own gap filling, stabilisation and rest frame), pooled in
-/// the order given (eval/by_input.hpp); `in` gets the pooled capture and its regions.
+/// the order given (eval/by_input.hpp); `in` gets the pooled capture and its regions. `rank` > 0:
+/// each capture in its low-rank form of that rank (low_rank: the variance kept is logged).
 std::vector<optimark::InputStatistics> load_inputs(const Preprocess& pre, const std::vector<std::string>& files,
-                                                   optimark::Index stride, Input& in, const Log& log);
+                                                   optimark::Index stride, optimark::Index rank, Input& in,
+                                                   const Log& log);
 
 }  // namespace optimark_cli

@@ -24,7 +24,7 @@ struct LayoutArgs {
   Preprocess pre;
   std::string json_out, svg_out, html_out, mesh, mesh_units = "auto", credit, metric = "pearson-sum", scalar = "double", midline, side_tokens = "L,R";
   std::string method = "seed", fixed, forbidden, inputs;
-  optimark::Index stride = 5, target_count = 0, max_count = 60;
+  optimark::Index stride = 5, target_count = 0, max_count = 60, input_rank = 0;
   double refinement = 1.0, mirror_tolerance = 3.0, max_rmse = 0, min_spacing = 0;
   bool refinement_given = false;
   int threads = 1;  // set by add_threads_option: all cores
@@ -133,10 +133,12 @@ int run(const LayoutArgs& a) {
     throw optimark::invalid_input("cli.inputs", "--input and --inputs exclude each other");
   for (const auto& f : split_names(a.inputs))
     for (const auto& o : {a.json_out, a.svg_out, a.html_out}) refuse_overwrite(o, {f});
+  if (a.input_rank != 0 && a.inputs.empty())
+    throw optimark::invalid_input("cli.input_rank", "--input-rank applies to --inputs");
   std::vector<optimark::InputStatistics> stats;
   Input in;
   if (a.inputs.empty()) in = pre.load(log);
-  else stats = load_inputs(pre, split_names(a.inputs), a.stride, in, log);
+  else stats = load_inputs(pre, split_names(a.inputs), a.stride, a.input_rank, in, log);
   if (!a.credit.empty()) in.credit += "; " + a.credit;
 
   optimark::LayoutParameters p;
@@ -244,6 +246,9 @@ Command add_layout_command(CLI::App& app) {
   cmd->add_option("--inputs", args->inputs,
                   "several captures FILE,FILE,... (instead of --input), pooled: each prepared on its own (gap filling, "
                   "stabilisation), sampled every --stride-th frame, its displacements from its own rest frame");
+  cmd->add_option("--input-rank", args->input_rank,
+                  "--inputs: keep each capture's best rank-R form of its displacements (dense meshes; default 0 = "
+                  "exact)");
   auto* refine = cmd->add_option("--refinement", args->refinement,
                                  "refinement factor f, threshold = f * mean correlation (default 1.0)");
   auto* target = cmd->add_option("--target-count", args->target_count,

@@ -414,6 +414,10 @@ TEST_SUITE("cli") {
     expect_error(run_cli("evaluate --quiet --inputs " + q(a) + "," + q(b) + " --folds by-input --counts 2"),
                  "[optimark.evaluate.by_input]");
     expect_error(run_cli("evaluate --quiet --folds two --counts 2"), "[optimark.cli.folds]");
+    expect_error(run_cli("evaluate --quiet --input-rank 3 --counts 2"), "[optimark.cli.input_rank]");
+    expect_error(run_cli("evaluate --quiet --inputs " + inputs + " --folds by-input --input-rank -1 --counts 2"),
+                 "[optimark.cli.input_rank]");
+    expect_error(run_cli("layout --quiet --input-rank 3 --method qr --target-count 2"), "[optimark.cli.input_rank]");
     expect_error(run_cli("evaluate --quiet --inputs " + inputs + " --folds by-input --max-rmse-mm 1"),
                  "[optimark.cli.folds]");
     expect_error(run_cli("layout --quiet --input " + q(a) + " --inputs " + inputs + " --method qr --target-count 2"),

@@ -4,6 +4,7 @@
 
 #include <optimark/compare/comparison.hpp>
 #include <optimark/eval/by_input.hpp>
+#include <Eigen/SVD>
 #include <optimark/eval/nested.hpp>
 #include <optimark/select/methods.hpp>
 #include <optimark/select/registry.hpp>
@@ -145,4 +146,35 @@ TEST_CASE("by input: the rows from choices made apart are the rows of run") {
   }
   CHECK_THROWS_AS(cmp.choose_on(*method, cmp.choices(), counts), invalid_input);
   CHECK_THROWS_AS(cmp.rows(*method, counts, {}), invalid_input);
+}
+
+TEST_CASE("low_rank: the best rank-r approximation as two factors - the variance it keeps - exact at full rank") {
+  const InputStatistics s = three_inputs(30, 12).front();  // 30 frames, 15 markers (45 columns)
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(s.displacement, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  for (Index r : {1, 4, 9}) {
+    const InputStatistics l = low_rank(s, r);
+    REQUIRE(l.rank() == r);
+    CHECK(l.displacement.rows() == 30);
+    CHECK(l.displacement.cols() == r);
+    CHECK(l.basis.cols() == 45);
+    // Eckart-Young: the SVD truncated to r, by its definition.
+    const Eigen::MatrixXd best =
+        svd.matrixU().leftCols(r) * sv.head(r).asDiagonal() * svd.matrixV().leftCols(r).transpose();
+    CHECK((l.full_displacement() - best).norm() <= 1e-8 * s.displacement.norm());
+    CHECK(l.variance_kept == doctest::Approx(sv.head(r).squaredNorm() / sv.squaredNorm()));
+    CHECK(l.variance_kept < 1.0);
+    // Its bytes round-trip, and the pooled rows are the product.
+    const InputStatistics back = InputStatistics::deserialize(l.serialize());
+    CHECK(back.serialize() == l.serialize());
+    CHECK(back.variance_kept == l.variance_kept);
+    const PooledInputs p = pool_inputs({l, l, l});
+    CHECK((p.capture.positions.topRows(30).rowwise() - p.capture.positions.row(0)).norm() > 0);
+  }
+  // Ranks at least the frames keep the displacements exactly, with no basis.
+  const InputStatistics same = low_rank(s, 30);
+  CHECK(same.rank() == -1);
+  CHECK(same.serialize() == s.serialize());
+  CHECK_THROWS_AS(low_rank(s, 0), invalid_input);
+  CHECK_THROWS_AS(low_rank(low_rank(s, 3), 2), invalid_input);
 }

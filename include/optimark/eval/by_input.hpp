@@ -19,13 +19,19 @@
 // influence weights and the spacing rule) are the first capture's rest pose plus each
 // capture's displacements: one stencil, laid on the first capture's face.
 //
+// Where M is large (a dense mesh: 3M >> N_c), low_rank() keeps each capture's best rank-r
+// approximation as two factors, and reports the share of the displacements' sum of squares it
+// keeps (variance_kept); pooling multiplies them out. A rank at or above N_c keeps D exactly.
+//
 // Serialised form (InputStatistics::serialize): the line "optimark-input-statistics 1", then
 // little-endian fields: u64 counts, length-prefixed strings, IEEE doubles bit for bit. Exact and
 // platform-independent, so a worker's result is the bytes the client would have computed.
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <string>
@@ -51,11 +57,20 @@ struct InputStatistics {
   std::vector<std::string> regions;  // region names
   std::vector<Index> frames;         // size = [N_c]: kept capture frames; frames[0] = its rest frame
   Eigen::MatrixXd rest;              // size = [M, 3], mm: positions at its rest frame
-  Eigen::MatrixXd displacement;      // size = [N_c, 3M], mm: column 3j + a, from its rest frame
+  Eigen::MatrixXd displacement;      // size = [N_c, 3M], mm: column 3j + a, from its rest frame;
+                                     // with a low-rank form [N_c, r], the coefficients
+  /// Empty, or the low-rank form's basis (low_rank()), size = [r, 3M]: the displacements are
+  /// displacement * basis.
+  Eigen::MatrixXd basis;
+  /// The fraction of the displacements' sum of squares the form keeps (1 without low_rank()).
+  double variance_kept = 1;
   std::string preprocessing;         // what was done to it before sampling (JSON text), or empty
 
   Index marker_count() const { return Index(markers.size()); }
   Index frame_count() const { return Index(frames.size()); }
+  Index rank() const { return basis.size() ? basis.rows() : -1; }
+  /// The displacements, [N_c, 3M] (the product of the low-rank form's factors when it has one).
+  Eigen::MatrixXd full_displacement() const { return basis.size() ? Eigen::MatrixXd(displacement * basis) : displacement; }
 
   std::string serialize() const;
   /// Reads serialize()'s bytes. Throws parse_error "archive.parse" naming what was expected.
@@ -98,6 +113,40 @@ inline InputStatistics input_statistics(const Capture& capture, const RegionMap&
   return s;
 }
 
+/// `s` in a low-rank form: its displacements D [N_c, 3M] replaced by their best rank-`rank`
+/// approximation (in the sum of squares, Eckart-Young), stored as coefficients [N_c, r] times a
+/// basis [r, 3M], with the fraction of D's sum of squares it keeps in variance_kept. For a dense
+/// mesh (3M >> N_c) this is what a worker sends: (N_c + 3M) r values instead of N_c 3M. Computed
+/// from the frame Gram D D^T = U L U^T (O(N_c^2 M)): coefficients U_r L_r^(1/2), basis
+/// L_r^(-1/2) U_r^T D; r is `rank` capped at the number of positive eigenvalues. A rank of at
+/// least N_c keeps D exactly as it is (no form). Deterministic (the same bytes every run).
+inline InputStatistics low_rank(const InputStatistics& s, Index rank) {
+  if (rank < 1) throw invalid_input("archive.rank", "a low-rank form needs a rank of at least 1, got " + std::to_string(rank));
+  if (s.basis.size()) throw invalid_input("archive.rank", "capture '" + s.source + "' is in a low-rank form already");
+  InputStatistics out = s;
+  const Index n = s.displacement.rows();
+  if (rank >= n) return out;
+  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(n, n);
+  gram.selfadjointView<Eigen::Lower>().rankUpdate(s.displacement);
+  gram.triangularView<Eigen::StrictlyUpper>() = gram.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(gram);  // ascending eigenvalues
+  const double total = eig.eigenvalues().cwiseMax(0.0).sum();
+  Index r = 0;
+  while (r < rank && eig.eigenvalues()(n - 1 - r) > 1e-12 * std::max(total, 1e-300)) ++r;
+  Eigen::MatrixXd u(n, r);
+  Eigen::VectorXd root(r);
+  double kept = 0;
+  for (Index i = 0; i < r; ++i) {
+    u.col(i) = eig.eigenvectors().col(n - 1 - i);
+    root(i) = std::sqrt(eig.eigenvalues()(n - 1 - i));
+    kept += eig.eigenvalues()(n - 1 - i);
+  }
+  out.displacement = u * root.asDiagonal();                                          // [N_c, r]
+  out.basis = root.cwiseInverse().asDiagonal() * (u.transpose() * s.displacement);  // [r, 3M]
+  out.variance_kept = total > 0 ? kept / total : 1.0;
+  return out;
+}
+
 /// The captures pooled (pool_inputs): a capture of their kept frames, in order, each frame the
 /// first capture's rest pose plus that capture's displacement; its region map; where each
 /// capture's rows begin.
@@ -126,7 +175,9 @@ inline PooledInputs pool_inputs(const std::vector<InputStatistics>& inputs) {
       throw invalid_input("archive.markers", "capture '" + s.source + "' cannot be pooled with '" + first.source +
                                                  "': " + what + " (every capture needs the same markers and regions)");
     }
-    if (s.displacement.rows() != s.frame_count() || s.displacement.cols() != 3 * m || s.rest.rows() != m)
+    const Index cols = s.basis.size() ? s.basis.cols() : s.displacement.cols();
+    if (s.displacement.rows() != s.frame_count() || cols != 3 * m || s.rest.rows() != m ||
+        (s.basis.size() && s.basis.rows() != s.displacement.cols()))
       throw invalid_input("archive.inputs", "capture '" + s.source + "': its statistics have inconsistent sizes");
     rows += s.frame_count();
   }
@@ -140,10 +191,11 @@ inline PooledInputs pool_inputs(const std::vector<InputStatistics>& inputs) {
     p.sources.push_back(s.source);
     p.input_begin.push_back(row);
     joined += (joined.empty() ? "" : ",") + s.source;
+    const Eigen::MatrixXd d = s.full_displacement();
     for (Index i = 0; i < s.frame_count(); ++i, ++row)
       for (Index j = 0; j < m; ++j)
         for (Index a = 0; a < 3; ++a)
-          p.capture.positions(row, 3 * j + a) = first.rest(j, a) + s.displacement(i, 3 * j + a);
+          p.capture.positions(row, 3 * j + a) = first.rest(j, a) + d(i, 3 * j + a);
   }
   p.input_begin.push_back(row);
   p.capture.source = joined;
@@ -215,7 +267,7 @@ struct ByteReader {
   /// A count of items of `item_bytes` each that must fit in what is left.
   Index count(const char* what, std::size_t item_bytes) {
     const std::uint64_t n = u64(what);
-    if (item_bytes > 0 && n > (in.size() - at) / item_bytes) fail(what);
+    if (n > std::uint64_t(1) << 40 || (item_bytes > 0 && n > (in.size() - at) / item_bytes)) fail(what);
     return Index(n);
   }
   double f64(const char* what) {
@@ -256,8 +308,13 @@ inline std::string InputStatistics::serialize() const {
   for (Index f : frames) w.u64(std::uint64_t(f));
   for (Index j = 0; j < rest.rows(); ++j)
     for (Index a = 0; a < 3; ++a) w.f64(rest(j, a));
+  w.u64(std::uint64_t(displacement.cols()));
   for (Index c = 0; c < displacement.cols(); ++c)
     for (Index i = 0; i < displacement.rows(); ++i) w.f64(displacement(i, c));
+  w.u64(std::uint64_t(basis.rows()));
+  for (Index c = 0; c < basis.cols(); ++c)
+    for (Index i = 0; i < basis.rows(); ++i) w.f64(basis(i, c));
+  w.f64(variance_kept);
   w.text(preprocessing);
   return std::move(w.out);
 }
@@ -283,13 +340,22 @@ inline InputStatistics InputStatistics::deserialize(const std::string& bytes) {
     if (reg < 0 || reg >= g) r.fail("a marker's region (out of range)");
   const Index n = r.count("the frames", 8);
   for (Index i = 0; i < n; ++i) s.frames.push_back(Index(r.u64("a frame index")));
-  if (double(m) * double(3 + 3 * n) * 8.0 > double(bytes.size() - r.at)) r.fail("the rest pose and displacements");
+  if (double(m) * 3.0 * 8.0 > double(bytes.size() - r.at)) r.fail("the rest pose");
   s.rest.resize(m, 3);
   for (Index j = 0; j < m; ++j)
     for (Index a = 0; a < 3; ++a) s.rest(j, a) = r.f64("the rest pose");
-  s.displacement.resize(n, 3 * m);
-  for (Index c = 0; c < 3 * m; ++c)
+  const Index cols = r.count("the displacements' columns", 0);
+  if (double(cols) * double(n) * 8.0 > double(bytes.size() - r.at)) r.fail("the displacements");
+  s.displacement.resize(n, cols);
+  for (Index c = 0; c < cols; ++c)
     for (Index i = 0; i < n; ++i) s.displacement(i, c) = r.f64("the displacements");
+  const Index rank = r.count("the basis' rows", 0);
+  if (double(rank) * 3.0 * double(m) * 8.0 > double(bytes.size() - r.at)) r.fail("the basis");
+  if (rank > 0 ? rank != cols : cols != 3 * m) r.fail("the displacements' columns (inconsistent with the markers)");
+  s.basis.resize(rank, rank > 0 ? 3 * m : 0);
+  for (Index c = 0; c < s.basis.cols(); ++c)
+    for (Index i = 0; i < rank; ++i) s.basis(i, c) = r.f64("the basis");
+  s.variance_kept = r.f64("the variance kept");
   s.preprocessing = r.text("the preprocessing report");
   if (r.at != bytes.size()) r.fail("the end (trailing bytes)");
   return s;

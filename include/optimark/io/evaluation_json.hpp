@@ -108,7 +108,8 @@ inline nlohmann::ordered_json recommendations_to_json(const std::vector<Recommen
 
 
 /// One capture of several (eval/by_input.hpp) as the JSON outputs list it: source, frames,
-/// frames_sampled, frames_used, rest_frame, frame_rate, then its preprocessing report's sections.
+/// frames_sampled, frames_used, rest_frame, frame_rate (with a low-rank form its rank and
+/// variance_kept), then its preprocessing report's sections.
 inline nlohmann::ordered_json input_to_json(const InputStatistics& s) {
   using json = nlohmann::ordered_json;
   json e = {{"source", s.source},
@@ -117,6 +118,10 @@ inline nlohmann::ordered_json input_to_json(const InputStatistics& s) {
             {"frames_used", s.frame_count()},
             {"rest_frame", s.frames.empty() ? Index(-1) : s.frames.front()},
             {"frame_rate", s.frame_rate}};
+  if (s.rank() > 0) {  // low_rank(): what the form kept
+    e["rank"] = s.rank();
+    e["variance_kept"] = s.variance_kept;
+  }
   if (!s.preprocessing.empty()) {
     const json report = json::parse(s.preprocessing);  // (items() of a temporary would dangle)
     for (const auto& item : report.items()) e[item.key()] = item.value();
