@@ -38,7 +38,7 @@ struct EvalArgs {
   Preprocess pre;
   std::string inputs, credit, counts = "6,10,15,20", methods = "seed,random,farthest,kmedoids,qr,greedy,variance,optimized", json_out,
       svg_out, html_out, fixed, forbidden, folds = "5";
-  Index stride = 5, draws = 20, max_count = 60;
+  Index stride = 5, draws = 20, max_count = 60, input_rank = 0;
   double ridge = 1e-6, max_rmse = 0, min_spacing = 0;
   std::uint64_t seed = 1;
   int threads = 1;  // set by add_threads_option: all cores
@@ -145,7 +145,7 @@ int run(const EvalArgs& given) {
   if (!by_input) {
     char* end = nullptr;
     const long long v = std::strtoll(a.folds.c_str(), &end, 10);
-    if (a.folds.empty() || end != a.folds.c_str() + a.folds.size() || v < 2)
+    if (a.folds.empty() || end != a.folds.c_str() + a.folds.size())  // (a count below 2: evaluate.folds)
       throw optimark::invalid_input("cli.folds", "--folds must be a number of blocks (at least 2) or by-input, got '" +
                                                      a.folds + "'");
     folds = optimark::Index(v);
@@ -155,12 +155,14 @@ int run(const EvalArgs& given) {
   } else if (a.max_rmse > 0) {
     throw optimark::invalid_input("cli.folds", "--max-rmse-mm is not available with --folds by-input");
   }
+  if (a.input_rank != 0 && !by_input)
+    throw optimark::invalid_input("cli.input_rank", "--input-rank applies to --folds by-input");
   a.nested = a.nested || by_input;  // by-input: the layout is chosen again without each capture
 
   Preprocess pre = a.pre;
   std::vector<optimark::InputStatistics> stats;
   Input in;
-  if (by_input) stats = load_inputs(pre, split_names(a.inputs), a.stride, in, log);
+  if (by_input) stats = load_inputs(pre, split_names(a.inputs), a.stride, a.input_rank, in, log);
   else in = a.inputs.empty() ? pre.load(log) : load_takes(pre, split_names(a.inputs), log);
   if (!a.credit.empty()) in.credit += "; " + a.credit;
   optimark::EvaluationProtocol protocol;
@@ -344,6 +346,9 @@ Command add_evaluate_command(CLI::App& app) {
       "evaluate", "held-out reconstruction error of layouts at marker counts K: the seed method against baselines");
   args->pre.add_options(cmd);
   cmd->add_option("--inputs", args->inputs, "several takes FILE,FILE,... back to back (instead of --input)");
+  cmd->add_option("--input-rank", args->input_rank,
+                  "--folds by-input: keep each capture's best rank-R form of its displacements (dense meshes; "
+                  "the JSON reports the variance kept; default 0 = exact)");
   cmd->add_option("--counts", args->counts, "marker counts K (default 6,10,15,20)");
   cmd->add_option("--methods", args->methods,
                   "methods: seed,random,farthest,kmedoids,qr,greedy,variance,optimized (default all)");
