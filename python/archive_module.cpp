@@ -1,7 +1,8 @@
 // The archive's tasks (python/optimark/archive.py runs them on Dask): each is one library call
 // on bytes, so a task's result is the same wherever it runs.
 //   _input_statistics(path, source, stride, options)  one capture read and prepared, as bytes
-//                                                      (io::read_input_statistics, serialize())
+//                                                      (io::read_input_statistics, serialize();
+//                                                      options["rank"]: its low-rank form)
 //   _ByInput(stats, request)                           the pooled captures prepared for the
 //                                                      leave-one-capture-out evaluation
 //     .choose(method, draw, choice)                    one choice (MethodComparison::choose_on)
@@ -21,6 +22,11 @@
 #include <optimark/select/method_layout.hpp>
 #include <optimark/select/registry.hpp>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <string>
@@ -53,10 +59,13 @@ py::bytes input_statistics(const std::string& path, const std::string& source, I
   p.stabilize = get<std::string>(o, "stabilize", "none");
   p.regions_file = get<std::string>(o, "regions", "");
   p.regions_by_prefix = get<bool>(o, "regions_by_prefix", false);
+  const Index rank = get<Index>(o, "rank", 0);
+  if (rank < 0) throw optimark::invalid_input("cli.input_rank", "the input rank must be at least 0 (0 = exact)");
   std::string bytes;
   {
     py::gil_scoped_release release;
     optimark::InputStatistics s = optimark::io::read_input_statistics(path, p, stride);
+    if (rank > 0) s = optimark::low_rank(s, rank);
     s.source = source;  // as the user named it (the CLI's JSON shows the path as given)
     bytes = s.serialize();
   }
@@ -211,9 +220,28 @@ py::tuple pooled_layout(const std::vector<py::bytes>& bytes, const std::string& 
   return py::make_tuple(names, indices, note, text);
 }
 
+/// Dask's nanny starts each worker with MALLOC_TRIM_THRESHOLD_=65536, so that freed memory goes
+/// back to the OS. With it glibc also stops adapting its mmap threshold, and every temporary
+/// of more than 128 KiB (the evaluation's [N, 3M] matrices) is mapped and page-faulted anew:
+/// the document task of the four AnimFace takes took 6.6 s on a worker against 0.68 s with
+/// the thresholds below. Where that variable is set, the archive's tasks raise both thresholds
+/// (64 MiB mmap, 128 MiB trim) for their process; elsewhere nothing is changed. Returns whether
+/// it did.
+bool tune_worker_malloc() {
+#if defined(__GLIBC__)
+  if (std::getenv("MALLOC_TRIM_THRESHOLD_") == nullptr) return false;
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 128 << 20);
+  return true;
+#else
+  return false;
+#endif
+}
+
 }  // namespace
 
 void bind_archive(py::module_& m) {
+  m.def("_tune_worker_malloc", &tune_worker_malloc);
   m.def("_input_statistics", &input_statistics, py::arg("path"), py::arg("source"), py::arg("stride"),
         py::arg("options"), "One capture read, preprocessed and sampled: InputStatistics::serialize()'s bytes");
   m.def("_input_statistics_summary", [](const py::bytes& b) {

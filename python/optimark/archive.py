@@ -43,11 +43,23 @@ _lock = threading.Lock()
 _prepared_cache = {}  # per process: the prepared evaluation of the request in progress
 
 
+_tuned = []
+
+
+def _tune():
+    """Once per process: glibc's thresholds where Dask's nanny set MALLOC_TRIM_THRESHOLD_
+    (python/archive_module.cpp says why: a 10x slower document task without)."""
+    if not _tuned:
+        _tuned.append(_optimark._tune_worker_malloc())
+
+
 def _statistics(path, source, stride, options):
+    _tune()
     return _optimark._input_statistics(path, source, stride, options)
 
 
 def _prepared(key, stats, request):
+    _tune()
     with _lock:
         prepared = _prepared_cache.get(key)
         if prepared is None:
@@ -66,6 +78,7 @@ def _document(key, stats, request, chosen):
 
 
 def _pooled_layout(stats, method, n_markers, fixed, forbidden, min_spacing, stride, threads):
+    _tune()
     return _optimark._pooled_layout(list(stats), method, n_markers, list(fixed), list(forbidden),
                                     float(min_spacing), stride, threads)
 
@@ -73,10 +86,10 @@ def _pooled_layout(stats, method, n_markers, fixed, forbidden, min_spacing, stri
 # ---- the graph -------------------------------------------------------------------------------
 
 def _preprocess_options(fill_gaps=0, fill_method="linear", stabilize="none", regions=None,
-                        regions_by_prefix=False):
+                        regions_by_prefix=False, rank=0):
     return {"fill_gaps": int(fill_gaps), "fill_method": fill_method, "stabilize": stabilize,
             "regions": os.path.abspath(regions) if regions else "",
-            "regions_by_prefix": bool(regions_by_prefix)}
+            "regions_by_prefix": bool(regions_by_prefix), "rank": int(rank)}
 
 
 def _statistics_tasks(paths, stride, options):
@@ -120,9 +133,10 @@ def evaluate_json(paths, methods=None, counts=(6, 10, 15, 20), nested=True, clie
                   ridge=1e-6, draws=20, seed=1, fixed=(), forbidden=(), min_spacing=0.0,
                   symmetric_pairs=False, region_minimum=False, no_symmetry=False,
                   no_region_minimum=False, credit="", fill_gaps=0, fill_method="linear",
-                  stabilize="none", regions=None, regions_by_prefix=False, progress=False):
+                  stabilize="none", regions=None, regions_by_prefix=False, rank=0, progress=False):
     """The JSON text of `optimark evaluate --inputs PATHS --folds by-input --json` (every option
-    has the CLI option's meaning). At least 3 captures; `nested` must be True (by-input holds
+    has the CLI option's meaning; rank: --input-rank, each capture's low-rank form made on its
+    worker, so that less travels). At least 3 captures; `nested` must be True (by-input holds
     out each capture from the choice of the layout)."""
     from dask import delayed
     if not nested:
@@ -135,7 +149,7 @@ def evaluate_json(paths, methods=None, counts=(6, 10, 15, 20), nested=True, clie
                "min_spacing": float(min_spacing), "symmetric_pairs": bool(symmetric_pairs),
                "region_minimum": bool(region_minimum), "no_symmetry": bool(no_symmetry),
                "no_region_minimum": bool(no_region_minimum), "credit": credit, "threads": 1}
-    options = _preprocess_options(fill_gaps, fill_method, stabilize, regions, regions_by_prefix)
+    options = _preprocess_options(fill_gaps, fill_method, stabilize, regions, regions_by_prefix, rank)
     stats = _statistics_tasks(paths, stride, options)
     from dask.base import tokenize
     key = tokenize([s.key for s in stats], request)
@@ -178,12 +192,12 @@ class PooledLayout:
 
 def layout(paths, n_markers, method="optimized", client=None, stride=5, fixed=(), forbidden=(),
            min_spacing=0.0, fill_gaps=0, fill_method="linear", stabilize="none", regions=None,
-           regions_by_prefix=False, threads=1, progress=False):
+           regions_by_prefix=False, rank=0, threads=1, progress=False):
     """n_markers markers chosen by `method` on every capture of `paths` pooled, each prepared on
     its own and its displacements taken from its own rest frame (`optimark layout --inputs
     PATHS --method METHOD --target-count N`): a PooledLayout."""
     from dask import delayed
-    options = _preprocess_options(fill_gaps, fill_method, stabilize, regions, regions_by_prefix)
+    options = _preprocess_options(fill_gaps, fill_method, stabilize, regions, regions_by_prefix, rank)
     stats = _statistics_tasks(paths, stride, options)
     graph = delayed(_pooled_layout, pure=True)(stats, method, int(n_markers), list(fixed),
                                                list(forbidden), float(min_spacing), int(stride),
@@ -235,6 +249,8 @@ def main(argv=None):
     common.add_argument("--fixed", default="")
     common.add_argument("--forbidden", default="")
     common.add_argument("--min-spacing", type=float, default=0.0)
+    common.add_argument("--input-rank", type=int, default=0,
+                        help="each capture's best rank-R form, made on its worker (0 = exact)")
     common.add_argument("--json", dest="json_out")
     common.add_argument("--quiet", "-q", action="store_true")
     e = sub.add_parser("evaluate", parents=[common], help="leave-one-capture-out evaluation")
@@ -264,7 +280,7 @@ def main(argv=None):
                           min_spacing=args.min_spacing, fill_gaps=args.fill_gaps,
                           fill_method=args.fill_method, stabilize=args.stabilize,
                           regions=args.regions, regions_by_prefix=args.regions_by_prefix,
-                          progress=not args.quiet)
+                          rank=args.input_rank, progress=not args.quiet)
     client = cluster = None
     try:
         client, cluster = _client(args)

@@ -212,3 +212,15 @@ def test_pooled_layout_is_the_cli_s(tmp_path, cli):
     assert json.loads(got.to_json())["parameters"]["inputs"][2]["source"] == paths[2]
     # Two captures pool too (the blocks are then temporal).
     assert len(archive.layout(paths[:2], 6, method="qr", stride=1).selected_) == 6
+
+
+def test_low_rank_inputs_report_the_variance_kept(tmp_path, cli):
+    paths = write_captures(tmp_path, 60, 30, [1, 2, 3])
+    opts = ("--stride", 1, "--methods", "qr", "--counts", 4)
+    low = cli_json(cli, tmp_path, paths, *opts, "--input-rank", 5)
+    doc = json.loads(low)
+    assert all(i["rank"] == 5 and 0 < i["variance_kept"] < 1 for i in doc["inputs"])
+    # Made on the workers, the same bytes.
+    assert archive.evaluate_json(paths, methods=["qr"], counts=[4], stride=1, rank=5) == low
+    # A rank of at least the frames keeps every capture exactly.
+    assert cli_json(cli, tmp_path, paths, *opts, "--input-rank", 30) == cli_json(cli, tmp_path, paths, *opts)

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """`pip install --no-build-isolation .` at the repository root, as a cluster's worker would run
-it, then `import optimark` without PYTHONPATH.
+it, then `import optimark` without PYTHONPATH; and `pip install --target DIR .`, then `import
+optimark` (and optimark.archive) with PYTHONPATH=DIR.
 
 In a fresh virtual environment that sees Debian's packages (--system-site-packages: numpy,
 setuptools), with --no-index so that pip never downloads. Afterwards, from another folder and
@@ -50,6 +51,20 @@ def main():
         print("FAILED: the installed module's layout report differs from the tool's")
         return 1
     print(f"installed: {where}; the built-in layout report equals the tool's ({len(text)} bytes)")
+    # --target: the package into a folder of its own (e.g. one a cluster's workers share), then
+    # imported from there with PYTHONPATH, the archive's module with it.
+    target = os.path.join(venv_dir, "target")
+    subprocess.run([python, "-m", "pip", "install", "--no-build-isolation", "--no-index", "--no-deps", "-q",
+                    "--target", target, source], check=True, env=env)
+    probe = "import optimark, optimark.archive; print(optimark.__file__); print(optimark.archive.__name__)"
+    with tempfile.TemporaryDirectory() as elsewhere:
+        out = subprocess.run([sys.executable, "-c", probe], cwd=elsewhere, env=dict(env, PYTHONPATH=target),
+                             check=True, capture_output=True, text=True)
+    where, name = out.stdout.split()
+    if not os.path.realpath(where).startswith(os.path.realpath(target)) or name != "optimark.archive":
+        print(f"FAILED: with --target, optimark imported from {where}, not from {target}")
+        return 1
+    print(f"installed with --target: {where}")
     return 0
 
 
