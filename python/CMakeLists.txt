@@ -36,6 +36,12 @@ if(OPTIMARK_BUILD_TESTS)
   add_test(NAME python.bench_correlation_smoke
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/benchmarks/python/correlation.py --smoke)
   set_tests_properties(python.bench_correlation_smoke PROPERTIES LABELS "python;benchmarks" ENVIRONMENT "${_env}")
+  # The archive's scaling benchmark, smoke run (4 tiny captures through 1- and 2-worker
+  # LocalClusters on loopback, started and stopped by the script).
+  add_test(NAME python.bench_archive_smoke
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/benchmarks/python/archive_scaling.py --smoke
+            --folder ${CMAKE_CURRENT_BINARY_DIR}/archive_bench)
+  set_tests_properties(python.bench_archive_smoke PROPERTIES LABELS "python;benchmarks" ENVIRONMENT "${_env}")
   # `pip install --no-build-isolation .` in a fresh venv, then import without PYTHONPATH
   # (tests/packaging/pip_install.py). Label packaging: not in the sanitizer stage.
   add_test(NAME packaging.pip_install
