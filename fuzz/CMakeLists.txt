@@ -21,7 +21,7 @@ set(OPTIMARK_FUZZ_MAX_LEN 65536 CACHE STRING "libFuzzer -max_len (the Maya seeds
 get_filename_component(_optimark_shared "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 
 # target name -> real files of its format under ../shared/data ("" = none)
-set(_fuzz_targets c3d trc csv maya_ascii regions_json obj gltf)
+set(_fuzz_targets c3d trc csv maya_ascii regions_json obj gltf input_statistics)
 set(_fuzz_shared_c3d "c3d-samples")
 set(_fuzz_shared_maya_ascii "animface-mocap")
 

@@ -1,7 +1,10 @@
 // Writes small C3D seeds (fuzz/seeds/c3d/) with optimark's own writer: complete files under
 // -max_len, in float and int16 storage, cm, with gaps and repeated labels. The real files
-// in ../shared/data/c3d-samples are the other seeds (read in place).
-//   c++ -std=c++17 -I include -I /usr/include/eigen3 fuzz/make_c3d_seeds.cpp -o /tmp/s && /tmp/s fuzz/seeds/c3d
+// in ../shared/data/c3d-samples are the other seeds (read in place). With a second folder,
+// also the InputStatistics seeds (fuzz/seeds/input_statistics/: exact and low-rank forms).
+//   c++ -std=c++17 -I include -I /usr/include/eigen3 fuzz/make_c3d_seeds.cpp -o /tmp/s \
+//       && /tmp/s fuzz/seeds/c3d fuzz/seeds/input_statistics
+#include <optimark/eval/by_input.hpp>
 #include <optimark/io/c3d.hpp>
 
 #include <cmath>
@@ -38,5 +41,12 @@ int main(int argc, char** argv) {
   cm.first_frame = 100;
   put(dir, "float_cm_1x4.c3d", io::format_c3d(make(1, 4, false), cm));
   put(dir, "empty_0x0.c3d", io::format_c3d(make(0, 0, false)));
+  if (argc > 2) {
+    const std::string stats = argv[2];
+    Capture c = make(3, 10, true);
+    const InputStatistics s = input_statistics(c, RegionMap::single(c), 2, R"({"stabilization":{}})");
+    put(stats, "exact_3x4.bin", s.serialize());
+    put(stats, "rank2_3x4.bin", low_rank(s, 2).serialize());
+  }
   return 0;
 }

@@ -66,6 +66,15 @@ TEST_CASE("InputStatistics: serialize and deserialize give the same bytes and va
   std::string bad = bytes;
   bad[3] = 'X';
   CHECK_THROWS_AS(InputStatistics::deserialize(bad), parse_error);
+  // Found by fuzz/fuzz_input_statistics.cpp (a timeout): no markers, no frames and 2^40 columns
+  // of nothing, which the reader looped over before it checked columns against markers.
+  detail::ByteWriter w;
+  w.out = detail::input_statistics_magic();
+  w.text("x");
+  w.f64(60);
+  for (int i = 0; i < 5; ++i) w.u64(0);  // frames read, sampled, markers, regions, frames
+  w.u64(std::uint64_t(1) << 40);        // columns
+  CHECK_THROWS_WITH_AS(InputStatistics::deserialize(w.out), doctest::Contains("columns"), parse_error);
 }
 
 TEST_CASE("pool_inputs: rows stacked in the order given - the first rest pose plus each capture's displacements") {

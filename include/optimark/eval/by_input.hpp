@@ -345,6 +345,8 @@ inline InputStatistics InputStatistics::deserialize(const std::string& bytes) {
   for (Index j = 0; j < m; ++j)
     for (Index a = 0; a < 3; ++a) s.rest(j, a) = r.f64("the rest pose");
   const Index cols = r.count("the displacements' columns", 0);
+  // 3 per marker, or a low-rank form's rank, which is at most the frames: bounded either way.
+  if (cols != 3 * m && cols > n) r.fail("the displacements' columns (neither 3 per marker nor a rank)");
   if (double(cols) * double(n) * 8.0 > double(bytes.size() - r.at)) r.fail("the displacements");
   s.displacement.resize(n, cols);
   for (Index c = 0; c < cols; ++c)
