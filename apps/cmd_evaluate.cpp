@@ -266,6 +266,18 @@ int run(const EvalArgs& given) {
         std::printf("| %s | %zu | %.3f | %.3f | %.3f | %.3f |\n", r.method.c_str(), r.layout.selected.size(),
                     r.linear.overall.rmse_mm, r.nested_rmse, r.influence.overall.rmse_mm, r.nested_rmse_influence);
   }
+  if (by_input) {  // each capture held out: its RMSE, then the pooled one
+    std::printf("\n| method | K |");
+    for (const auto& name : d.inputs) std::printf(" held out %s (mm) |", std::filesystem::path(name).filename().string().c_str());
+    std::printf(" pooled (mm) |\n|---|---:|");
+    for (std::size_t c = 0; c <= d.inputs.size(); ++c) std::printf("---:|");
+    std::printf("\n");
+    for (const MethodRow& r : rows) {
+      std::printf("| %s | %zu |", r.method.c_str(), r.layout.selected.size());
+      for (double e : r.nested_block_rmse) std::printf(" %.3f |", e);
+      std::printf(" %.3f |\n", r.nested_rmse);
+    }
+  }
 
   if (!a.json_out.empty() && by_input) {
     write_output(log, a.json_out, optimark::io::by_input_evaluation_json(stats, d, run, q, in.credit).dump(2) + "\n");

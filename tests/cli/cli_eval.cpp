@@ -382,6 +382,8 @@ TEST_SUITE("cli") {
                            "--counts 2,3 --json " + q(json_out));
     INFO(r.output);
     REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("| method | K | held out by_a.csv (mm) | held out by_b.csv (mm) | held out by_c.csv (mm) | "
+                        "pooled (mm) |") != std::string::npos);
     const auto j = nlohmann::json::parse(read_text(json_out));
     CHECK(j["protocol"]["folds"] == "by-input");
     REQUIRE(j["inputs"].size() == 3);
