@@ -84,32 +84,19 @@ inline InputStatistics input_statistics(const Capture& capture, const RegionMap&
                                         std::string preprocessing = {}) {
   require_stride(stride);
   validate_capture(capture);
-  const ResolvedRegions resolved = resolve_regions(capture, regions);
+  detail::SampledDisplacements x = detail::sampled_displacements(capture, regions, stride);
   InputStatistics s;
   s.source = capture.source;
   s.frame_rate = capture.frame_rate;
   s.frames_read = capture.frames();
   s.preprocessing = std::move(preprocessing);
-  ResolvedRegion all{"all evaluated markers", {}};
-  for (std::size_t r = 0; r < resolved.regions.size(); ++r) {
-    s.regions.push_back(resolved.regions[r].name);
-    for (Index m : resolved.regions[r].markers) {
-      all.markers.push_back(m);
-      s.region.push_back(Index(r));
-      s.markers.push_back(capture.marker_names[std::size_t(m)]);
-    }
-  }
-  const RegionSample<double> x = sample_region<double>(capture, all, stride);
-  const Index n = x.frame_count(), m = x.marker_count();
-  s.frames = x.frames;
-  s.sampled_frames = x.sampled_frames;
-  s.rest.resize(m, 3);
-  s.displacement.resize(n, 3 * m);
-  for (Index j = 0; j < m; ++j)
-    for (Index a = 0; a < 3; ++a) {
-      s.rest(j, a) = x.axis[std::size_t(a)](0, j);
-      s.displacement.col(3 * j + a) = x.axis[std::size_t(a)].col(j).array() - x.axis[std::size_t(a)](0, j);
-    }
+  s.markers = std::move(x.markers);
+  s.region = std::move(x.region);
+  s.regions = std::move(x.regions);
+  s.frames = x.sample.frames;
+  s.sampled_frames = x.sample.sampled_frames;
+  s.rest = std::move(x.rest);
+  s.displacement = std::move(x.displacement);
   return s;
 }
 

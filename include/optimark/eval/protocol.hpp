@@ -152,6 +152,45 @@ inline void frame_statistics_of_rows(EvaluationData& e, const Eigen::MatrixXd& g
 }
 }  // namespace detail
 
+namespace detail {
+/// Protocol steps 1-2 on `capture` with `regions`, shared by prepare_evaluation and
+/// input_statistics (by_input.hpp): the evaluated markers in region order, the sample of every
+/// `stride`-th frame (listwise), its first frame's positions and the displacements from them.
+struct SampledDisplacements {
+  std::vector<std::string> regions, markers;  // region names; evaluated markers, region order
+  std::vector<Index> region, capture_index;   // size = [M] each
+  RegionSample<double> sample;
+  Eigen::MatrixXd rest;          // size = [M, 3], mm
+  Eigen::MatrixXd displacement;  // size = [N, 3M], mm: column 3j + a
+};
+
+inline SampledDisplacements sampled_displacements(const Capture& capture, const RegionMap& regions, Index stride) {
+  const ResolvedRegions resolved = resolve_regions(capture, regions);
+  SampledDisplacements x;
+  ResolvedRegion all{"all evaluated markers", {}};
+  for (std::size_t r = 0; r < resolved.regions.size(); ++r) {
+    x.regions.push_back(resolved.regions[r].name);
+    for (Index m : resolved.regions[r].markers) {
+      all.markers.push_back(m);
+      x.region.push_back(Index(r));
+      x.capture_index.push_back(m);
+      x.markers.push_back(capture.marker_names[std::size_t(m)]);
+    }
+  }
+  x.sample = sample_region<double>(capture, all, stride);
+  const RegionSample<double>& s = x.sample;
+  const Index n = s.frame_count(), m = s.marker_count();
+  x.rest.resize(m, 3);
+  x.displacement.resize(n, 3 * m);
+  for (Index j = 0; j < m; ++j)
+    for (Index a = 0; a < 3; ++a) {
+      x.rest(j, a) = s.axis[std::size_t(a)](0, j);
+      x.displacement.col(3 * j + a) = s.axis[std::size_t(a)].col(j).array() - s.axis[std::size_t(a)](0, j);
+    }
+  return x;
+}
+}  // namespace detail
+
 /// Protocol steps 1-3 on `capture` with `regions`. `kernel` computes the similarity's
 /// covariances; default = DefaultKernel (SimdCovariance, 1 thread; SimdCovariance(threads)
 /// for a team: the result is bitwise identical for any thread count).
@@ -164,34 +203,23 @@ EvaluationData prepare_evaluation(const Capture& capture, const RegionMap& regio
   if (!(protocol.ridge >= 0) || !std::isfinite(protocol.ridge))
     throw invalid_input("evaluate.ridge", "the ridge term must be a finite number >= 0, got " + std::to_string(protocol.ridge));
   validate_capture(capture);
-  const ResolvedRegions resolved = resolve_regions(capture, regions);
-  EvaluationData e;
-  e.protocol = protocol;
-  ResolvedRegion all{"all evaluated markers", {}};
-  for (std::size_t r = 0; r < resolved.regions.size(); ++r) {
-    e.regions.push_back(resolved.regions[r].name);
-    for (Index m : resolved.regions[r].markers) {
-      all.markers.push_back(m);
-      e.region.push_back(Index(r));
-      e.capture_index.push_back(m);
-      e.markers.push_back(capture.marker_names[std::size_t(m)]);
-    }
-  }
-  const RegionSample<double> s = sample_region<double>(capture, all, protocol.stride);
+  detail::SampledDisplacements x = detail::sampled_displacements(capture, regions, protocol.stride);
+  const RegionSample<double>& s = x.sample;
   const Index n = s.frame_count(), m = s.marker_count();
   if (n < protocol.folds * 2)
     throw invalid_input("evaluate.too_few_frames",
                         std::to_string(n) + " usable frame(s) (stride " + std::to_string(protocol.stride) +
                             ", frames with a missing marker dropped) for " + std::to_string(protocol.folds) +
                             " blocks; at least " + std::to_string(2 * protocol.folds) + " are needed");
+  EvaluationData e;
+  e.protocol = protocol;
+  e.regions = std::move(x.regions);
+  e.markers = std::move(x.markers);
+  e.region = std::move(x.region);
+  e.capture_index = std::move(x.capture_index);
   e.frames = s.frames;
-  e.rest.resize(m, 3);
-  e.displacement.resize(n, 3 * m);
-  for (Index j = 0; j < m; ++j)
-    for (Index a = 0; a < 3; ++a) {
-      e.rest(j, a) = s.axis[std::size_t(a)](0, j);
-      e.displacement.col(3 * j + a) = s.axis[std::size_t(a)].col(j).array() - s.axis[std::size_t(a)](0, j);
-    }
+  e.rest = std::move(x.rest);
+  e.displacement = std::move(x.displacement);
   for (Index b = 0; b <= protocol.folds; ++b) e.fold_begin.push_back(b * n / protocol.folds);
   e.frame_space = protocol.form == EvaluationForm::frame_space ||
                   (protocol.form == EvaluationForm::automatic && m > protocol.dense_marker_limit && n < 3 * m);

@@ -22,6 +22,7 @@
 #include "../types.hpp"
 #include "c3d.hpp"
 #include "capture_file.hpp"
+#include "detail/text.hpp"
 #include "json.hpp"
 
 namespace optimark {
@@ -54,20 +55,6 @@ struct Preprocessed {
 };
 
 namespace detail {
-inline std::vector<std::string> split_commas(const std::string& s) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : s) {
-    if (c == ',') {
-      if (!cur.empty()) out.push_back(cur);
-      cur.clear();
-    } else {
-      cur += c;
-    }
-  }
-  if (!cur.empty()) out.push_back(cur);
-  return out;
-}
 inline std::string printed(const char* format, double a, double b = 0, double c = 0) {
   char buf[256];
   std::snprintf(buf, sizeof buf, format, a, b, c);
@@ -106,7 +93,7 @@ inline Preprocessed preprocess(Capture capture, const PreprocessOptions& o, Regi
   }
   if (o.stabilize != "none") {
     StabilizeOptions so;
-    if (o.stabilize != "auto") so.markers = detail::split_commas(o.stabilize);
+    if (o.stabilize != "auto") so.markers = detail::split_words(o.stabilize, ",");
     StabilizeResult st = stabilize(capture, so);
     std::string names;
     for (const auto& n : st.report.markers) names += (names.empty() ? "" : ",") + n;
