@@ -8,11 +8,13 @@
 #include <string>
 #include <vector>
 
+#include <optimark/allocator.hpp>
 #include <optimark/version.hpp>
 
 #include "cli.hpp"
 
 int main(int argc, char** argv) {
+  optimark::tune_allocator();  // before any thread: dense captures' temporaries reused (allocator.hpp)
   CLI::App app{"optimark " + std::string(optimark::version_string) +
                ": optimized facial motion-capture marker layouts from a dense capture"};
   app.set_version_flag("--version", std::string("optimark ") + optimark::version_string);

@@ -13,6 +13,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <optimark/allocator.hpp>
 #include <optimark/compare/evaluation.hpp>
 #include <optimark/eval/by_input.hpp>
 #include <optimark/fast/simd_covariance.hpp>
@@ -21,10 +22,6 @@
 #include <optimark/io/preprocess.hpp>
 #include <optimark/select/method_layout.hpp>
 #include <optimark/select/registry.hpp>
-
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 
 #include <cstdlib>
 #include <map>
@@ -228,14 +225,12 @@ py::tuple pooled_layout(const std::vector<py::bytes>& bytes, const std::string& 
 /// (64 MiB mmap, 128 MiB trim) for their process; elsewhere nothing is changed. Returns whether
 /// it did.
 bool tune_worker_malloc() {
-#if defined(__GLIBC__)
   if (std::getenv("MALLOC_TRIM_THRESHOLD_") == nullptr) return false;
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 128 << 20);
-  return true;
-#else
-  return false;
-#endif
+  optimark::AllocatorSettings s;
+  s.mmap_threshold = std::size_t(64) << 20;
+  s.trim_threshold = std::size_t(128) << 20;
+  s.arenas = 0;  // a worker's threads keep glibc's arenas
+  return optimark::apply_allocator_settings(s);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 // includes only headers of its own or an earlier stage (tests/hygiene checks it):
 //   core   types.hpp         Capture, Region, RegionMap, Matrix<Scalar>
 //          parallel.hpp      parallel_for: independent work on several threads, same results
+//          allocator.hpp     tune_allocator: big temporaries reused, not mapped anew (dense captures)
 //          regions.hpp       region map -> marker indices (checks), regions by name prefix
 //          sample.hpp        steps 1-2: stride, listwise deletion, position matrices
 //          covariance.hpp    step 3's kernels: naive reference, rank-update
@@ -44,6 +45,7 @@
 #include "memory.hpp"
 #include "types.hpp"
 #include "parallel.hpp"
+#include "allocator.hpp"
 #include "regions.hpp"
 #include "sample.hpp"
 #include "covariance.hpp"

@@ -170,6 +170,29 @@ TEST_SUITE("cli") {
                  "[optimark.memory.too_large]");
   }
 
+  TEST_CASE("the allocator's tuning changes no byte: evaluate's JSON under glibc's defaults is the same - both forms") {
+    // optimark/allocator.hpp: the tool raises glibc's mmap and trim thresholds unless the user
+    // set the allocator; MALLOC_TOP_PAD_ at its default value (128 KiB) is such a setting, so
+    // that run keeps glibc's defaults. Frame space (2,600 markers) and the dense built-in capture.
+    if (asan) {
+      MESSAGE("SKIPPED: the sanitizers' allocator replaces glibc's, whose settings are then not used");
+      return;
+    }
+    const auto csv = temp_path("alloc_2600.csv");
+    optimark::io::write_csv(csv.string(), optimark::synthesize_dense(2600, 30, 5));
+    const std::string cli = std::string("'") + OPTIMARK_CLI + "'";
+    for (const std::string input : {"--input " + q(csv) + " --stride 1", std::string("--stride 10")}) {
+      CAPTURE(input);
+      const auto tuned = temp_path("alloc_tuned.json"), plain = temp_path("alloc_plain.json");
+      const std::string args = " evaluate --quiet " + input + " --counts 6,10 --methods qr,variance,optimized --nested --json ";
+      REQUIRE(std::system((cli + args + q(tuned)).c_str()) == 0);
+      REQUIRE(std::system(("MALLOC_TOP_PAD_=131072 " + cli + args + q(plain)).c_str()) == 0);
+      const std::string a = read_text(tuned), b = read_text(plain);
+      CHECK(a.size() > 1000);
+      CHECK(a == b);
+    }
+  }
+
   TEST_CASE("evaluate on a capture above the dense limit runs in frame space: six methods nested") {
     // 2,600 markers x 30 frames: above dense_marker_limit (2048) with N < 3M, so frame space.
     const auto csv = temp_path("frame_2600.csv"), out = temp_path("frame_2600.json");

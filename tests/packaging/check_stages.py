@@ -3,7 +3,7 @@
 
 The stages, in pipeline order (include/optimark/optimark.hpp says what each holds):
   core steps 1-9 (the top-level headers but layout.hpp), fast/, clean/, layout.hpp, rig/,
-  eval/, select/, compare/, io/, svg/, html/, synth/; version/errors/memory/types/parallel come first. The umbrella headers (fast.hpp,
+  eval/, select/, compare/, io/, svg/, html/, synth/; version/errors/memory/types/parallel/allocator come first. The umbrella headers (fast.hpp,
   ..., optimark.hpp) only gather their stage and are not checked.
 Usage: check_stages.py INCLUDE_DIR   (exit 1 and one line per violation)
 """
@@ -11,7 +11,7 @@ import os
 import re
 import sys
 
-CORE = ["version", "errors", "memory", "types", "parallel", "regions", "sample", "covariance", "correlation",
+CORE = ["version", "errors", "memory", "types", "parallel", "allocator", "regions", "sample", "covariance", "correlation",
         "displacement", "cluster"]
 FOLDERS = ["fast", "clean", None, "rig", "eval", "select", "compare", "io", "svg", "html", "synth"]  # None = layout.hpp
 UMBRELLAS = {"optimark", "fast", "clean", "rig", "eval", "select", "compare", "io", "svg", "html", "synth"}
