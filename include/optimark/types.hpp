@@ -28,6 +28,25 @@ using Index = Eigen::Index;
 template <typename Scalar>
 using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
 
+/// Names to their positions for lookups in a loop: Capture::find and EvaluationData::find scan
+/// every name, which over every marker of a 35,709-vertex mesh is 10^9 string comparisons (5 %
+/// of `evaluate` once). Built once in O(M); a repeated name keeps its first position, as find().
+class NameIndex {
+ public:
+  explicit NameIndex(const std::vector<std::string>& names) {
+    at_.reserve(names.size());
+    for (std::size_t i = 0; i < names.size(); ++i) at_.emplace(names[i], static_cast<Index>(i));
+  }
+  /// Position of `name`, or -1.
+  Index find(const std::string& name) const {
+    const auto it = at_.find(name);
+    return it == at_.end() ? -1 : it->second;
+  }
+
+ private:
+  std::unordered_map<std::string, Index> at_;
+};
+
 /// Marker trajectories of one take.
 struct Capture {
   /// Unique marker names, size M. The order is the marker order of every matrix below.

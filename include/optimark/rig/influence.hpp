@@ -151,6 +151,7 @@ inline InfluenceSources influence_sources(const Capture& capture, const std::vec
                              std::to_string(capture.markers()) + " markers, " + std::to_string(capture.frames()) +
                              " frames)");
   };
+  const NameIndex index(capture.marker_names);
   for (std::size_t k = 0; k < clusters.size(); ++k) {
     const LayoutCluster& c = clusters[k];
     for (std::size_t j = 0; j < k; ++j)
@@ -163,9 +164,9 @@ inline InfluenceSources influence_sources(const Capture& capture, const std::vec
     if (twin && plane == nullptr)
       throw invalid_input("influence.no_plane", "layout marker '" + c.marker + "' mirrors '" + c.mirror_of +
                                                     "' but no symmetry plane is given (the layout JSON's \"mirror\")");
-    if (!twin && capture.find(c.marker) < 0) throw foreign("layout marker '" + c.marker + "' is not in the capture");
+    if (!twin && index.find(c.marker) < 0) throw foreign("layout marker '" + c.marker + "' is not in the capture");
     for (const std::string& m : c.members) {
-      const Index i = capture.find(m);
+      const Index i = index.find(m);
       if (i < 0) throw foreign("marker '" + m + "' (cluster of '" + c.marker + "') is not in the capture");
       if (!capture.present(c.rest_frame, i))
         throw invalid_input("influence.missing_rest", "dense marker '" + m + "' is missing at its rest frame " +

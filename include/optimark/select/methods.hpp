@@ -58,8 +58,9 @@ class SeedMethod : public LayoutMethod {
     const LayoutResult layout = LayoutOptimizer<>(p, {}, {}, SimdCovariance(threads_)).run(sub, regions_);
     // Its markers and its own clusters, as positions in the layout.
     ClusteredLayout l;
+    const NameIndex index(training.markers);
     const auto find = [&](const std::string& n) {
-      const Index j = training.find(n);
+      const Index j = index.find(n);
       if (j < 0) throw invalid_input("select.seed", "seed layout marker '" + n + "' is not an evaluated marker");
       return j;
     };
