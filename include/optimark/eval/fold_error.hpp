@@ -34,9 +34,12 @@ class FoldErrors {
  public:
   /// The blocks of `d` (d.fold_begin), in d's form. `d` must outlive this object in frame space
   /// (its displacements are read per call).
-  explicit FoldErrors(const EvaluationData& d) : data_(&d) {
-    if (d.frame_space) build_frames(d);
-    else grams_ = std::make_shared<const FoldGrams>(fold_grams(d));
+  explicit FoldErrors(const EvaluationData& d) : FoldErrors(d, d.fold_begin) {}
+  /// The blocks whose boundaries are `fold_begin` (size = [F + 1], from 0 to d's frames): how
+  /// an inner cross-validation cuts its training data again without a copy of it.
+  FoldErrors(const EvaluationData& d, const std::vector<Index>& fold_begin) : data_(&d) {
+    if (d.frame_space) build_frames(d, fold_begin);
+    else grams_ = std::make_shared<const FoldGrams>(fold_grams(d, fold_begin));
     fill_counts();
   }
   /// Dense: over Grams computed elsewhere (e.g. greedy's, shared with its selectors).
@@ -91,16 +94,16 @@ class FoldErrors {
  private:
   using Fold = FrameFold;
 
-  void build_frames(const EvaluationData& d) {
+  void build_frames(const EvaluationData& d, const std::vector<Index>& fold_begin) {
     ridge_ = d.protocol.ridge;
     const Eigen::MatrixXd& g = d.frame_gram;
     const Index n = d.frame_count();
     if (g.rows() != n || g.cols() != n)
       throw invalid_input("evaluate.frame_gram", "frame-space data without its frame Gram [" + std::to_string(n) +
                                                      ", " + std::to_string(n) + "]");
-    for (std::size_t b = 0; b + 1 < d.fold_begin.size(); ++b) {
+    for (std::size_t b = 0; b + 1 < fold_begin.size(); ++b) {
       Fold f;
-      const Index b0 = d.fold_begin[b], b1 = d.fold_begin[b + 1];
+      const Index b0 = fold_begin[b], b1 = fold_begin[b + 1];
       for (Index i = 0; i < n; ++i) (i >= b0 && i < b1 ? f.test : f.train).push_back(i);
       const Index nr = Index(f.train.size());
       Eigen::VectorXd u = g(Eigen::all, f.train).rowwise().sum() / double(nr);  // d_i . my

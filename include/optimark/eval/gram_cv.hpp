@@ -39,19 +39,20 @@ struct FoldGrams {
   double ridge = 0;
 };
 
-inline FoldGrams fold_grams(const EvaluationData& d) {
+/// The Grams of the blocks whose boundaries are `fold_begin` (size = [F + 1]; d.fold_begin for d's own).
+inline FoldGrams fold_grams(const EvaluationData& d, const std::vector<Index>& fold_begin) {
   FoldGrams g;
   g.ridge = d.protocol.ridge;
-  const Index q = d.displacement.cols();
-  require_memory(double(d.protocol.folds + 1) * double(q) * double(q) * 8.0,
-                 "the per-block Gram matrices [3M, 3M] of " + std::to_string(d.protocol.folds) + " blocks at " +
+  const Index q = d.displacement.cols(), folds = Index(fold_begin.size()) - 1;
+  require_memory(double(folds + 1) * double(q) * double(q) * 8.0,
+                 "the per-block Gram matrices [3M, 3M] of " + std::to_string(folds) + " blocks at " +
                      std::to_string(q / 3) + " markers (the dense form)",
                  "use fewer markers, or the frame-space form (EvaluationProtocol::form; chosen by "
                  "itself above 2048 markers with fewer frames than coordinates), which needs no such matrix");
   g.total_gram.setZero(q, q);
   g.total_sum.setZero(q);
-  for (Index b = 0; b < d.protocol.folds; ++b) {
-    const Index b0 = d.fold_begin[std::size_t(b)], b1 = d.fold_begin[std::size_t(b + 1)];
+  for (Index b = 0; b < folds; ++b) {
+    const Index b0 = fold_begin[std::size_t(b)], b1 = fold_begin[std::size_t(b + 1)];
     const auto rows = d.displacement.middleRows(b0, b1 - b0);
     g.gram.push_back(rows.transpose() * rows);
     g.sum.push_back(rows.colwise().sum().transpose());
@@ -62,6 +63,8 @@ inline FoldGrams fold_grams(const EvaluationData& d) {
   }
   return g;
 }
+
+inline FoldGrams fold_grams(const EvaluationData& d) { return fold_grams(d, d.fold_begin); }
 
 /// Squared 3D errors (mm^2) on block b of the linear map on the layout `selected` fitted on
 /// the other blocks (one term of linear_cv_sse), from the Gram matrices alone.

@@ -28,14 +28,21 @@ namespace optimark {
 /// rows, and the other blocks as its folds - 1 blocks (so that greedy's inner
 /// cross-validation runs on it too); pooled captures (by_input.hpp) keep those with rows left. Any method that chooses a layout from an EvaluationData
 /// and runs on training_data(d, b) has never seen block b's motion.
-inline EvaluationData training_data(const EvaluationData& d, Index b) {
-  if (b < 0 || b >= d.protocol.folds || d.protocol.folds < 3)
+/// training_data(d, b) with the blocks whose boundaries are `fold_begin` (size = [F + 1], from 0
+/// to d's frames) instead of d's own: how an inner cross-validation (select/model_selection.hpp)
+/// cuts its training data again without a copy of it.
+inline EvaluationData training_data(const EvaluationData& d, const std::vector<Index>& fold_begin, Index b) {
+  const Index folds = Index(fold_begin.size()) - 1;
+  if (b < 0 || b >= folds || folds < 3)
     throw invalid_input("evaluate.nested", "a nested evaluation needs at least 3 blocks and a block in range, got block " +
-                                               std::to_string(b) + " of " + std::to_string(d.protocol.folds));
-  const Index b0 = d.fold_begin[std::size_t(b)], b1 = d.fold_begin[std::size_t(b + 1)];
+                                               std::to_string(b) + " of " + std::to_string(folds));
+  if (fold_begin.front() != 0 || fold_begin.back() != d.frame_count())
+    throw invalid_input("evaluate.nested", "the blocks must span the " + std::to_string(d.frame_count()) +
+                                               " frames, from 0 to the last");
+  const Index b0 = fold_begin[std::size_t(b)], b1 = fold_begin[std::size_t(b + 1)];
   EvaluationData t;
   t.protocol = d.protocol;
-  t.protocol.folds = d.protocol.folds - 1;
+  t.protocol.folds = folds - 1;
   t.markers = d.markers;
   t.capture_index = d.capture_index;
   t.region = d.region;
@@ -44,8 +51,8 @@ inline EvaluationData training_data(const EvaluationData& d, Index b) {
   t.frames.assign(d.frames.begin(), d.frames.begin() + b0);
   t.frames.insert(t.frames.end(), d.frames.begin() + b1, d.frames.end());
   t.displacement = detail::rows_outside(d.displacement, b0, b1);
-  for (Index c = 0; c <= d.protocol.folds; ++c)
-    if (c != b + 1) t.fold_begin.push_back(d.fold_begin[std::size_t(c)] - (c > b ? b1 - b0 : 0));
+  for (Index c = 0; c <= folds; ++c)
+    if (c != b + 1) t.fold_begin.push_back(fold_begin[std::size_t(c)] - (c > b ? b1 - b0 : 0));
   // The captures (pooled, by_input.hpp) with rows left: each boundary moved past the cut rows.
   for (std::size_t c = 0; c + 1 < d.input_begin.size(); ++c) {
     const auto moved = [&](Index row) { return row < b0 ? row : row < b1 ? b0 : row - (b1 - b0); };
@@ -75,6 +82,8 @@ inline EvaluationData training_data(const EvaluationData& d, Index b) {
   t.similarity = correlation(s);
   return t;
 }
+
+inline EvaluationData training_data(const EvaluationData& d, Index b) { return training_data(d, d.fold_begin, b); }
 
 /// What a nested evaluation gives: the cross-validated RMSE of the linear map (protocol 4b)
 /// with block b's layout chosen without block b, and those layouts.
