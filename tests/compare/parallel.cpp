@@ -106,6 +106,33 @@ TEST_SUITE("compare") {
     }
   }
 
+  TEST_CASE("threads: optimized chosen on its own threads (a piece per candidate and block) is the one of 1 thread - dense form") {
+    // Outside a comparison, optimized's inner work is cut finer on 2 threads than on 1
+    // (select/model_selection.hpp): the layouts, their notes and the inner scores must not change,
+    // with the region rule too.
+    SynthCapture s = synthesize_face();
+    const EvaluationData d = prepared(s.capture, s.regions, EvaluationForm::dense, 10);
+    MethodSettings one, two;
+    one.capture = two.capture = &s.capture;
+    one.regions = two.regions = s.regions;
+    two.threads = 2;
+    for (const bool per_region : {false, true}) {
+      CAPTURE(per_region);
+      SelectionConstraints c;
+      c.one_per_region = per_region;
+      const std::vector<ClusteredLayout> a = make_method("optimized", one)->prepare(d, c)->choose_all({5, 9, 14});
+      const std::vector<ClusteredLayout> b = make_method("optimized", two)->prepare(d, c)->choose_all({5, 9, 14});
+      REQUIRE(a.size() == 3);
+      REQUIRE(b.size() == 3);
+      for (std::size_t i = 0; i < a.size(); ++i) {
+        CHECK(a[i].selected == b[i].selected);
+        CHECK(a[i].owner == b[i].owner);
+        CHECK(a[i].note == b[i].note);
+        CHECK(a[i].details == b[i].details);
+      }
+    }
+  }
+
   TEST_CASE("threads: optimized's layout of a dense mesh is the same for 1 and 2 threads") {
     const Capture c = synthesize_dense(2600, 40, 5);
     const EvaluationData d = prepared(c, RegionMap::single(c), EvaluationForm::automatic);

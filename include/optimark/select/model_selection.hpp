@@ -35,6 +35,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <memory>
 #include <string>
 #include <utility>
@@ -131,38 +132,56 @@ class InnerCvSelection : public PreparedMethod {
       // The inner blocks: with at least 3 pooled captures (eval/by_input.hpp), one capture each,
       // so the choice is judged as the outer protocol judges it, on a capture it has not seen;
       // else the training frames cut again into inner_folds contiguous blocks.
-      EvaluationData cut = data;
+      // The boundaries are passed on, not set in a copy of the data: at 100,000 markers x 120
+      // frames that copy was 288 MB of the peak.
       const bool by_input = data.inputs.size() >= 3;
       const Index blocks = by_input ? Index(data.inputs.size()) : inner_folds;
-      cut.protocol.folds = blocks;
-      cut.fold_begin.clear();
-      if (by_input) cut.fold_begin = data.input_begin;
+      std::vector<Index> cut;
+      if (by_input) cut = data.input_begin;
       else
-        for (Index b = 0; b <= blocks; ++b) cut.fold_begin.push_back(b * data.frame_count() / blocks);
-      const FoldErrors grams(cut);
+        for (Index b = 0; b <= blocks; ++b) cut.push_back(b * data.frame_count() / blocks);
+      const FoldErrors grams(data, cut);
       const double samples = double(grams.total_count() * data.marker_count());
       // block_sse[b][c][i]: candidate c's squared error on inner block b at counts[i]; summed in
       // block order into sse[c][i], its inner nested squared error.
-      std::vector<std::vector<std::vector<double>>> block_sse(static_cast<std::size_t>(blocks));
-      parallel_for(blocks, threads, [&](Index b) {
-        const EvaluationData inner = training_data(cut, b);
-        auto& mine = block_sse[std::size_t(b)];
-        mine.assign(eligible.size(), std::vector<double>(counts.size(), 0.0));
-        for (std::size_t c = 0; c < eligible.size(); ++c) {
-          const std::vector<ClusteredLayout> layouts = eligible[c]->prepare(inner, constraints)->choose_all(counts);
-          for (std::size_t i = 0; i < counts.size(); ++i) {
-            check_layout(*eligible[c], inner, counts[i], layouts[i]);
-            mine[c][i] = grams.sse(layouts[i].selected, std::size_t(b));
+      std::vector<std::vector<std::vector<double>>> block_sse(
+          static_cast<std::size_t>(blocks), std::vector<std::vector<double>>(eligible.size(), std::vector<double>(counts.size(), 0.0)));
+      // The pieces of work: with threads of their own (not inside another parallel_for) one per
+      // (candidate, block), candidates in order, so that the threads stay busy to the end (one
+      // per block left 5 blocks on 2 threads a round with one idle: `layout --method optimized`
+      // at 100,000 x 120); else one per block, its inner training data made once for all the
+      // candidates. Each piece writes its own slots, so the sums below are the same either way.
+      // What a piece throws is rethrown afterwards in the serial loop's order (block, then
+      // candidate), so the error is the same for any thread count.
+      const bool fine = threads > 1 && !detail::in_parallel() && eligible.size() > 1;
+      const Index per_block = fine ? Index(eligible.size()) : 1;
+      std::vector<std::exception_ptr> failed(static_cast<std::size_t>(blocks) * eligible.size());
+      parallel_for(blocks * per_block, threads, [&](Index piece) {
+        const Index b = fine ? piece % blocks : piece;
+        const std::size_t c0 = fine ? std::size_t(piece / blocks) : 0, c1 = fine ? c0 + 1 : eligible.size();
+        const std::size_t slot = std::size_t(b) * eligible.size() + c0;
+        try {
+          const EvaluationData inner = training_data(data, cut, b);
+          for (std::size_t c = c0; c < c1; ++c) {
+            const std::vector<ClusteredLayout> layouts = eligible[c]->prepare(inner, constraints)->choose_all(counts);
+            for (std::size_t i = 0; i < counts.size(); ++i) {
+              check_layout(*eligible[c], inner, counts[i], layouts[i]);
+              block_sse[std::size_t(b)][c][i] = grams.sse(layouts[i].selected, std::size_t(b));
+            }
           }
+        } catch (...) {
+          failed[slot] = std::current_exception();
         }
       });
+      for (const std::exception_ptr& e : failed)
+        if (e) std::rethrow_exception(e);
       std::vector<std::vector<double>> sse(eligible.size(), std::vector<double>(counts.size(), 0.0));
       for (const auto& mine : block_sse)
         for (std::size_t c = 0; c < eligible.size(); ++c)
           for (std::size_t i = 0; i < counts.size(); ++i) sse[c][i] += mine[c][i];
       // Per K the best-ranked candidate whose layout meets the region rule (one_per_region: a marker in every region when K allows; the
-      // candidates that honour constraints meet it themselves).
-      // Chosen on all the training frames only for the candidates looked at (without the region
+      // candidates that honour constraints meet it themselves),
+      // chosen on all the training frames only for the candidates looked at (without the region
       // rule, the best-ranked one alone).
       std::vector<std::vector<ClusteredLayout>> full(eligible.size());
       const auto layouts_of = [&](std::size_t c) -> const std::vector<ClusteredLayout>& {
