@@ -192,3 +192,24 @@ TEST_SUITE("capture_file") {
     CHECK_THROWS_WITH_AS(optimark::io::read_takes({}), doctest::Contains("[optimark.io.takes]"), optimark::invalid_input);
   }
 }
+
+TEST_SUITE("io") {
+  TEST_CASE("read_file: every byte of a file - empty - of no known size - and the refusals") {
+    // Binary bytes (NULs, CR LF, 0xFF) back exactly, at sizes around the one-piece read.
+    for (const std::size_t size : {std::size_t(0), std::size_t(1), std::size_t(4096), std::size_t(1) << 20}) {
+      CAPTURE(size);
+      std::string bytes(size, '\0');
+      for (std::size_t i = 0; i < size; ++i) bytes[i] = char((i * 131 + 7) % 256);
+      const auto path = optimark_test::temp_path("read_file_" + std::to_string(size) + ".bin");
+      optimark::io::write_file(path.string(), bytes);
+      CHECK(optimark::io::read_file(path.string()) == bytes);
+    }
+#if defined(__linux__)
+    // A regular file whose size is 0 to stat but that has bytes (the kernel's): read as a stream.
+    const std::string status = optimark::io::read_file("/proc/self/status");
+    CHECK(status.find("Name:") != std::string::npos);
+#endif
+    CHECK_THROWS_AS(optimark::io::read_file(optimark_test::temp_path("no_such_file.csv").string()), optimark::io_error);
+    CHECK_THROWS_AS(optimark::io::read_file(optimark_test::temp_path("").string()), optimark::io_error);  // a directory
+  }
+}

@@ -249,6 +249,10 @@ inline CaptureReadResult parse_csv(const std::string& text, const std::string& n
     for (int a = 0; a < 3; ++a) target[std::size_t(cols[markers[m]][std::size_t(a)])] = int(3 * m) + a;
   const std::size_t width = 3 * markers.size();
   std::vector<double> values;  // row-major, width per row
+  // Room for one row per line left, but never more doubles than the text has bytes (blank
+  // lines make no row): grown by doubling, a 100,000-marker capture was copied over again.
+  const std::size_t lines_left = std::size_t(std::count(text.begin() + std::ptrdiff_t(std::min(pos, text.size())), text.end(), '\n')) + 1;
+  values.reserve(std::min(lines_left, text.size() / width) * width);
   std::vector<double> times;
   std::vector<std::string_view> cells;
   std::vector<std::string> quoted;  // a line with quotes: split_csv_line's cells

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -32,10 +33,26 @@ inline std::string read_file(const std::string& path) {
     throw io_error("cannot read '" + path + "': it is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw io_error("cannot open '" + path + "' for reading: " + std::strerror(errno));
-  std::ostringstream s;
-  s << in.rdbuf();
+  // A regular file is read in one piece into a string of its size: through a stringstream it
+  // was copied about three times over (its growth, then str()), each copy page-faulted anew,
+  // which was 2 of the 10 s that reading a 673 MB CSV took. Whatever follows the size seen
+  // (a file that grew meanwhile), or a file of no known size (a pipe), is read as a stream.
+  std::string bytes;
+  const std::uintmax_t size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
+  if (!ec && size > 0) {
+    bytes.resize(std::size_t(size));
+    in.read(&bytes[0], std::streamsize(size));
+    bytes.resize(std::size_t(in.gcount()));  // a file that shrank meanwhile
+    if (in.bad()) throw io_error("error while reading '" + path + "'");
+    if (bytes.size() < size) return bytes;
+  }
+  std::ostringstream rest;
+  rest << in.rdbuf();
   if (in.bad()) throw io_error("error while reading '" + path + "'");
-  return s.str();
+  const std::string more = rest.str();
+  if (bytes.empty()) return more;
+  bytes += more;
+  return bytes;
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so
