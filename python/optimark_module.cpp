@@ -14,6 +14,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <optimark/allocator.hpp>
 #include <optimark/clean/stabilize.hpp>
 #include <optimark/correlation.hpp>
 #include <optimark/covariance.hpp>
@@ -658,6 +659,11 @@ PYBIND11_MODULE(_optimark, m) {
         py::arg("method"), py::arg("fixed"), py::arg("forbidden"), py::arg("min_spacing"), py::arg("stride"), py::arg("folds"),
         py::arg("ridge"), py::arg("threads"));
   m.def("method_names", [] { return optimark::method_names(); });
+  m.def("tune_allocator", [] { return optimark::tune_allocator(); },
+        "Raise glibc's mmap and trim thresholds and keep one arena for this process, as the CLI does "
+        "(optimark/allocator.hpp): dense captures' large temporaries are reused instead of mapped and "
+        "page-faulted anew, the results are the same. Call it first, before other threads start; it leaves "
+        "an allocator set through MALLOC_*_ variables alone. Returns whether it changed anything.");
   m.def("evaluate", &evaluate, py::arg("positions"), py::arg("names") = py::none(), py::arg("regions") = py::none(),
         py::arg("methods") = optimark::method_names(), py::arg("counts") = std::vector<Index>{6, 10, 15, 20},
         py::arg("nested") = false, py::arg("stride") = 5, py::arg("folds") = 5, py::arg("ridge") = 1e-6,

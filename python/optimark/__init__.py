@@ -16,10 +16,10 @@ input) or OSError (the file system said no), their message starting with the sta
 """
 from ._optimark import (Capture, Layout, __version__, builtin_capture, builtin_regions,
                         correlation, evaluate, kernel_description, layout, method_names,
-                        read_capture, synthesize_dense, write_capture)
+                        read_capture, synthesize_dense, tune_allocator, write_capture)
 from ._optimark import _select
 from .selector import MarkerSelector
 
 __all__ = ["Capture", "Layout", "MarkerSelector", "builtin_capture", "builtin_regions",
            "correlation", "evaluate", "kernel_description", "layout", "method_names",
-           "read_capture", "synthesize_dense", "write_capture", "__version__"]
+           "read_capture", "synthesize_dense", "tune_allocator", "write_capture", "__version__"]
