@@ -7,8 +7,9 @@
 // `passes`: the conditional-variance optimiser's exchange passes (variance, optimized; default
 // 20): 0 times its greedy alone, so the difference is the exchange's (-1: the default).
 // `threads`: MethodSettings::threads (optimized's inner blocks; default 1, as the library's).
-// The allocator is tuned as the CLI tunes it (optimark/allocator.hpp); OPTIMARK_DEFAULT_MALLOC=1
-// leaves glibc's defaults, to measure what the tuning saves.
+// The allocator is tuned as the CLI tunes it (optimark/allocator.hpp); as there, any MALLOC_*_
+// variable keeps glibc's defaults (MALLOC_TOP_PAD_=131072 is its default), to measure what the
+// tuning saves.
 //
 // Prints the input size, the form, the preparation and selection times; compare "Maximum
 // resident set size" from time -v with the input bytes printed here (the dense form's [3M, 3M]
@@ -24,8 +25,7 @@
 #include <string>
 
 int main(int argc, char** argv) {
-  const char* plain = std::getenv("OPTIMARK_DEFAULT_MALLOC");
-  if (!(plain && std::string(plain) == "1")) optimark::tune_allocator();
+  optimark::tune_allocator();
   const optimark::Index markers = argc > 1 ? std::atol(argv[1]) : 35709;
   const optimark::Index frames = argc > 2 ? std::atol(argv[2]) : 67;
   const optimark::Index k = argc > 3 ? std::atol(argv[3]) : 40;

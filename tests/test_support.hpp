@@ -18,6 +18,20 @@
 
 namespace optimark_test {
 
+/// Whether this binary runs under AddressSanitizer (gcc defines __SANITIZE_ADDRESS__, clang
+/// answers __has_feature): some tests skip there, with a printed reason.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool under_asan = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool under_asan = true;
+#else
+inline constexpr bool under_asan = false;
+#endif
+#else
+inline constexpr bool under_asan = false;
+#endif
+
 /// ../shared next to the source tree (set by CMake), or $OPTIMARK_SHARED_DIR when set (the
 /// hygiene test points it at a missing folder to check that absent data is reported skipped).
 inline std::filesystem::path shared_dir() {

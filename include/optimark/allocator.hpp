@@ -19,8 +19,9 @@
 // What it costs: memory freed after a peak stays with the process until it ends, which a
 // command-line run does not notice and a long-lived process may (a Dask worker:
 // python/archive_module.cpp). A setting made by the user (MALLOC_MMAP_THRESHOLD_,
-// MALLOC_TRIM_THRESHOLD_, MALLOC_ARENA_MAX or a glibc.malloc tunable in GLIBC_TUNABLES) is left
-// as it is. Elsewhere than glibc nothing is changed.
+// MALLOC_TRIM_THRESHOLD_, MALLOC_ARENA_MAX, MALLOC_TOP_PAD_ or a glibc.malloc tunable in
+// GLIBC_TUNABLES) is left as it is: MALLOC_TOP_PAD_=131072, glibc's own default, keeps glibc's
+// defaults. Elsewhere than glibc nothing is changed.
 #pragma once
 
 #include <cstddef>

@@ -33,17 +33,7 @@ double closest_pair(const nlohmann::json& layout) {
       best = std::min(best, std::hypot(p[i][0] - p[j][0], p[i][1] - p[j][1], p[i][2] - p[j][2]));
   return best;
 }
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool asan = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool asan = true;
-#else
-constexpr bool asan = false;
-#endif
-#else
-constexpr bool asan = false;
-#endif
+constexpr bool asan = optimark_test::under_asan;
 }  // namespace
 
 TEST_SUITE("cli") {

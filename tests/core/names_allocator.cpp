@@ -10,19 +10,9 @@
 #include <string>
 #include <vector>
 
-using namespace optimark;
+#include "test_support.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-static constexpr bool names_allocator_asan = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-static constexpr bool names_allocator_asan = true;
-#else
-static constexpr bool names_allocator_asan = false;
-#endif
-#else
-static constexpr bool names_allocator_asan = false;
-#endif
+using namespace optimark;
 
 TEST_SUITE("core") {
   TEST_CASE("NameIndex: the position find() gives for every name - the first of a repeated one - -1 for others") {
@@ -66,7 +56,7 @@ TEST_SUITE("core") {
     // glibc's and refuses them all (its mallopt returns 0).
     AllocatorSettings s;
     s.arenas = 0;  // this test binary's threads keep their arenas
-    if (!names_allocator_asan) CHECK(apply_allocator_settings(s));
+    if (!optimark_test::under_asan) CHECK(apply_allocator_settings(s));
 #else
     MESSAGE("SKIPPED: the allocator settings are glibc's");
 #endif
