@@ -51,6 +51,7 @@ Command add_synth_command(CLI::App& app);
 Command add_convert_command(CLI::App& app);
 Command add_influence_command(CLI::App& app);
 Command add_drive_command(CLI::App& app);
+Command add_rig_command(CLI::App& app);
 Command add_evaluate_command(CLI::App& app);
 
 /// "a,b,,c" -> {"a", "b", "c"}: the comma-separated lists of the options.

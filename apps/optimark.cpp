@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
       optimark_cli::add_synth_command(app),
       optimark_cli::add_convert_command(app),
       optimark_cli::add_influence_command(app),
+      optimark_cli::add_rig_command(app),
       optimark_cli::add_drive_command(app),
       optimark_cli::add_evaluate_command(app),
   };
