@@ -1,9 +1,10 @@
 // Files in and out. Captures: C3D, TRC, Maya ASCII, wide CSV (io/capture_file.hpp dispatches
 // by extension); meshes: OBJ. Not included here because they need a package of their own:
-// io/json.hpp and io/weights.hpp (nlohmann/json), io/gltf.hpp and io/mesh_file.hpp (tinygltf).
+// io/json.hpp and io/weights.hpp (nlohmann/json), io/gltf.hpp and io/mesh_file.hpp (tinygltf),
+// io/rig_gltf.hpp (a driving rig as glTF: tinygltf and nlohmann/json).
 //
 // One set of verbs for every format X (c3d, trc, csv, maya_ascii, obj, gltf, regions_json,
-// layout_json, weights, and the by-extension capture and mesh):
+// layout_json, weights, rig_gltf, and the by-extension capture and mesh):
 //   read_X(path, ...)          the file at `path`                      -> a value
 //   parse_X(bytes, name, ...)  the same from memory; `name` in messages -> the same value
 //   format_X(value, ...)       the bytes (std::string) a writer writes

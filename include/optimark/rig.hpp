@@ -5,9 +5,17 @@
 //   rig/influence.hpp  per-vertex weights from each cluster (fall-off policies)
 //   rig/sequence.hpp   a deformed mesh over time
 //   rig/drive.hpp      v(t) = v_rest + sum_k w_k(v) (p_k(t) - p_k(t_0))
+//   rig/driving_model.hpp  the driving seam: u(t) = c + d(t) W, W sparse [3K, 3V]
+//   rig/edges.hpp      edge error: how a driven surface tears
+//   rig/fit_sparse.hpp per-vertex forward selection of at most P markers
+//   rig/fit_rig.hpp    a driving model fitted on a dense capture (influence, linear, sparse)
 #pragma once
 
 #include "rig/drive.hpp"
+#include "rig/driving_model.hpp"
+#include "rig/edges.hpp"
+#include "rig/fit_rig.hpp"
+#include "rig/fit_sparse.hpp"
 #include "rig/influence.hpp"
 #include "rig/mesh.hpp"
 #include "rig/mirror.hpp"
