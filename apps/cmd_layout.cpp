@@ -12,6 +12,8 @@
 #include <optimark/html/layout_page.hpp>
 #include <optimark/io/mesh_file.hpp>
 
+#include <cmath>
+
 #include "cli.hpp"
 #include "svd_instances.hpp"
 #include "viewer_assets.hpp"
@@ -26,6 +28,7 @@ struct LayoutArgs {
   std::string method = "seed", fixed, forbidden, inputs;
   optimark::Index stride = 5, target_count = 0, max_count = 60, input_rank = 0;
   double refinement = 1.0, mirror_tolerance = 3.0, max_rmse = 0, min_spacing = 0;
+  double row_cache_mib = double(optimark::LayoutParameters{}.row_cache_bytes >> 20);
   bool refinement_given = false;
   int threads = 1;  // set by add_threads_option: all cores
   bool quiet = false, pairwise = false, mirror = false;
@@ -146,6 +149,10 @@ int run(const LayoutArgs& a) {
   p.refinement = a.refinement;
   p.target_count = a.target_count;
   p.pairwise_complete = a.pairwise;
+  if (!std::isfinite(a.row_cache_mib) || a.row_cache_mib < 0 || a.row_cache_mib > 1048576)
+    throw optimark::invalid_input("cli.row_cache", "--row-cache-mib must be a number of MiB from 0 to 1048576, got " +
+                                                       std::to_string(a.row_cache_mib));
+  p.row_cache_bytes = std::size_t(a.row_cache_mib * 1048576.0);
   std::string note;
   if (a.method == "seed" && a.min_spacing != 0)
     throw optimark::invalid_input("cli.method_options", "--min-spacing applies to --method optimized or variance, "
@@ -182,6 +189,12 @@ int run(const LayoutArgs& a) {
   std::printf("layout: %zu markers (%s, stride %lld)%s\n", result.layout.size(), how,
               static_cast<long long>(stats.empty() ? result.parameters.stride : a.stride),
               twins.empty() ? "" : (" + " + std::to_string(twins.size()) + " mirrored twins").c_str());
+  if (a.method == "seed" && a.target_count > 0 && !result.target.exhaustive)
+    std::printf("search: bisection, %lld factors, %lld correlation rows computed, rows kept between clusterings "
+                "<= %.1f MiB (peak %.1f MiB)\n",
+                static_cast<long long>(result.target.candidates), static_cast<long long>(result.target.rows_computed),
+                double(result.target.row_cache_limit_bytes) / 1048576.0,
+                double(result.target.row_cache_peak_bytes) / 1048576.0);
   if (a.method == "seed" && a.target_count > 0 && !result.target.exact) {
     if (result.target.exhaustive)
       std::printf("note: no refinement factor gives exactly %lld markers; the closest reachable count is %lld\n",
@@ -254,6 +267,9 @@ Command add_layout_command(CLI::App& app) {
   auto* target = cmd->add_option("--target-count", args->target_count,
                                  "search the refinement factor giving K markers (or the closest count)");
   refine->excludes(target);
+  cmd->add_option("--row-cache-mib", args->row_cache_mib,
+                  "seed method, --target-count on a region above 4096 markers: correlation rows kept between the "
+                  "bisection's clusterings, in MiB (default 256; the same layout for any value)");
   refine->each([args](const std::string&) { args->refinement_given = true; });
   cmd->add_option("--method", args->method,
                   "seed (default, the paper's method) or a method of `optimark evaluate`: random, farthest, kmedoids, "

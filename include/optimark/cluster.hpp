@@ -21,7 +21,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstddef>
+#include <type_traits>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -124,15 +126,39 @@ struct Clustering {
 /// Step 8. Repeat while a marker is unclustered: the unclustered marker with the largest
 /// displacement (ties: lowest index) founds a cluster, which takes every unclustered marker j
 /// with R[rep, j] >= tau. Reads one row of R per cluster.
+///
+/// count(p, cap) is the number of clusters operator() forms, found the same way but stopping
+/// as soon as the answer is known to exceed `cap`: then it returns cap + 1, having read at
+/// most cap rows (the (cap+1)-th cluster is known to exist once cap clusters leave a marker
+/// unclustered, before its row is read). A target-count search needs only "how many, or too
+/// many" at most factors it tries (layout.hpp), and at a factor slightly too large a real
+/// face's greedy would otherwise found thousands of clusters, a row each.
 struct GreedyMaxDisplacement {
   static constexpr const char* name = "greedy-max-displacement";
 
   template <typename Scalar>
   void operator()(const ClusterProblem<Scalar>& p, Clustering& out) const {
+    greedy(p, out, p.size());
+    out.rebuild_members();
+  }
+
+  /// The number of clusters operator() forms, or cap + 1 when it is more than cap (cap >= 0).
+  template <typename Scalar>
+  Index count(const ClusterProblem<Scalar>& p, Index cap) const {
+    Clustering scratch;
+    return greedy(p, scratch, cap);
+  }
+
+ private:
+  /// Forms clusters until every marker is clustered (returns their count) or until `cap`
+  /// clusters leave some marker unclustered (returns cap + 1). Leaves members empty.
+  template <typename Scalar>
+  static Index greedy(const ClusterProblem<Scalar>& p, Clustering& out, Index cap) {
     const Index m = p.size();
     out.clusters.clear();
     out.assignment.assign(std::size_t(m), -1);
     for (Index left = m; left > 0;) {
+      if (Index(out.clusters.size()) >= cap) return cap + 1;
       Index rep = -1;
       for (Index j = 0; j < m; ++j)
         if (out.assignment[std::size_t(j)] < 0 && (rep < 0 || p.displacement(j) > p.displacement(rep)))
@@ -146,7 +172,7 @@ struct GreedyMaxDisplacement {
           --left;
         }
     }
-    out.rebuild_members();
+    return Index(out.clusters.size());
   }
 };
 
@@ -157,6 +183,9 @@ struct GreedyMaxDisplacement {
 /// path only the representatives' rows are at hand).
 struct Reallocation {
   static constexpr const char* name = "reallocation";
+  /// Representatives stay in their clusters, so the count is the one it was given
+  /// (count_clusters relies on it).
+  static constexpr bool keeps_count = true;
 
   template <typename Scalar>
   void operator()(const ClusterProblem<Scalar>& p, Clustering& c) const {
@@ -186,6 +215,27 @@ struct Reallocation {
   }
 };
 
+namespace detail {
+/// Policy P has count(problem, cap) (GreedyMaxDisplacement does).
+template <typename P, typename Scalar, typename = void>
+struct has_count : std::false_type {};
+template <typename P, typename Scalar>
+struct has_count<P, Scalar,
+                 std::void_t<decltype(std::declval<const P&>().count(std::declval<const ClusterProblem<Scalar>&>(), Index()))>>
+    : std::true_type {};
+/// Policy P declares that it never changes the number of clusters (Reallocation does).
+template <typename P, typename = void>
+struct keeps_count : std::false_type {};
+template <typename P>
+struct keeps_count<P, std::void_t<decltype(P::keeps_count)>> : std::bool_constant<P::keeps_count> {};
+/// Compose<First, Rest...> can count: First counts and every later policy keeps the count.
+template <typename Scalar, typename... Policies>
+struct composition_counts : std::false_type {};
+template <typename Scalar, typename First, typename... Rest>
+struct composition_counts<Scalar, First, Rest...>
+    : std::bool_constant<has_count<First, Scalar>::value && std::conjunction<keeps_count<Rest>...>::value> {};
+}  // namespace detail
+
 /// Runs cluster policies in order on the same clustering. Each is stored and reachable
 /// through get<I>() (e.g. to read a policy's settings).
 template <typename... Policies>
@@ -200,6 +250,13 @@ class Compose {
     std::apply([&](const auto&... policy) { (policy(p, c), ...); }, policies_);
   }
 
+  /// The number of clusters operator() forms, or cap + 1 when it is more than cap: the first
+  /// policy's count, when every later one keeps the count (as in SeedClustering).
+  template <typename Scalar, std::enable_if_t<detail::composition_counts<Scalar, Policies...>::value, int> = 0>
+  Index count(const ClusterProblem<Scalar>& p, Index cap) const {
+    return std::get<0>(policies_).count(p, cap);
+  }
+
   template <std::size_t I>
   const auto& get() const { return std::get<I>(policies_); }
   template <std::size_t I>
@@ -211,6 +268,21 @@ class Compose {
 
 /// The paper's clustering: greedy by displacement, then reallocation.
 using SeedClustering = Compose<GreedyMaxDisplacement, Reallocation>;
+
+/// The number of clusters `policy` forms on `p`, or cap + 1 when it is more than cap (cap >= 0):
+/// through the policy's count() when it has one (GreedyMaxDisplacement, SeedClustering: at most
+/// cap rows read), else by running it.
+template <typename Policy, typename Scalar>
+Index count_clusters(const Policy& policy, const ClusterProblem<Scalar>& p, Index cap) {
+  OPTIMARK_ASSERT(cap >= 0);
+  if constexpr (detail::has_count<Policy, Scalar>::value) {
+    return policy.count(p, cap);
+  } else {
+    Clustering c;
+    policy(p, c);
+    return std::min<Index>(Index(c.clusters.size()), cap + 1);
+  }
+}
 
 /// Convenience: run a policy on (R, d, tau) and return the clustering. Throws invalid_input
 /// "cluster.size" (see ClusterProblem).

@@ -58,6 +58,12 @@ struct LayoutParameters {
   /// invalid_input "parameters.matrix_free_metric" rather than form an m x m matrix the
   /// threshold was set to avoid. 0 = never (always form R). default = 4096.
   Index matrix_free_threshold = 4096;
+  /// Target-count mode on the matrix-free path: the correlation rows kept between the
+  /// clusterings of the bisection, in bytes (least recently used rows go first; a clustering
+  /// keeps the rows it reads while it runs, one per cluster it forms). Nearby factors share
+  /// most representatives, so kept rows are not computed again. 0 = keep none between
+  /// clusterings. default = 256 MiB (320 rows at 100,000 markers in double).
+  std::size_t row_cache_bytes = std::size_t(256) << 20;
 };
 
 /// What the analysis stage (steps 1-7) gives for one region; independent of the refinement.
@@ -101,6 +107,12 @@ struct TargetSearch {
   /// true: every reachable count was tried (the breakpoint search); false: a bisection on f (a
   /// region above matrix_free_threshold), which may stop near K where some factor gives K.
   bool exhaustive = true;
+  /// The bisection only (exhaustive = false): correlation rows computed (a row evicted and
+  /// needed again counted again), the bound on the rows kept between clusterings
+  /// (LayoutParameters::row_cache_bytes), and the most bytes of rows kept at once.
+  Index rows_computed = 0;
+  std::size_t row_cache_limit_bytes = 0;
+  std::size_t row_cache_peak_bytes = 0;
 };
 
 struct LayoutResult {
@@ -297,14 +309,24 @@ class LayoutOptimizer {
 
   /// Target-count mode with a region above matrix_free_threshold: the breakpoints f = R_ij / mu
   /// would need every R_ij of that region (the m x m matrix the threshold avoids), so the factor
-  /// is searched by bisection instead. The count at f is the clusters of every region (rows
-  /// computed on demand and kept across the factors tried: nearby factors share most
-  /// representatives). From the requested refinement, halve f until the count is at most K and
-  /// double it until it is at least K (30 steps each at most), then 48 bisection steps or until
-  /// the count is K. Chosen: the count closest to K among the factors tried (ties: the factor
-  /// closest to the requested refinement, then the smaller). Counts are not monotone in f, so
-  /// this can stop one or two from K where the breakpoint search of a small region would reach
-  /// K exactly; LayoutResult::target says so, as it does there.
+  /// is searched by bisection instead. The count at f is the clusters of every region. From the
+  /// requested refinement, halve f until the count is at most K and double it until it is at
+  /// least K (30 steps each at most), then 48 bisection steps or until the count is K. Chosen:
+  /// the count closest to K among the factors tried (ties: the factor closest to the requested
+  /// refinement, then the smaller). Counts are not monotone in f, so this can stop one or two
+  /// from K where the breakpoint search of a small region would reach K exactly;
+  /// LayoutResult::target says so, as it does there.
+  ///
+  /// Cost: O(K) rows per clustering. The choice is the least of the factors tried under the
+  /// order (|count - K|, |f - refinement|, f), so a count only matters up to "too many": each
+  /// factor is counted with a cap, K + the least |count - K| counted exactly so far (2K before
+  /// any), and a clustering that has formed more clusters than that stops (count_clusters,
+  /// cluster.hpp: the greedy alone, since reallocation keeps the count). A capped count is
+  /// then worse than the best one, so the factor chosen, and the layout, are the uncapped
+  /// search's. (Were every count capped, the capped factors are counted again without a cap.)
+  /// Rows are kept across factors up to LayoutParameters::row_cache_bytes (MatrixFreeCorrelation::
+  /// trim between clusterings): at a factor just above those that give few clusters, a real
+  /// face's greedy would otherwise found thousands, each a row kept for good.
   LayoutResult search_count_matrix_free(const Capture& capture, const ResolvedRegions& regions) const {
     const Index k = parameters_.target_count;
     Index total_markers = 0;
@@ -325,39 +347,71 @@ class LayoutOptimizer {
         dense[g] = std::move(analyze(capture, one).front());
       }
     }
-    const auto clusters_at = [&](std::size_t g, double f, Clustering& c) {
-      if (free[g]) policy_(ClusterProblem<Scalar>(*free[g], free[g]->displacement(), f * free[g]->mean_correlation()), c);
-      else policy_(ClusterProblem<Scalar>(dense[g].similarity, dense[g].displacement, f * dense[g].mean_correlation), c);
+    const auto problem = [&](std::size_t g, double f) {
+      return free[g] ? ClusterProblem<Scalar>(*free[g], free[g]->displacement(), f * free[g]->mean_correlation())
+                     : ClusterProblem<Scalar>(dense[g].similarity, dense[g].displacement, f * dense[g].mean_correlation);
     };
-    Index tried = 0;
-    double best_f = parameters_.refinement;
-    Index best_count = -1;
-    const auto count = [&](double f) {
+    std::size_t peak_bytes = 0;
+    const auto trim = [&] {  // between clusterings: the rows they keep, bounded
+      std::size_t kept = 0;
+      for (const auto& mf : free)
+        if (mf) {
+          peak_bytes = std::max(peak_bytes, std::size_t(mf->peak_rows_kept()) * mf->row_bytes());
+          mf->trim(parameters_.row_cache_bytes);
+          kept += std::size_t(mf->rows_kept()) * mf->row_bytes();
+        }
+      return kept;
+    };
+    // Every region's clusters at f, or cap + 1 once they are more than cap.
+    const auto count_capped = [&](double f, Index cap) {
       Index total = 0;
-      Clustering c;
-      for (std::size_t g = 0; g < regions.regions.size(); ++g) {
-        clusters_at(g, f, c);
-        total += Index(c.clusters.size());
-      }
-      ++tried;
-      const auto gap = [&](Index n) { return std::abs(n - k); };
-      const double dist = std::abs(f - parameters_.refinement), best_dist = std::abs(best_f - parameters_.refinement);
-      if (best_count < 0 || gap(total) < gap(best_count) ||
-          (gap(total) == gap(best_count) && (dist < best_dist || (dist == best_dist && f < best_f)))) {
-        best_f = f;
-        best_count = total;
-      }
+      for (std::size_t g = 0; g < regions.regions.size() && total <= cap; ++g)
+        total += count_clusters(policy_, problem(g, f), cap - total);
+      trim();
       return total;
+    };
+    struct Tried {
+      double f;
+      Index count;  // exact, or cap + 1 (capped: more than cap)
+      bool capped;
+    };
+    std::vector<Tried> tried;
+    Index best_gap = -1;  // the least |count - K| of the exact counts so far; -1 = none yet
+    const auto count = [&](double f) {
+      const Index cap = k + (best_gap < 0 ? k : best_gap);
+      const Index n = count_capped(f, cap);
+      tried.push_back(Tried{f, n, n > cap});
+      if (n <= cap && (best_gap < 0 || std::abs(n - k) < best_gap)) best_gap = std::abs(n - k);
+      return n;  // a capped count is > K, which is all the steps below ask of it
     };
     double lo = parameters_.refinement, hi = parameters_.refinement;
     Index at_lo = count(lo), at_hi = at_lo;
     for (int i = 0; i < 30 && at_lo > k; ++i) at_lo = count(lo /= 2);
     for (int i = 0; i < 30 && at_hi < k; ++i) at_hi = count(hi *= 2);
-    for (int i = 0; i < 48 && best_count != k && at_lo < k && at_hi > k; ++i) {
+    for (int i = 0; i < 48 && best_gap != 0 && at_lo < k && at_hi > k; ++i) {
       const double mid = lo + (hi - lo) / 2;
       const Index at = count(mid);
       if (at < k) lo = mid, at_lo = at;
       else hi = mid, at_hi = at;
+    }
+    // Capped counts exceed K + best_gap (a cap is never below it), so they lose, unless no count
+    // was exact: then count those factors again, uncapped.
+    if (best_gap < 0)
+      for (Tried& t : tried) {
+        t.count = count_capped(t.f, total_markers);
+        t.capped = false;
+      }
+    double best_f = parameters_.refinement;
+    Index best_count = -1;
+    for (const Tried& t : tried) {
+      if (t.capped) continue;
+      const auto gap = [&](Index n) { return std::abs(n - k); };
+      const double dist = std::abs(t.f - parameters_.refinement), best_dist = std::abs(best_f - parameters_.refinement);
+      if (best_count < 0 || gap(t.count) < gap(best_count) ||
+          (gap(t.count) == gap(best_count) && (dist < best_dist || (dist == best_dist && t.f < best_f)))) {
+        best_f = t.f;
+        best_count = t.count;
+      }
     }
     // The layout at the chosen factor, region by region as cluster() and run_matrix_free() build it.
     LayoutResult result = empty_result(regions, best_f);
@@ -369,14 +423,19 @@ class LayoutOptimizer {
                   : detail::region_layout(capture, dense[g].sample.region, dense[g].sample.markers,
                                           dense[g].sample.sampled_frames, dense[g].sample.frames,
                                           dense[g].mean_correlation, best_f, dense[g].displacement);
-      clusters_at(g, best_f, region.clustering);
+      policy_(problem(g, best_f), region.clustering);
       detail::add_region(capture, std::move(region), result);
     }
+    trim();
     result.target.requested = k;
     result.target.achieved = Index(result.layout.size());
     result.target.exact = result.target.achieved == k;
-    result.target.candidates = tried;
+    result.target.candidates = Index(tried.size());
     result.target.exhaustive = false;
+    for (const auto& mf : free)
+      if (mf) result.target.rows_computed += mf->rows_computed();
+    result.target.row_cache_limit_bytes = parameters_.row_cache_bytes;
+    result.target.row_cache_peak_bytes = peak_bytes;
     return result;
   }
 

@@ -20,7 +20,9 @@
 // copied once, [N, 3m]). The seed policies (GreedyMaxDisplacement, Reallocation) read one row
 // per cluster, K = the number of clusters. similarity(i, j) reads row i, or row j when only
 // that one is kept (R is symmetric), so a policy that compares every marker with the
-// representatives, as Reallocation does, computes no row beyond theirs.
+// representatives, as Reallocation does, computes no row beyond theirs. A caller that clusters
+// many times (the target-count bisection of layout.hpp) bounds the rows kept between
+// clusterings with trim(bytes), least recently used first.
 //
 // Agreement with the matrix path (LayoutOptimizer with any covariance kernel): the same
 // definitions and the same tie rules (representative: largest displacement, lowest index;
@@ -44,7 +46,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <deque>
+#include <cstdint>
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -100,8 +103,9 @@ void check_axis_weights(const Metric& metric) {
 /// per-axis weighted sum of Pearson correlations (is_axis_weighted_metric). default =
 /// PearsonSum (R = r^x + r^y + r^z, diagonal 3).
 ///
-/// Rows are kept once computed (row()); the object is not thread-safe and not copyable (it
-/// points into the capture, or into its own copy of the kept frames).
+/// Rows are kept once computed (row()) until trim() evicts the least recently used beyond a
+/// byte bound; the object is not thread-safe and not copyable (it points into the capture, or
+/// into its own copy of the kept frames).
 template <typename Scalar = double, typename Metric = PearsonSum>
 class MatrixFreeCorrelation final : public SimilarityRows<Scalar> {
   static_assert(is_axis_weighted_metric<Metric, Scalar>::value,
@@ -141,7 +145,8 @@ class MatrixFreeCorrelation final : public SimilarityRows<Scalar> {
           cols_[std::size_t(3 * j + a)] = copy_.col(3 * j + a).data();
         }
     }
-    slot_.assign(std::size_t(m_), -1);
+    kept_.resize(std::size_t(m_));
+    last_use_.assign(std::size_t(m_), 0);
     statistics();
   }
   MatrixFreeCorrelation(const MatrixFreeCorrelation&) = delete;
@@ -159,27 +164,55 @@ class MatrixFreeCorrelation final : public SimilarityRows<Scalar> {
   const Metric& metric() const { return metric_; }
 
   /// Row i of R, size = [m], computed on first use (one pass over the region's data) and
-  /// kept: the view stays valid as long as this object.
+  /// kept: the view stays valid until trim() evicts the row (never, without trim()).
   Row row(Index i) const override {
     OPTIMARK_ASSERT(i >= 0 && i < m_);
-    Index& s = slot_[std::size_t(i)];
-    if (s < 0) {
-      s = Index(rows_.size());
-      rows_.emplace_back(std::size_t(m_));  // a deque: earlier rows do not move
-      compute_row(i, rows_.back().data());
+    std::unique_ptr<Scalar[]>& r = kept_[std::size_t(i)];
+    if (!r) {
+      r.reset(new Scalar[std::size_t(m_)]);
+      compute_row(i, r.get());
+      ++rows_computed_;
+      peak_rows_ = std::max(peak_rows_, ++rows_kept_);
     }
-    return Row(rows_[std::size_t(s)].data(), m_, Eigen::InnerStride<>(1));
+    last_use_[std::size_t(i)] = ++clock_;
+    return Row(r.get(), m_, Eigen::InnerStride<>(1));
   }
 
   /// R_ij from row i, or from row j when only that one is kept (R is symmetric; the two agree
   /// to rounding), computing row i when neither is.
   Scalar similarity(Index i, Index j) const override {
-    if (slot_[std::size_t(i)] < 0 && slot_[std::size_t(j)] >= 0) return row(j)(i);
+    if (!kept_[std::size_t(i)] && kept_[std::size_t(j)]) return row(j)(i);
     return row(i)(j);
   }
 
-  /// Rows computed and kept so far (the K of the cost model).
-  Index rows_kept() const { return Index(rows_.size()); }
+  /// Rows kept now (the K of the cost model, without trim()).
+  Index rows_kept() const { return rows_kept_; }
+  /// Rows computed so far, a row evicted by trim() and asked for again counted again.
+  Index rows_computed() const { return rows_computed_; }
+  /// The most rows kept at once so far.
+  Index peak_rows_kept() const { return peak_rows_; }
+  /// Bytes of one kept row (m values of Scalar).
+  std::size_t row_bytes() const { return std::size_t(m_) * sizeof(Scalar); }
+
+  /// Evicts the least recently used rows (by their last row() call) until the kept rows take at
+  /// most `max_bytes`, and returns the rows evicted. Views of evicted rows become invalid, so a
+  /// caller trims between clusterings, not within one: a clustering keeps every row it reads
+  /// (the seed policies read one per cluster), and trim() bounds what is kept across them,
+  /// where nearby refinement factors share most representatives (layout.hpp's target-count
+  /// bisection). Deterministic: the order of use decides, not the clock.
+  Index trim(std::size_t max_bytes) const {
+    const std::size_t keep = row_bytes() == 0 ? std::size_t(m_) : max_bytes / row_bytes();
+    if (std::size_t(rows_kept_) <= keep) return 0;
+    std::vector<std::pair<std::uint64_t, Index>> used;  // (last use, marker) of the kept rows
+    used.reserve(std::size_t(rows_kept_));
+    for (Index i = 0; i < m_; ++i)
+      if (kept_[std::size_t(i)]) used.emplace_back(last_use_[std::size_t(i)], i);
+    std::sort(used.begin(), used.end());
+    const std::size_t evict = used.size() - keep;
+    for (std::size_t k = 0; k < evict; ++k) kept_[std::size_t(used[k].second)].reset();
+    rows_kept_ -= Index(evict);
+    return Index(evict);
+  }
 
   /// Row i of R into out[0..m) (out[i] = the diagonal, the consolidation of three 1s), without
   /// keeping it. One pass over the region's data.
@@ -283,8 +316,10 @@ class MatrixFreeCorrelation final : public SimilarityRows<Scalar> {
   Eigen::VectorXd inv_sigma_;        // size = [3m]: 1/sigma (1/mm), 0 for a constant column
   Eigen::VectorXd displacement_;     // size = [m], mm
   double mean_correlation_ = 0;
-  mutable std::vector<Index> slot_;               // size = [m]: marker i's row in rows_, -1 = none
-  mutable std::deque<std::vector<Scalar>> rows_;  // the rows computed, in the order asked
+  mutable std::vector<std::unique_ptr<Scalar[]>> kept_;  // size = [m]: marker i's row of R, or null
+  mutable std::vector<std::uint64_t> last_use_;          // size = [m]: clock_ at its last row() call
+  mutable std::uint64_t clock_ = 0;
+  mutable Index rows_kept_ = 0, rows_computed_ = 0, peak_rows_ = 0;
 };
 
 /// Runs a cluster policy (default: the seed clustering, GreedyMaxDisplacement then

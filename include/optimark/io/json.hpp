@@ -262,7 +262,13 @@ inline ordered_json layout_to_json(const LayoutReport& r) {
                    {"achieved", r.target.achieved},
                    {"exact", r.target.exact},
                    {"refinement_candidates_tried", r.target.candidates}};
-    if (!r.target.exhaustive) j["target"]["search"] = "bisection (a region above the matrix-free threshold)";
+    if (!r.target.exhaustive) {
+      j["target"]["search"] = "bisection (a region above the matrix-free threshold)";
+      // What the bisection's clusterings cost: rows of R computed, and the rows kept between them.
+      j["target"]["row_cache"] = {{"rows_computed", r.target.rows_computed},
+                                  {"limit_bytes", r.target.row_cache_limit_bytes},
+                                  {"peak_bytes", r.target.row_cache_peak_bytes}};
+    }
   }
   params["gaps"] = r.gaps;
   for (const auto& item : r.extra_parameters.items()) params[item.key()] = item.value();
@@ -402,6 +408,15 @@ inline LayoutReport parse_layout_json(const std::string& text, const std::string
       r.target.exact = (*t)["exact"].get<bool>();
     }
     r.target.exhaustive = !t->contains("search");
+    if (const ordered_json* c = opt_object(*t, "row_cache")) {
+      Index limit = 0, peak = 0;
+      opt_int(*c, "rows_computed", "target.row_cache", r.target.rows_computed);
+      opt_int(*c, "limit_bytes", "target.row_cache", limit);
+      opt_int(*c, "peak_bytes", "target.row_cache", peak);
+      if (limit < 0 || peak < 0) throw bad("target.row_cache: byte counts must not be negative");
+      r.target.row_cache_limit_bytes = std::size_t(limit);
+      r.target.row_cache_peak_bytes = std::size_t(peak);
+    }
   }
   // Each element of the array j[key], with its place in messages ("regions[2]").
   const auto each = [&](const char* key, const auto& read) {
