@@ -29,6 +29,8 @@
 #include <optimark/io/evaluation_json.hpp>
 #include <optimark/io/json.hpp>
 #include <optimark/layout.hpp>
+#include <optimark/rig/fit_rig.hpp>
+#include <optimark/io/rig_gltf.hpp>
 #include <optimark/sample.hpp>
 #include <optimark/synth/dense.hpp>
 #include <optimark/synth/face.hpp>
@@ -557,6 +559,96 @@ py::object evaluate(const py::array& positions, const std::optional<std::vector<
   return json_to_python(out);
 }
 
+
+// ---- driving rigs (rig/fit_rig.hpp) ---------------------------------------------------------
+
+/// A fitted driving model, u(t) = c + d(t) W (rig/driving_model.hpp).
+struct PyRig {
+  optimark::DrivingModel model;
+};
+
+/// A C-order copy of `m` as a 2-D numpy array (a row vector: 1-D).
+py::array rig_numpy(const Eigen::MatrixXd& m, bool vector = false) {
+  py::array_t<double> out = vector ? py::array_t<double>(py::ssize_t(m.size()))
+                                   : py::array_t<double>({py::ssize_t(m.rows()), py::ssize_t(m.cols())});
+  double* o = out.mutable_data();
+  for (Index i = 0; i < m.rows(); ++i)
+    for (Index j = 0; j < m.cols(); ++j) o[i * m.cols() + j] = m(i, j);
+  return out;
+}
+
+/// fit_rig: `layout` is an optimark.Layout (its clusters: any model) or a list of marker names
+/// (linear and sparse: the vertices are then every marker of the capture).
+PyRig fit_rig(const py::array& positions, const std::optional<std::vector<std::string>>& names, const py::object& layout,
+              const std::string& model, Index max_markers, Index stride, Index folds,
+              const std::optional<std::vector<double>>& ridges, const std::optional<py::array>& mesh_vertices,
+              const std::optional<std::vector<std::vector<Index>>>& mesh_faces, std::optional<int> threads, double rate) {
+  auto owner = to_capture(positions, names, rate, "numpy");
+  const optimark::Capture& c = owner->capture;
+  std::vector<optimark::LayoutCluster> clusters;
+  if (py::isinstance<PyLayout>(layout)) {
+    clusters = optimark::layout_clusters(layout.cast<const PyLayout&>().result);
+  } else {
+    const auto chosen = layout.cast<std::vector<std::string>>();
+    if (chosen.empty()) throw optimark::invalid_input("python.layout", "layout names no marker");
+    if (model == "influence")
+      throw optimark::invalid_input("python.layout", "the influence model needs a layout's clusters: pass the "
+                                                     "optimark.Layout that optimark.layout returned");
+    for (const std::string& n : chosen) clusters.push_back({n, "", {n}, 0, ""});
+    // Every marker of the capture a vertex: members of the first cluster (no model here reads
+    // the clusters but influence).
+    for (const std::string& n : c.marker_names)
+      if (std::find(chosen.begin(), chosen.end(), n) == chosen.end()) clusters.front().members.push_back(n);
+  }
+  optimark::RigFitParameters p;
+  p.model = model;
+  p.max_markers = max_markers;
+  p.stride = stride;
+  p.folds = folds;
+  if (ridges) p.ridges = *ridges;
+  p.threads = checked_threads(threads);
+  optimark::Mesh mesh;
+  if (mesh_vertices) {
+    const auto v = mesh_vertices->cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();
+    if (v.ndim() != 2 || v.shape(1) != 3)
+      throw optimark::invalid_input("python.shape", "mesh_vertices must have shape (V, 3)");
+    mesh.vertices.resize(Index(v.shape(0)), 3);
+    for (Index i = 0; i < mesh.vertices.rows(); ++i)
+      for (Index a = 0; a < 3; ++a) mesh.vertices(i, a) = v.at(i, a);
+    if (mesh_faces)
+      for (const auto& f : *mesh_faces) mesh.faces.push_back({f, {}, {}});
+  } else if (mesh_faces) {
+    throw optimark::invalid_input("python.mesh", "mesh_faces without mesh_vertices");
+  }
+  PyRig out;
+  py::gil_scoped_release release;
+  out.model = optimark::fit_driving_model(c, clusters, nullptr, mesh_vertices ? &mesh : nullptr, p);
+  return out;
+}
+
+/// Rig.drive: the vertices' positions (T, V, 3) mm driven by a capture of the rig's markers.
+py::array rig_drive(const PyRig& rig, const py::array& positions, const std::optional<std::vector<std::string>>& names,
+                    Index rest_frame) {
+  const Index k = rig.model.marker_count();
+  if (!names && (positions.ndim() != 3 || Index(positions.shape(1)) != k))
+    throw optimark::invalid_input("python.names", "without names, positions must hold the rig's " + std::to_string(k) +
+                                                      " markers in its order (Rig.markers)");
+  auto owner = to_capture(positions, names ? names : std::optional<std::vector<std::string>>(rig.model.markers), 60.0,
+                          "numpy");
+  const Index t = owner->capture.frames(), v = rig.model.vertices();
+  py::array_t<double> out({py::ssize_t(t), py::ssize_t(v), py::ssize_t(3)});
+  double* o = out.mutable_data();
+  {
+    py::gil_scoped_release release;
+    const optimark::LayoutTracks tracks = optimark::performance_tracks(owner->capture, rig.model.markers, rest_frame);
+    const Eigen::MatrixXd u = rig.model.displacements(tracks.displacement);  // [T, 3V]
+    for (Index f = 0; f < t; ++f)
+      for (Index i = 0; i < v; ++i)
+        for (Index a = 0; a < 3; ++a) o[(f * v + i) * 3 + a] = rig.model.rest(i, a) + u(f, 3 * i + a);
+  }
+  return out;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_optimark, m) {
@@ -670,4 +762,28 @@ PYBIND11_MODULE(_optimark, m) {
         py::arg("draws") = 20, py::arg("seed") = 1, py::arg("fixed") = std::vector<std::string>{},
         py::arg("forbidden") = std::vector<std::string>{}, py::arg("min_spacing") = 0.0, py::arg("threads") = py::none(),
         "The rows of `optimark evaluate --json`: {'results': [...], 'recommended': [...]}");
+  py::class_<PyRig>(m, "Rig", "A driving rig: every vertex's displacement u(t) = c + d(t) W from the layout markers' "
+                              "displacements d(t) (rig/driving_model.hpp)")
+      .def_property_readonly("markers", [](const PyRig& r) { return r.model.markers; })
+      .def_property_readonly("model", [](const PyRig& r) { return r.model.model; })
+      .def_property_readonly("ridge", [](const PyRig& r) { return r.model.ridge; })
+      .def_property_readonly("rmse_mm", [](const PyRig& r) { return r.model.fit.rmse_mm; },
+                             "held-out vertex RMSE (mm): the block cross-validation at the chosen ridge")
+      .def_property_readonly("edge_rmse_mm", [](const PyRig& r) { return r.model.fit.edge_rmse_mm; })
+      .def_property_readonly("rest", [](const PyRig& r) { return rig_numpy(r.model.rest); }, "(V, 3) mm")
+      .def_property_readonly("offset", [](const PyRig& r) { return rig_numpy(r.model.offset, true); }, "c, (3V,) mm")
+      .def_property_readonly("weights", [](const PyRig& r) { return rig_numpy(Eigen::MatrixXd(r.model.weights)); },
+                             "W as a dense (3K, 3V) array (the rig stores it sparse)")
+      .def("info", [](const PyRig& r) { return json_to_python(optimark::io::rig_info(r.model)); },
+           "what `optimark rig --json` writes: the model, markers, ridge, what it was fitted on, its held-out error")
+      .def("drive", &rig_drive, py::arg("positions"), py::arg("names") = py::none(), py::arg("rest_frame") = 0,
+           "Positions (T, V, 3) mm of the vertices driven by `positions` (T, M, 3) of the rig's markers (matched "
+           "by `names`, extra markers ignored; without names, the rig's markers in order), displacements from "
+           "`rest_frame`, a missing sample holding the last one");
+  m.def("fit_rig", &fit_rig, py::arg("positions"), py::arg("names") = py::none(), py::arg("layout") = py::none(),
+        py::arg("model") = "sparse", py::arg("max_markers") = 8, py::arg("stride") = 1, py::arg("folds") = 5,
+        py::arg("ridges") = py::none(), py::arg("mesh_vertices") = py::none(), py::arg("mesh_faces") = py::none(),
+        py::arg("threads") = py::none(), py::arg("rate") = 60.0,
+        "Fits a driving rig on a dense capture, as `optimark rig` (rig/fit_rig.hpp): `layout` an optimark.Layout "
+        "or a list of marker names (linear and sparse), model influence | linear | sparse");
 }

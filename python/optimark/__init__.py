@@ -13,13 +13,15 @@ input) or OSError (the file system said no), their message starting with the sta
     result.markers, result.clusters, result.to_json()   # the CLI's layout report, byte for byte
     sel = optimark.MarkerSelector(n_markers=20, method="optimized").fit(positions, names)
     sel.selected_, sel.score(positions)                 # held-out RMSE, mm
+    rig = optimark.fit_rig(positions, names, layout=result, model="sparse")
+    rig.drive(performance, performance_names)           # (T, V, 3) mm
 """
-from ._optimark import (Capture, Layout, __version__, builtin_capture, builtin_regions,
+from ._optimark import (Capture, Layout, Rig, __version__, fit_rig, builtin_capture, builtin_regions,
                         correlation, evaluate, kernel_description, layout, method_names,
                         read_capture, synthesize_dense, tune_allocator, write_capture)
 from ._optimark import _select
 from .selector import MarkerSelector
 
-__all__ = ["Capture", "Layout", "MarkerSelector", "builtin_capture", "builtin_regions",
+__all__ = ["Capture", "Layout", "MarkerSelector", "Rig", "fit_rig", "builtin_capture", "builtin_regions",
            "correlation", "evaluate", "kernel_description", "layout", "method_names",
            "read_capture", "synthesize_dense", "tune_allocator", "write_capture", "__version__"]
