@@ -52,7 +52,7 @@ if(OPTIMARK_BUILD_TESTS)
   add_test(NAME benchmarks.matrix_free.smoke
            COMMAND bench_correlation --benchmark_filter=BM_LayoutMatrixFree/markers:2000/frames:200/
                    --benchmark_min_time=0.01)
-  add_test(NAME benchmarks.matrix_free_rss.smoke COMMAND bench_matrix_free_rss 3000 100)
+  add_test(NAME benchmarks.matrix_free_rss.smoke COMMAND bench_matrix_free_rss 3000 67 3 face4d 20)
   add_test(NAME benchmarks.select.smoke
            COMMAND bench_select --benchmark_filter=markers:41/ --benchmark_min_time=0.01)
   add_test(NAME benchmarks.pipeline.smoke

@@ -2,8 +2,10 @@
 // memory (no CSV): one region of all markers, stride 1, the evaluation protocol's data in its
 // automatic form (frame space above 2048 markers with fewer frames than coordinates).
 //
-//   /usr/bin/time -v ./bench_select_rss 35709 67 40 optimized    # markers frames K method [seed [passes [threads]]]
+//   /usr/bin/time -v ./bench_select_rss 35709 67 40 optimized    # markers frames K method [seed [passes [threads [generator]]]]
 //
+// `generator`: dense (synthesize_dense, default) or face4d (synthesize_4d_face, a real 4D face's
+// statistics: few broad modes, strongly correlated markers).
 // `passes`: the conditional-variance optimiser's exchange passes (variance, optimized; default
 // 20): 0 times its greedy alone, so the difference is the exchange's (-1: the default).
 // `threads`: MethodSettings::threads (optimized's inner blocks; default 1, as the library's).
@@ -18,6 +20,7 @@
 #include <optimark/eval/protocol.hpp>
 #include <optimark/select/registry.hpp>
 #include <optimark/synth/dense.hpp>
+#include <optimark/synth/face_4d.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -33,9 +36,15 @@ int main(int argc, char** argv) {
   const std::uint64_t seed = argc > 5 ? std::strtoull(argv[5], nullptr, 10) : 3;
   const long passes = argc > 6 ? std::atol(argv[6]) : -1;
   const int threads = argc > 7 ? std::atoi(argv[7]) : 1;
+  const std::string generator = argc > 8 ? argv[8] : "dense";
+  if (generator != "dense" && generator != "face4d") {
+    std::fprintf(stderr, "bench_select_rss: generator must be dense or face4d, got %s\n", generator.c_str());
+    return 2;
+  }
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
-  const optimark::Capture capture = optimark::synthesize_dense(markers, frames, seed);
+  const optimark::Capture capture = generator == "dense" ? optimark::synthesize_dense(markers, frames, seed)
+                                                         : optimark::synthesize_4d_face(markers, frames, seed);
   const optimark::RegionMap regions = optimark::RegionMap::single(capture);
   optimark::EvaluationProtocol protocol;
   protocol.stride = 1;
@@ -48,8 +57,8 @@ int main(int argc, char** argv) {
   settings.threads = threads;
   const optimark::ClusteredLayout l = optimark::make_method(method, settings)->choose(d, k, {});
   const auto t2 = clock::now();
-  std::printf("markers %ld frames %ld: input %.3f GB, %s form, prepare %.2f s, %s K = %ld (%d thread%s): %.2f s, %zu markers\n",
-              long(markers), long(frames), double(capture.positions.size()) * sizeof(double) / 1e9,
+  std::printf("%s markers %ld frames %ld: input %.3f GB, %s form, prepare %.2f s, %s K = %ld (%d thread%s): %.2f s, %zu markers\n",
+              generator.c_str(), long(markers), long(frames), double(capture.positions.size()) * sizeof(double) / 1e9,
               d.frame_space ? "frame-space" : "dense", std::chrono::duration<double>(t1 - t0).count(), method.c_str(),
               long(k), threads, threads == 1 ? "" : "s", std::chrono::duration<double>(t2 - t1).count(), l.selected.size());
   return l.selected.size() == std::size_t(k) ? 0 : 1;

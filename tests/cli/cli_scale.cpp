@@ -1,6 +1,6 @@
 // The tool at dense-capture scale: --min-spacing (checked from the JSON's rest positions),
 // memory refused with its id (exit 2, never an internal error), frame space chosen by size,
-// and --version.
+// synth --kind and the seed method's target-count bisection on what it writes, and --version.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,6 +12,8 @@
 #include <optimark/io/csv.hpp>
 #include <optimark/synth/dense.hpp>
 #include <optimark/synth/face.hpp>
+#include <optimark/synth/face_4d.hpp>
+#include <optimark/io/capture_file.hpp>
 
 #include "test_support.hpp"
 
@@ -222,5 +224,44 @@ TEST_SUITE("cli") {
       CHECK(row["rmse_mm_nested_per_block"].size() == 5);
     }
     CHECK(j["recommended"].size() == 1);
+  }
+}
+
+TEST_SUITE("cli") {
+  TEST_CASE("synth --kind face4d writes the generator's capture; the seed method's bisection on it reports its rows") {
+    const auto csv = temp_path("face4d_4500.csv"), a = temp_path("face4d_a.json"), b = temp_path("face4d_b.json");
+    const auto w = run_cli("synth --quiet --kind face4d --markers 4500 --frames 40 --seed 3 --out " + q(csv));
+    INFO(w.output);
+    REQUIRE(w.exit_code == 0);
+    const optimark::Capture back = optimark::io::read_capture(csv.string()).capture;
+    const optimark::Capture want = optimark::synthesize_4d_face(4500, 40, 3);
+    CHECK(back.marker_names == want.marker_names);
+    CHECK(back.positions == want.positions);  // shortest round-trip digits: the same doubles
+    // 4500 markers: above the matrix-free threshold, so --target-count bisects.
+    const auto r0 = run_cli("layout --input " + q(csv) + " --stride 1 --target-count 12 --json " + q(a));
+    INFO(r0.output);
+    REQUIRE(r0.exit_code == 0);
+    CHECK(r0.output.find("search: bisection") != std::string::npos);
+    const auto r1 = run_cli("layout --quiet --input " + q(csv) + " --stride 1 --target-count 12 --row-cache-mib 0 --json " + q(b));
+    INFO(r1.output);
+    REQUIRE(r1.exit_code == 0);
+    const auto ja = nlohmann::json::parse(read_text(a)), jb = nlohmann::json::parse(read_text(b));
+    CHECK(ja["target"]["search"].get<std::string>().find("bisection") != std::string::npos);
+    CHECK(ja["target"]["row_cache"]["limit_bytes"] == 256 * 1048576);
+    CHECK(jb["target"]["row_cache"]["limit_bytes"] == 0);
+    // Nothing kept between clusterings: at most one clustering's rows at once (a count's cap,
+    // 2K = 24 rows of 4500 doubles), and at least as many rows computed as with the cache.
+    CHECK(jb["target"]["row_cache"]["peak_bytes"].get<double>() <= 24.0 * 4500 * 8);
+    CHECK(jb["target"]["row_cache"]["rows_computed"].get<long>() >= ja["target"]["row_cache"]["rows_computed"].get<long>());
+    CHECK(ja["layout"] == jb["layout"]);  // the same layout for any bound
+    CHECK(ja["regions"] == jb["regions"]);
+    CHECK(ja["parameters"]["refinement"] == jb["parameters"]["refinement"]);
+    // Refusals.
+    expect_error(run_cli("synth --kind face4d --out " + q(temp_path("x.csv"))), "cli.synth_size");
+    expect_error(run_cli("synth --kind dense --markers 10 --frames 5 --regions-out " + q(temp_path("r.json")) + " --out " +
+                         q(temp_path("x.csv"))),
+                 "cli.synth_options");
+    expect_error(run_cli("synth --markers 10 --out " + q(temp_path("x.csv"))), "cli.synth_options");
+    expect_error(run_cli("layout --input " + q(csv) + " --target-count 12 --row-cache-mib -1"), "cli.row_cache");
   }
 }

@@ -4,6 +4,7 @@
 // written here from its documented rule with neither caps nor eviction: the same factors tried,
 // the same factor chosen, the same layout, for any row-cache bound; O(K) rows per clustering.
 #include <optimark/fast/matrix_free.hpp>
+#include <optimark/io/json.hpp>
 #include <optimark/layout.hpp>
 #include <optimark/synth/dense.hpp>
 #include <optimark/synth/face.hpp>
@@ -260,5 +261,41 @@ TEST_SUITE("matrix_free") {
     CHECK(all.refinement == none.refinement);
     REQUIRE(all.layout.size() == none.layout.size());
     for (std::size_t i = 0; i < all.layout.size(); ++i) CHECK(all.layout[i].name == none.layout[i].name);
+  }
+}
+
+TEST_SUITE("matrix_free") {
+  TEST_CASE("the layout JSON reports the bisection's rows and reads them back") {
+    const optimark::Capture face = optimark::synthesize_4d_face(1200, 30, 2);
+    optimark::LayoutParameters p;
+    p.stride = 1;
+    p.target_count = 8;
+    p.matrix_free_threshold = 1000;
+    p.row_cache_bytes = 12345;
+    const auto result = optimark::LayoutOptimizer<>(p).run(face, optimark::RegionMap::single(face));
+    const auto report = optimark::io::layout_report(result, face);
+    const std::string text = optimark::io::layout_to_json(report).dump(2);
+    const auto j = nlohmann::json::parse(text);
+    CHECK(j["target"]["row_cache"]["rows_computed"] == result.target.rows_computed);
+    CHECK(j["target"]["row_cache"]["limit_bytes"] == 12345);
+    CHECK(j["target"]["row_cache"]["peak_bytes"] == result.target.row_cache_peak_bytes);
+    const auto back = optimark::io::parse_layout_json(text);
+    CHECK(back.target.rows_computed == result.target.rows_computed);
+    CHECK(back.target.row_cache_limit_bytes == 12345);
+    CHECK(back.target.row_cache_peak_bytes == result.target.row_cache_peak_bytes);
+    CHECK(optimark::io::layout_to_json(back).dump(2) == text);  // read back and written again: the same text
+    // A mistyped or negative count is refused with the file's id.
+    nlohmann::json bad = j;
+    bad["target"]["row_cache"]["peak_bytes"] = "many";
+    CHECK_THROWS_WITH(optimark::io::parse_layout_json(bad.dump()), doctest::Contains("layout_json.shape"));
+    bad["target"]["row_cache"]["peak_bytes"] = -1;
+    CHECK_THROWS_WITH(optimark::io::parse_layout_json(bad.dump()), doctest::Contains("layout_json.shape"));
+    // The exhaustive search (no region above the threshold) writes no row_cache.
+    const optimark::Capture few = optimark::synthesize_4d_face(200, 30, 2);
+    p.matrix_free_threshold = 4096;
+    const auto small = optimark::LayoutOptimizer<>(p).run(few, optimark::RegionMap::single(few));
+    CHECK(small.target.exhaustive);
+    CHECK(nlohmann::json::parse(optimark::io::layout_to_json(optimark::io::layout_report(small, few)).dump())["target"]
+              .count("row_cache") == 0);
   }
 }
