@@ -628,7 +628,7 @@ PyRig fit_rig(const py::array& positions, const std::optional<std::vector<std::s
 
 /// Rig.drive: the vertices' positions (T, V, 3) mm driven by a capture of the rig's markers.
 py::array rig_drive(const PyRig& rig, const py::array& positions, const std::optional<std::vector<std::string>>& names,
-                    Index rest_frame) {
+                    Index rest_frame, std::optional<int> threads) {
   const Index k = rig.model.marker_count();
   if (!names && (positions.ndim() != 3 || Index(positions.shape(1)) != k))
     throw optimark::invalid_input("python.names", "without names, positions must hold the rig's " + std::to_string(k) +
@@ -641,10 +641,20 @@ py::array rig_drive(const PyRig& rig, const py::array& positions, const std::opt
   {
     py::gil_scoped_release release;
     const optimark::LayoutTracks tracks = optimark::performance_tracks(owner->capture, rig.model.markers, rest_frame);
-    const Eigen::MatrixXd u = rig.model.displacements(tracks.displacement);  // [T, 3V]
-    for (Index f = 0; f < t; ++f)
-      for (Index i = 0; i < v; ++i)
-        for (Index a = 0; a < 3; ++a) o[(f * v + i) * 3 + a] = rig.model.rest(i, a) + u(f, 3 * i + a);
+    rig.model.check();
+    // (T, V, 3) C-order is [T, 3V] row-major: the product d W written in place, in blocks of
+    // frames on the threads (each element is the same sum whatever the blocks).
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    Eigen::RowVectorXd base = rig.model.offset;
+    for (Index i = 0; i < v; ++i)
+      for (Index a = 0; a < 3; ++a) base(3 * i + a) += rig.model.rest(i, a);
+    const Index block = 64, blocks = (t + block - 1) / block;
+    optimark::parallel_for(blocks, checked_threads(threads), [&](Index b) {
+      const Index f0 = b * block, n = std::min(block, t - f0);
+      Eigen::Map<RowMajor> u(o + f0 * 3 * v, n, 3 * v);
+      u.noalias() = tracks.displacement.middleRows(f0, n) * rig.model.weights;
+      u.rowwise() += base;
+    });
   }
   return out;
 }
@@ -777,9 +787,10 @@ PYBIND11_MODULE(_optimark, m) {
       .def("info", [](const PyRig& r) { return json_to_python(optimark::io::rig_info(r.model)); },
            "what `optimark rig --json` writes: the model, markers, ridge, what it was fitted on, its held-out error")
       .def("drive", &rig_drive, py::arg("positions"), py::arg("names") = py::none(), py::arg("rest_frame") = 0,
+           py::arg("threads") = py::none(),
            "Positions (T, V, 3) mm of the vertices driven by `positions` (T, M, 3) of the rig's markers (matched "
            "by `names`, extra markers ignored; without names, the rig's markers in order), displacements from "
-           "`rest_frame`, a missing sample holding the last one");
+           "`rest_frame`, a missing sample holding the last one; on `threads` (default all cores), the same numbers");
   m.def("fit_rig", &fit_rig, py::arg("positions"), py::arg("names") = py::none(), py::arg("layout") = py::none(),
         py::arg("model") = "sparse", py::arg("max_markers") = 8, py::arg("stride") = 1, py::arg("folds") = 5,
         py::arg("ridges") = py::none(), py::arg("mesh_vertices") = py::none(), py::arg("mesh_faces") = py::none(),

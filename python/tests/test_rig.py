@@ -48,6 +48,10 @@ def test_drive_by_name_is_rest_plus_the_fitted_map():
     d_a, d_b = pos[:, 0] - pos[3, 0], pos[:, 1] - pos[3, 1]
     np.testing.assert_allclose(out[:, 2], rig.rest[2] + 2 * d_a + 0.5 * d_b + rig.offset[6:9], atol=1e-6)
     np.testing.assert_allclose(rig.offset[6:9], 0, atol=1e-6)
+    # The same numbers on one thread or two (frames in blocks of 64).
+    long = np.ascontiguousarray(np.concatenate([perf] * 4))
+    assert np.array_equal(rig.drive(long, names=["b", "extra", "a"], threads=1),
+                          rig.drive(long, names=["b", "extra", "a"], threads=2))
     # Without names, the rig's markers in its order.
     np.testing.assert_allclose(rig.drive(np.ascontiguousarray(pos[:, :2]), rest_frame=3), out, atol=1e-9)
 

@@ -218,4 +218,65 @@ TEST_SUITE("cli") {
                  "[optimark.rig.max_markers]");
     CHECK(!std::filesystem::exists(out));
   }
+
+  TEST_CASE("rig --mesh: the dense markers' own mesh one to one, another interpolated, in its units") {
+    const auto layout = temp_path("rig_layout3.json"), plain = temp_path("plain.glb"), own = temp_path("own.obj"),
+               own_rig = temp_path("own.glb"), small_mm = temp_path("small_mm.obj"), small_cm = temp_path("small_cm.obj"),
+               rig_mm = temp_path("small_mm.json"), rig_cm = temp_path("small_cm.json"), glb_mm = temp_path("small_mm.glb"),
+               glb_cm = temp_path("small_cm.glb");
+    REQUIRE(run_cli("layout --quiet --json " + q(layout)).exit_code == 0);
+    // The influence rig's base mesh is the dense markers at rest (c = 0): an OBJ of it, with
+    // a strip of triangles, is the capture's own mesh.
+    REQUIRE(run_cli("rig --quiet --layout " + q(layout) + " --model influence --out " + q(plain)).exit_code == 0);
+    const optimark::io::RigFile base = optimark::io::read_rig_gltf(plain.string());
+    REQUIRE(base.model.vertices() == 141);
+    std::string obj;
+    char line[128];
+    for (Eigen::Index v = 0; v < 141; ++v) {
+      std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", base.mesh.vertices(v, 0), base.mesh.vertices(v, 1),
+                    base.mesh.vertices(v, 2));
+      obj += line;
+    }
+    for (int v = 1; v + 2 <= 141; v += 2) obj += "f " + std::to_string(v) + " " + std::to_string(v + 1) + " " + std::to_string(v + 2) + "\n";
+    write_text(own, obj);
+    const auto r = run_cli("rig --quiet --layout " + q(layout) + " --mesh " + q(own) + " --out " + q(own_rig));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("141 vertices (mesh (one to one))") != std::string::npos);
+    const auto [oj, obin] = glb_parts(read_text(own_rig));
+    CHECK(oj["meshes"][0]["extras"]["optimark"]["held_out"]["edges_from"] == "mesh");
+    CHECK(oj["meshes"][0]["extras"]["optimark"]["held_out"]["edges"] == 210);  // a strip of 70 triangles: 140 + 70 sides
+    CHECK(oj["meshes"][0]["primitives"][0].contains("indices"));
+    // Four vertices (a triangle at three layout markers and a far point): interpolated. The
+    // same mesh in cm, read with --mesh-units cm, gives the same rig.
+    const auto lj = nlohmann::json::parse(read_text(layout));
+    std::string mm = "", cm = "";
+    for (int k = 0; k < 3; ++k) {
+      const auto& p = lj["layout"][std::size_t(k)]["position"];
+      std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+      mm += line;
+      std::snprintf(line, sizeof line, "v %.7f %.7f %.7f\n", p[0].get<double>() / 10, p[1].get<double>() / 10,
+                    p[2].get<double>() / 10);
+      cm += line;
+    }
+    write_text(small_mm, mm + "v 500 500 500\nf 1 2 3\n");
+    write_text(small_cm, cm + "v 50 50 50\nf 1 2 3\n");
+    REQUIRE(run_cli("rig --quiet --layout " + q(layout) + " --mesh " + q(small_mm) + " --out " + q(glb_mm) + " --json " +
+                    q(rig_mm))
+                .exit_code == 0);
+    REQUIRE(run_cli("rig --quiet --layout " + q(layout) + " --mesh " + q(small_cm) + " --mesh-units cm --out " + q(glb_cm) +
+                    " --json " + q(rig_cm))
+                .exit_code == 0);
+    const auto a = nlohmann::json::parse(read_text(rig_mm)), b = nlohmann::json::parse(read_text(rig_cm));
+    CHECK(a["fitted_on"]["vertices"] == "mesh (interpolated)");
+    CHECK(a["vertices"] == 4);
+    CHECK(a["held_out"]["edges"] == 3);
+    CHECK(b["held_out"]["rmse_mm"].get<double>() == doctest::Approx(a["held_out"]["rmse_mm"].get<double>()).epsilon(1e-5));
+    const auto ja = glb_parts(read_text(glb_mm)).first, jb = glb_parts(read_text(glb_cm)).first;
+    const int pa = ja["meshes"][0]["primitives"][0]["attributes"]["POSITION"], pb = jb["meshes"][0]["primitives"][0]["attributes"]["POSITION"];
+    for (int c = 0; c < 3; ++c)
+      CHECK(ja["accessors"][pa]["max"][c].get<double>() ==
+            doctest::Approx(jb["accessors"][pb]["max"][c].get<double>()).epsilon(1e-5));
+    CHECK(ja["accessors"][pa]["max"][0].get<double>() == doctest::Approx(0.5).epsilon(1e-3));  // 500 mm = 0.5 m
+  }
 }
