@@ -21,7 +21,7 @@ set(OPTIMARK_FUZZ_MAX_LEN 65536 CACHE STRING "libFuzzer -max_len (the Maya seeds
 get_filename_component(_optimark_shared "${PROJECT_SOURCE_DIR}/../shared/data" ABSOLUTE)
 
 # target name -> real files of its format under ../shared/data ("" = none)
-set(_fuzz_targets c3d trc csv maya_ascii regions_json obj gltf input_statistics)
+set(_fuzz_targets c3d trc csv maya_ascii regions_json obj gltf rig input_statistics)
 set(_fuzz_shared_c3d "c3d-samples")
 set(_fuzz_shared_maya_ascii "animface-mocap")
 
@@ -29,7 +29,7 @@ foreach(name ${_fuzz_targets})
   set(target optimark_fuzz_${name})
   add_executable(${target} fuzz_${name}.cpp)
   target_link_libraries(${target} PRIVATE optimark::optimark)
-  if(name STREQUAL "regions_json" OR name STREQUAL "gltf")
+  if(name STREQUAL "regions_json" OR name STREQUAL "gltf" OR name STREQUAL "rig")
     target_link_libraries(${target} PRIVATE nlohmann_json::nlohmann_json)
   endif()
   # -UNDEBUG keeps assert() and eigen_assert() on whatever CMAKE_BUILD_TYPE says.
