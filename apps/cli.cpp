@@ -131,11 +131,11 @@ optimark::io::PreprocessOptions Preprocess::options() const {
 /// evaluate --folds by-input, layout --inputs (eval/by_input.hpp): each file of --inputs read and prepared on its own
 /// (io::read_input_statistics: its own gap filling, stabilisation and rest frame), then pooled
 /// in the order given; `in` gets the pooled capture, which the methods and pictures see.
-std::vector<optimark::InputStatistics> load_inputs(const Preprocess& pre, const std::vector<std::string>& files,
-                                                   optimark::Index stride, optimark::Index rank, Input& in,
-                                                   const Log& log) {
+Inputs load_inputs(const Preprocess& pre, const std::vector<std::string>& files, optimark::Index stride,
+                   optimark::Index rank, bool common_markers, Input& in, const Log& log) {
   if (rank < 0) throw optimark::invalid_input("cli.input_rank", "--input-rank must be at least 0 (0 = exact)");
-  std::vector<optimark::InputStatistics> stats;
+  Inputs out;
+  std::vector<optimark::InputStatistics>& stats = out.stats;
   for (const auto& f : files) {
     log("reading %s", f.c_str());
     stats.push_back(optimark::io::read_input_statistics(f, pre.options(), stride));
@@ -147,11 +147,19 @@ std::vector<optimark::InputStatistics> load_inputs(const Preprocess& pre, const 
         static_cast<long long>(s.frame_count()), static_cast<long long>(s.frames_read), static_cast<long long>(stride),
         static_cast<long long>(s.frames.front()), static_cast<long long>(s.marker_count()));
   }
-  optimark::PooledInputs pooled = optimark::pool_inputs(stats);
+  optimark::PoolOptions options;
+  options.common_markers = common_markers;
+  optimark::PooledInputs pooled = optimark::pool_inputs(stats, options);
+  for (std::size_t c = 0; c < pooled.dropped.size(); ++c)
+    if (!pooled.dropped[c].empty())
+      log("%s: %zu marker(s) left out, not in every capture (--common-markers)", pooled.sources[c].c_str(),
+          pooled.dropped[c].size());
   in.capture = std::move(pooled.capture);
   in.regions = std::move(pooled.regions);
   in.credit = optimark::io::inputs_credit(files);
-  return stats;
+  out.sources = std::move(pooled.sources);
+  out.input_begin = std::move(pooled.input_begin);
+  return out;
 }
 
 }  // namespace optimark_cli

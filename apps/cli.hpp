@@ -103,12 +103,22 @@ struct Preprocess {
   optimark::io::PreprocessOptions options() const;
 };
 
+/// Several captures read by load_inputs: each one's statistics, and where its rows begin in the
+/// pooled capture (Input::capture), which is made once (prepare_by_input reads it there).
+struct Inputs {
+  std::vector<optimark::InputStatistics> stats;
+  std::vector<std::string> sources;
+  std::vector<optimark::Index> input_begin;
+  bool empty() const { return stats.empty(); }
+  std::size_t size() const { return stats.size(); }
+};
+
 /// Several captures, each read and prepared on its own and sampled every `stride`-th frame
 /// (io::read_input_statistics: its own gap filling, stabilisation and rest frame), pooled in
-/// the order given (eval/by_input.hpp); `in` gets the pooled capture and its regions. `rank` > 0:
+/// the order given, markers matched by name (eval/by_input.hpp pool_inputs; `common_markers`:
+/// on the markers they all have); `in` gets the pooled capture and its regions. `rank` > 0:
 /// each capture in its low-rank form of that rank (low_rank: the variance kept is logged).
-std::vector<optimark::InputStatistics> load_inputs(const Preprocess& pre, const std::vector<std::string>& files,
-                                                   optimark::Index stride, optimark::Index rank, Input& in,
-                                                   const Log& log);
+Inputs load_inputs(const Preprocess& pre, const std::vector<std::string>& files, optimark::Index stride,
+                   optimark::Index rank, bool common_markers, Input& in, const Log& log);
 
 }  // namespace optimark_cli

@@ -43,7 +43,7 @@ struct EvalArgs {
   std::uint64_t seed = 1;
   int threads = 1;  // set by add_threads_option: all cores
   bool no_symmetry = false, no_region_minimum = false, nested = false, quiet = false;
-  bool optimized_pairs = false, optimized_region_minimum = false;
+  bool optimized_pairs = false, optimized_region_minimum = false, common_markers = false;
 };
 
 /// --inputs: several takes of the same markers back to back (io::read_takes), then the
@@ -150,8 +150,8 @@ int run(const EvalArgs& given) {
                                                      a.folds + "'");
     folds = optimark::Index(v);
   } else if (a.inputs.empty()) {
-    throw optimark::invalid_input("cli.folds", "--folds by-input holds out one capture of --inputs A,B,C,... at a "
-                                               "time; give at least 3 with --inputs");
+    throw optimark::invalid_input("cli.folds", "--folds by-input holds out one capture of --inputs A,B,... at a "
+                                               "time; give at least 2 with --inputs");
   } else if (a.max_rmse > 0) {
     throw optimark::invalid_input("cli.folds", "--max-rmse-mm is not available with --folds by-input");
   }
@@ -160,9 +160,11 @@ int run(const EvalArgs& given) {
   a.nested = a.nested || by_input;  // by-input: the layout is chosen again without each capture
 
   Preprocess pre = a.pre;
-  std::vector<optimark::InputStatistics> stats;
+  Inputs stats;
   Input in;
-  if (by_input) stats = load_inputs(pre, split_names(a.inputs), a.stride, a.input_rank, in, log);
+  if (a.common_markers && !by_input)
+    throw optimark::invalid_input("cli.common_markers", "--common-markers applies to --folds by-input");
+  if (by_input) stats = load_inputs(pre, split_names(a.inputs), a.stride, a.input_rank, a.common_markers, in, log);
   else in = a.inputs.empty() ? pre.load(log) : load_takes(pre, split_names(a.inputs), log);
   if (!a.credit.empty()) in.credit += "; " + a.credit;
   optimark::EvaluationProtocol protocol;
@@ -171,7 +173,8 @@ int run(const EvalArgs& given) {
   protocol.ridge = a.ridge;
   const int threads = checked_threads(a.threads);
   const optimark::EvaluationData d =
-      by_input ? optimark::prepare_by_input(optimark::pool_inputs(stats), protocol, optimark::SimdCovariance(threads))
+      by_input ? optimark::prepare_by_input(in.capture, in.regions, stats.sources, stats.input_begin, protocol,
+                                            optimark::SimdCovariance(threads))
                : optimark::prepare_evaluation(in.capture, in.regions, protocol, optimark::SimdCovariance(threads));
   const Index m = d.marker_count();
   for (Index k : counts)
@@ -280,7 +283,7 @@ int run(const EvalArgs& given) {
   }
 
   if (!a.json_out.empty() && by_input) {
-    write_output(log, a.json_out, optimark::io::by_input_evaluation_json(stats, d, run, q, in.credit).dump(2) + "\n");
+    write_output(log, a.json_out, optimark::io::by_input_evaluation_json(stats.stats, d, run, q, in.credit).dump(2) + "\n");
   } else if (!a.json_out.empty()) {
     json j;
     j["optimark_version"] = optimark::version_string;
@@ -358,6 +361,9 @@ Command add_evaluate_command(CLI::App& app) {
       "evaluate", "held-out reconstruction error of layouts at marker counts K: the seed method against baselines");
   args->pre.add_options(cmd);
   cmd->add_option("--inputs", args->inputs, "several takes FILE,FILE,... back to back (instead of --input)");
+  cmd->add_flag("--common-markers", args->common_markers,
+                "--folds by-input: pool the captures on the markers every one has (the others are listed per input "
+                "in the JSON); without it a marker missing from a capture is an error naming it");
   cmd->add_option("--input-rank", args->input_rank,
                   "--folds by-input: keep each capture's best rank-R form of its displacements (dense meshes; "
                   "the JSON reports the variance kept; default 0 = exact)");

@@ -31,7 +31,7 @@ struct LayoutArgs {
   double row_cache_mib = double(optimark::LayoutParameters{}.row_cache_bytes >> 20);
   bool refinement_given = false;
   int threads = 1;  // set by add_threads_option: all cores
-  bool quiet = false, pairwise = false, mirror = false;
+  bool quiet = false, pairwise = false, mirror = false, common_markers = false;
 };
 
 /// The symmetry plane for --mirror: from the midline markers (--midline, or the built-in
@@ -55,7 +55,7 @@ optimark::SymmetryPlane estimate_plane(const LayoutArgs& a, const Input& in, con
 /// With --inputs (`stats`, the captures pooled in `in`), the pooled frames at stride 1 (each capture
 /// already sampled from its own rest frame), one block per capture when there are at least 3.
 optimark::LayoutResult chosen_layout(const LayoutArgs& a, const Input& in,
-                                     const std::vector<optimark::InputStatistics>& stats, int threads, const Log& log,
+                                     const Inputs& stats, int threads, const Log& log,
                                      std::string& note) {
   const auto refuse = [&](const std::string& what) {
     return optimark::invalid_input("cli.method_options", what + " applies to --method seed only");
@@ -75,7 +75,8 @@ optimark::LayoutResult chosen_layout(const LayoutArgs& a, const Input& in,
   protocol.stride = stats.empty() ? a.stride : 1;
   const optimark::EvaluationData d =
       stats.size() >= 3
-          ? optimark::prepare_by_input(optimark::pool_inputs(stats), protocol, optimark::SimdCovariance(threads))
+          ? optimark::prepare_by_input(in.capture, in.regions, stats.sources, stats.input_begin, protocol,
+                                       optimark::SimdCovariance(threads))
           : optimark::prepare_evaluation(in.capture, in.regions, protocol, optimark::SimdCovariance(threads));
   if (a.target_count > d.marker_count())
     throw optimark::invalid_input("cli.target_count", "--target-count " + std::to_string(a.target_count) +
@@ -138,10 +139,10 @@ int run(const LayoutArgs& a) {
     for (const auto& o : {a.json_out, a.svg_out, a.html_out}) refuse_overwrite(o, {f});
   if (a.input_rank != 0 && a.inputs.empty())
     throw optimark::invalid_input("cli.input_rank", "--input-rank applies to --inputs");
-  std::vector<optimark::InputStatistics> stats;
+  Inputs stats;
   Input in;
   if (a.inputs.empty()) in = pre.load(log);
-  else stats = load_inputs(pre, split_names(a.inputs), a.stride, a.input_rank, in, log);
+  else stats = load_inputs(pre, split_names(a.inputs), a.stride, a.input_rank, a.common_markers, in, log);
   if (!a.credit.empty()) in.credit += "; " + a.credit;
 
   optimark::LayoutParameters p;
@@ -217,7 +218,7 @@ int run(const LayoutArgs& a) {
     if (!note.empty()) full.extra_parameters["method_note"] = note;
     if (!stats.empty()) {  // parameters.stride is the pooled frames' (1): each capture's sampling is here
       json inputs = json::array();
-      for (const auto& st : stats) inputs.push_back(optimark::io::input_to_json(st));
+      for (const auto& st : stats.stats) inputs.push_back(optimark::io::input_to_json(st, in.capture.marker_names));
       full.extra_parameters["input_stride"] = a.stride;
       full.extra_parameters["inputs"] = inputs;
     }
@@ -259,6 +260,9 @@ Command add_layout_command(CLI::App& app) {
   cmd->add_option("--inputs", args->inputs,
                   "several captures FILE,FILE,... (instead of --input), pooled: each prepared on its own (gap filling, "
                   "stabilisation), sampled every --stride-th frame, its displacements from its own rest frame");
+  cmd->add_flag("--common-markers", args->common_markers,
+                "--inputs: pool on the markers every capture has (the others are listed per input in the JSON); "
+                "without it a marker missing from a capture is an error naming it");
   cmd->add_option("--input-rank", args->input_rank,
                   "--inputs: keep each capture's best rank-R form of its displacements (dense meshes; default 0 = "
                   "exact)");

@@ -101,8 +101,11 @@ struct PyByInput {
     const std::string extra = get<std::string>(r, "credit", "");
     const Index stride = get<Index>(r, "stride", 5);
     const double ridge = get<double>(r, "ridge", 1e-6);
+    const bool common_markers = get<bool>(r, "common_markers", false);
     py::gil_scoped_release release;
-    pooled = optimark::pool_inputs(stats);
+    optimark::PoolOptions pool;
+    pool.common_markers = common_markers;
+    pooled = optimark::pool_inputs(stats, pool);
     optimark::EvaluationProtocol protocol;
     protocol.stride = stride;
     protocol.ridge = ridge;
@@ -169,14 +172,16 @@ struct PyByInput {
 /// (names, indices into the evaluated markers, note, the layout JSON).
 py::tuple pooled_layout(const std::vector<py::bytes>& bytes, const std::string& method, Index k,
                         const std::vector<std::string>& fixed, const std::vector<std::string>& forbidden,
-                        double min_spacing, Index stride, int threads) {
+                        double min_spacing, Index stride, int threads, bool common_markers) {
   const std::vector<optimark::InputStatistics> stats = statistics_of(bytes);
   std::vector<std::string> names;
   std::vector<Index> indices;
   std::string note, text;
   {
     py::gil_scoped_release release;
-    const optimark::PooledInputs pooled = optimark::pool_inputs(stats);
+    optimark::PoolOptions pool;
+    pool.common_markers = common_markers;
+    const optimark::PooledInputs pooled = optimark::pool_inputs(stats, pool);
     optimark::EvaluationProtocol protocol;
     protocol.stride = 1;
     const optimark::EvaluationData d =
@@ -250,5 +255,6 @@ void bind_archive(py::module_& m) {
       .def("choose", &PyByInput::choose)
       .def("document", &PyByInput::document);
   m.def("_pooled_layout", &pooled_layout, py::arg("stats"), py::arg("method"), py::arg("k"), py::arg("fixed"),
-        py::arg("forbidden"), py::arg("min_spacing"), py::arg("stride"), py::arg("threads"));
+        py::arg("forbidden"), py::arg("min_spacing"), py::arg("stride"), py::arg("threads"),
+        py::arg("common_markers") = false);
 }

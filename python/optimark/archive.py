@@ -77,10 +77,11 @@ def _document(key, stats, request, chosen):
     return _prepared(key, stats, request).document(chosen)
 
 
-def _pooled_layout(stats, method, n_markers, fixed, forbidden, min_spacing, stride, threads):
+def _pooled_layout(stats, method, n_markers, fixed, forbidden, min_spacing, stride, threads,
+                   common_markers=False):
     _tune()
     return _optimark._pooled_layout(list(stats), method, n_markers, list(fixed), list(forbidden),
-                                    float(min_spacing), stride, threads)
+                                    float(min_spacing), stride, threads, bool(common_markers))
 
 
 # ---- the graph -------------------------------------------------------------------------------
@@ -133,11 +134,13 @@ def evaluate_json(paths, methods=None, counts=(6, 10, 15, 20), nested=True, clie
                   ridge=1e-6, draws=20, seed=1, fixed=(), forbidden=(), min_spacing=0.0,
                   symmetric_pairs=False, region_minimum=False, no_symmetry=False,
                   no_region_minimum=False, credit="", fill_gaps=0, fill_method="linear",
-                  stabilize="none", regions=None, regions_by_prefix=False, rank=0, progress=False):
+                  stabilize="none", regions=None, regions_by_prefix=False, rank=0, common_markers=False,
+                  progress=False):
     """The JSON text of `optimark evaluate --inputs PATHS --folds by-input --json` (every option
     has the CLI option's meaning; rank: --input-rank, each capture's low-rank form made on its
-    worker, so that less travels). At least 3 captures; `nested` must be True (by-input holds
-    out each capture from the choice of the layout)."""
+    worker, so that less travels; common_markers: --common-markers). At least 2 captures, their
+    markers matched by name in any column order; `nested` must be True (by-input holds out each
+    capture from the choice of the layout)."""
     from dask import delayed
     if not nested:
         raise ValueError("[optimark.archive.nested] leave-one-capture-out chooses the layout again "
@@ -148,7 +151,8 @@ def evaluate_json(paths, methods=None, counts=(6, 10, 15, 20), nested=True, clie
                "fixed": list(fixed), "forbidden": list(forbidden),
                "min_spacing": float(min_spacing), "symmetric_pairs": bool(symmetric_pairs),
                "region_minimum": bool(region_minimum), "no_symmetry": bool(no_symmetry),
-               "no_region_minimum": bool(no_region_minimum), "credit": credit, "threads": 1}
+               "no_region_minimum": bool(no_region_minimum), "credit": credit, "threads": 1,
+               "common_markers": bool(common_markers)}
     options = _preprocess_options(fill_gaps, fill_method, stabilize, regions, regions_by_prefix, rank)
     stats = _statistics_tasks(paths, stride, options)
     from dask.base import tokenize
@@ -192,7 +196,7 @@ class PooledLayout:
 
 def layout(paths, n_markers, method="optimized", client=None, stride=5, fixed=(), forbidden=(),
            min_spacing=0.0, fill_gaps=0, fill_method="linear", stabilize="none", regions=None,
-           regions_by_prefix=False, rank=0, threads=1, progress=False):
+           regions_by_prefix=False, rank=0, threads=1, common_markers=False, progress=False):
     """n_markers markers chosen by `method` on every capture of `paths` pooled, each prepared on
     its own and its displacements taken from its own rest frame (`optimark layout --inputs
     PATHS --method METHOD --target-count N`): a PooledLayout."""
@@ -201,7 +205,7 @@ def layout(paths, n_markers, method="optimized", client=None, stride=5, fixed=()
     stats = _statistics_tasks(paths, stride, options)
     graph = delayed(_pooled_layout, pure=True)(stats, method, int(n_markers), list(fixed),
                                                list(forbidden), float(min_spacing), int(stride),
-                                               int(threads))
+                                               int(threads), bool(common_markers))
     return PooledLayout(*_compute(graph, client, progress, stats))
 
 
@@ -251,6 +255,8 @@ def main(argv=None):
     common.add_argument("--min-spacing", type=float, default=0.0)
     common.add_argument("--input-rank", type=int, default=0,
                         help="each capture's best rank-R form, made on its worker (0 = exact)")
+    common.add_argument("--common-markers", action="store_true",
+                        help="pool on the markers every capture has (else a missing marker is an error)")
     common.add_argument("--json", dest="json_out")
     common.add_argument("--quiet", "-q", action="store_true")
     e = sub.add_parser("evaluate", parents=[common], help="leave-one-capture-out evaluation")
@@ -280,7 +286,8 @@ def main(argv=None):
                           min_spacing=args.min_spacing, fill_gaps=args.fill_gaps,
                           fill_method=args.fill_method, stabilize=args.stabilize,
                           regions=args.regions, regions_by_prefix=args.regions_by_prefix,
-                          rank=args.input_rank, progress=not args.quiet)
+                          rank=args.input_rank, common_markers=args.common_markers,
+                          progress=not args.quiet)
     client = cluster = None
     try:
         client, cluster = _client(args)

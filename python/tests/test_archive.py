@@ -224,3 +224,36 @@ def test_low_rank_inputs_report_the_variance_kept(tmp_path, cli):
     assert archive.evaluate_json(paths, methods=["qr"], counts=[4], stride=1, rank=5) == low
     # A rank of at least the frames keeps every capture exactly.
     assert cli_json(cli, tmp_path, paths, *opts, "--input-rank", 30) == cli_json(cli, tmp_path, paths, *opts)
+
+
+def test_permuted_columns_two_captures_and_common_markers(tmp_path, cli):
+    """Captures whose columns come in another order pool by name (the CLI's JSON byte for byte);
+    two captures are held out one against the other; --common-markers pools on the shared
+    markers, and without it the missing marker is named with its capture."""
+    paths = write_captures(tmp_path, 30, 24, [1, 2, 3])
+    pos, names, rate = optimark.read_capture(paths[1])
+    order = list(range(len(names)))[::-1]
+    permuted = str(tmp_path / "permuted.csv")
+    optimark.write_capture(permuted, np.ascontiguousarray(pos[:, order, :]), [names[j] for j in order], rate)
+    options = dict(methods=["qr", "optimized"], counts=[4], stride=1)
+    plain = archive.evaluate_json([paths[0], paths[1], paths[2]], **options)
+    mixed = archive.evaluate_json([paths[0], permuted, paths[2]], **options)
+    assert mixed.replace(permuted, paths[1]).replace("permuted.csv", "actor2.csv") == plain
+    assert mixed == cli_json(cli, tmp_path, [paths[0], permuted, paths[2]], "--stride", 1, "--methods",
+                             "qr,optimized", "--counts", 4)
+    two = json.loads(archive.evaluate_json(paths[:2], **options))
+    assert two["protocol"]["inputs"] == 2
+    assert "the other capture alone" in two["protocol"]["inner_folds"]
+    assert all(len(r["rmse_mm_nested_per_input"]) == 2 for r in two["results"])
+    # One marker fewer in the third capture.
+    fewer = str(tmp_path / "fewer.csv")
+    pos3, names3, _ = optimark.read_capture(paths[2])
+    optimark.write_capture(fewer, np.ascontiguousarray(pos3[:, 1:, :]), names3[1:], rate)
+    with pytest.raises(ValueError, match=r"archive\.markers.*'" + names3[0] + "' is missing from '.*fewer.csv'"):
+        archive.evaluate_json([paths[0], paths[1], fewer], **options)
+    common = json.loads(archive.evaluate_json([paths[0], paths[1], fewer], common_markers=True, **options))
+    assert common["protocol"]["markers_evaluated"] == 29
+    assert common["inputs"][0]["markers_dropped"] == [names3[0]]
+    assert "markers_dropped" not in common["inputs"][2]
+    lay = archive.layout([paths[0], paths[1], fewer], 4, method="qr", stride=1, common_markers=True)
+    assert len(lay.selected_) == 4 and names3[0] not in lay.selected_

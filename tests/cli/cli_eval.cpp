@@ -6,6 +6,8 @@
 #include <sstream>
 #include <doctest/doctest.h>
 #include <nlohmann/json.hpp>
+#include <optimark/io/capture_file.hpp>
+#include <optimark/io/csv.hpp>
 
 #include "test_support.hpp"
 
@@ -413,8 +415,10 @@ TEST_SUITE("cli") {
     CHECK(lj["parameters"]["input_stride"] == 2);
 
     expect_error(run_cli("evaluate --quiet --folds by-input --counts 2"), "[optimark.cli.folds]");
-    expect_error(run_cli("evaluate --quiet --inputs " + q(a) + "," + q(b) + " --folds by-input --counts 2"),
+    expect_error(run_cli("evaluate --quiet --inputs " + q(a) + " --folds by-input --counts 2"),
                  "[optimark.evaluate.by_input]");
+    expect_error(run_cli("evaluate --quiet --inputs " + inputs + " --common-markers --counts 2"),
+                 "[optimark.cli.common_markers]");
     expect_error(run_cli("evaluate --quiet --folds two --counts 2"), "[optimark.cli.folds]");
     expect_error(run_cli("evaluate --quiet --input-rank 3 --counts 2"), "[optimark.cli.input_rank]");
     expect_error(run_cli("evaluate --quiet --inputs " + inputs + " --folds by-input --input-rank -1 --counts 2"),
@@ -430,6 +434,126 @@ TEST_SUITE("cli") {
     write_text(c, other);
     const auto bad = run_cli("evaluate --quiet --inputs " + inputs + " --folds by-input --counts 2 --methods qr");
     expect_error(bad, "[optimark.archive.markers]");
-    CHECK(bad.output.find("by_c.csv") != std::string::npos);
+    CHECK(bad.output.find("'m6' is missing from '" + c.string() + "'") != std::string::npos);
+    // --common-markers pools on the six markers all three have; by_c.csv's one-axis leftovers
+    // are not markers, so nothing is dropped from it, and m6 is dropped from the other two.
+    const auto common = temp_path("by_common.json");
+    const auto ok = run_cli("evaluate --quiet --inputs " + inputs + " --folds by-input --counts 2 --methods qr "
+                            "--common-markers --json " + q(common));
+    INFO(ok.output);
+    REQUIRE(ok.exit_code == 0);
+    const auto cj = nlohmann::json::parse(read_text(common));
+    CHECK(cj["protocol"]["markers_evaluated"] == 6);
+    CHECK(cj["protocol"]["markers"] == nlohmann::json::array({"m0", "m1", "m2", "m3", "m4", "m5"}));
+    CHECK(cj["inputs"][0]["markers_dropped"] == nlohmann::json::array({"m6"}));
+    CHECK(cj["inputs"][1]["markers_dropped"] == nlohmann::json::array({"m6"}));
+    CHECK(cj["inputs"][2].count("markers_dropped") == 0);
+  }
+
+  TEST_CASE("evaluate --folds by-input on two captures: each held out once, temporal inner blocks, said in the JSON") {
+    const auto a = temp_path("two_a.csv"), b = temp_path("two_b.csv"), out = temp_path("two.json");
+    write_text(a, wavy_csv(7, 60));
+    write_text(b, wavy_csv(7, 50));
+    const auto r = run_cli("evaluate --quiet --inputs " + q(a) + "," + q(b) +
+                           " --folds by-input --stride 1 --methods qr,variance,greedy,optimized --counts 2,3 --json " +
+                           q(out));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const auto j = nlohmann::json::parse(read_text(out));
+    CHECK(j["protocol"]["inputs"] == 2);
+    CHECK(j["protocol"]["inner_folds"].get<std::string>().find("the other capture alone") != std::string::npos);
+    REQUIRE(j["results"].size() == 8);
+    for (const auto& row : j["results"]) {
+      REQUIRE(row["rmse_mm_nested_per_input"].size() == 2);
+      CHECK(row["nested_layouts"].size() == 2);
+      const double na = 60, nb = 50, ea = row["rmse_mm_nested_per_input"][0]["rmse_mm"], eb = row["rmse_mm_nested_per_input"][1]["rmse_mm"];
+      CHECK(double(row["rmse_mm_nested"]) == doctest::Approx(std::sqrt((na * ea * ea + nb * eb * eb) / (na + nb))));
+    }
+  }
+}
+
+namespace {
+/// Writes `c` as CSV with its markers in the order `order` (order[j] = the marker written j-th).
+void write_permuted(const std::filesystem::path& path, const optimark::Capture& c, const std::vector<optimark::Index>& order) {
+  optimark::Capture p = c;
+  for (std::size_t j = 0; j < order.size(); ++j) {
+    p.marker_names[j] = c.marker_names[std::size_t(order[j])];
+    for (optimark::Index a = 0; a < 3; ++a) p.positions.col(3 * optimark::Index(j) + a) = c.positions.col(3 * order[j] + a);
+  }
+  optimark::io::write_csv(path.string(), p);
+}
+
+/// `text` with every occurrence of `from` replaced by `to`.
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+}  // namespace
+
+TEST_SUITE("animface") {
+  TEST_CASE("the AnimFace takes with their columns permuted: by-input and --inputs pool by name, the same bytes") {
+    const char* takes[] = {"CheeksMoCap.ma", "EyebrowsMoCap.ma", "JawMoCap.ma", "NoseMoCap.ma"};
+    std::vector<std::string> plain, mixed, every;
+    for (int t = 0; t < 4; ++t) {
+      const auto path = optimark_test::shared_data(std::string("animface-mocap/") + takes[t]);
+      if (path.empty()) return;
+      const optimark::Capture c = optimark::io::read_capture(path.string()).capture;
+      const optimark::Index m = c.markers();
+      std::vector<optimark::Index> same, reverse, rotate;
+      for (optimark::Index j = 0; j < m; ++j) same.push_back(j), reverse.push_back(m - 1 - j), rotate.push_back((j + 5) % m);
+      const auto p = temp_path(std::string("plain_") + std::to_string(t) + ".csv");
+      const auto x = temp_path(std::string("perm_") + std::to_string(t) + ".csv");
+      write_permuted(p, c, same);
+      write_permuted(x, c, t % 2 ? reverse : rotate);
+      plain.push_back(p.string());
+      mixed.push_back(t == 0 ? p.string() : x.string());
+      every.push_back(x.string());
+    }
+    const auto list = [](const std::vector<std::string>& v) {
+      std::string s;
+      for (const auto& f : v) s += (s.empty() ? "" : ",") + q(f);
+      return s;
+    };
+    const auto names_as_plain = [&](std::string text) {  // input names aside
+      for (int t = 1; t < 4; ++t)  // the paths, and the file names of the credit line
+        text = replaced(text, std::filesystem::path(every[std::size_t(t)]).filename().string(),
+                        std::filesystem::path(plain[std::size_t(t)]).filename().string());
+      return text;
+    };
+    const std::string options = " --folds by-input --stabilize auto --regions-by-prefix --stride 5 --counts 6,10 "
+                                "--methods seed,farthest,qr,variance,optimized --json ";
+    const auto e0 = temp_path("perm_plain.json"), e1 = temp_path("perm_mixed.json"), e2 = temp_path("perm_every.json");
+    for (const auto& [inputs, out] : {std::pair{list(plain), e0}, std::pair{list(mixed), e1}, std::pair{list(every), e2}}) {
+      const auto r = run_cli("evaluate --quiet --inputs " + inputs + options + q(out));
+      INFO(r.output);
+      REQUIRE(r.exit_code == 0);
+    }
+    // The first capture as it was: byte for byte the unpermuted run's.
+    CHECK(names_as_plain(read_text(e1)) == read_text(e0));
+    // Every capture permuted: the canonical order is the first's, so the same layouts (as sets
+    // of names) and the same errors to rounding.
+    const auto j0 = nlohmann::json::parse(read_text(e0)), j2 = nlohmann::json::parse(read_text(e2));
+    REQUIRE(j0["results"].size() == j2["results"].size());
+    for (std::size_t i = 0; i < j0["results"].size(); ++i) {
+      const auto& r0 = j0["results"][i];
+      const auto& r2 = j2["results"][i];
+      CAPTURE(r0["method"]);
+      CAPTURE(r0["count"]);
+      CHECK(double(r2["rmse_mm_nested"]) == doctest::Approx(double(r0["rmse_mm_nested"])).epsilon(1e-9));
+      auto s0 = r0["markers"].get<std::vector<std::string>>(), s2 = r2["markers"].get<std::vector<std::string>>();
+      std::sort(s0.begin(), s0.end());
+      std::sort(s2.begin(), s2.end());
+      CHECK(s0 == s2);
+    }
+    // layout --inputs: the same, byte for byte with the first take as it was.
+    const auto l0 = temp_path("perm_layout_plain.json"), l1 = temp_path("perm_layout_mixed.json");
+    for (const auto& [inputs, out] : {std::pair{list(plain), l0}, std::pair{list(mixed), l1}}) {
+      const auto r = run_cli("layout --quiet --inputs " + inputs + " --stabilize auto --regions-by-prefix --method "
+                             "optimized --target-count 10 --json " + q(out));
+      INFO(r.output);
+      REQUIRE(r.exit_code == 0);
+    }
+    CHECK(names_as_plain(read_text(l1)) == read_text(l0));
   }
 }

@@ -20,6 +20,32 @@ using namespace optimark;
 
 namespace {
 
+/// `s` with its markers listed in the order `order` (order[j] = the old index of new marker j):
+/// what another export of the same take gives, columns permuted.
+InputStatistics permuted(const InputStatistics& s, const std::vector<Index>& order) {
+  InputStatistics p = s;
+  for (std::size_t j = 0; j < order.size(); ++j) {
+    const Index o = order[j];
+    p.markers[j] = s.markers[std::size_t(o)];
+    p.region[j] = s.region[std::size_t(o)];
+    p.rest.row(Index(j)) = s.rest.row(o);
+    for (Index a = 0; a < 3; ++a) p.displacement.col(3 * Index(j) + a) = s.displacement.col(3 * o + a);
+  }
+  return p;
+}
+
+/// A reversed order of m markers, and a rotation by 2: two permutations that move every marker.
+std::vector<Index> reversed(Index m) {
+  std::vector<Index> o;
+  for (Index j = m - 1; j >= 0; --j) o.push_back(j);
+  return o;
+}
+std::vector<Index> rotated(Index m) {
+  std::vector<Index> o;
+  for (Index j = 0; j < m; ++j) o.push_back((j + 2) % m);
+  return o;
+}
+
 /// Captures of the same markers, different motion and a different face (an offset) each.
 std::vector<InputStatistics> three_inputs(Index frames = 24, Index extra = 5) {
   std::vector<InputStatistics> out;
@@ -89,11 +115,13 @@ TEST_CASE("pool_inputs: rows stacked in the order given - the first rest pose pl
         for (Index a = 0; a < 3; ++a)
           CHECK(p.capture.positions(p.input_begin[std::size_t(c)] + i, 3 * j + a) ==
                 in[0].rest(j, a) + in[std::size_t(c)].displacement(i, 3 * j + a));
-  // A capture without one of the markers is refused, naming it and the marker.
+  // A marker missing from a capture is refused, naming each marker and the capture it is missing from.
   std::vector<InputStatistics> odd = in;
   odd[2].markers[4] = "elsewhere";
-  CHECK_THROWS_WITH_AS(pool_inputs(odd), doctest::Contains("'take2'"), invalid_input);
-  CHECK_THROWS_WITH_AS(pool_inputs(odd), doctest::Contains("no marker 'm4'"), invalid_input);
+  CHECK_THROWS_WITH_AS(pool_inputs(odd), doctest::Contains("optimark.archive.markers"), invalid_input);
+  CHECK_THROWS_WITH_AS(pool_inputs(odd), doctest::Contains("'m4' is missing from 'take2'"), invalid_input);
+  CHECK_THROWS_WITH_AS(pool_inputs(odd), doctest::Contains("'elsewhere' is missing from 'take0'"), invalid_input);
+  CHECK_THROWS_WITH_AS(pool_inputs(odd), doctest::Contains("'elsewhere' is missing from 'take1'"), invalid_input);
   CHECK_THROWS_AS(pool_inputs({}), invalid_input);
 }
 
@@ -113,9 +141,8 @@ TEST_CASE("prepare_by_input: one block per capture - each fold's training data i
   CHECK(t.inputs == std::vector<std::string>{"take0", "take2"});
   CHECK(t.input_begin == std::vector<Index>{0, 24, 50});
   CHECK(t.fold_begin == t.input_begin);
-  // Fewer than 3 captures cannot be held out one at a time.
-  CHECK_THROWS_WITH_AS(prepare_by_input(pool_inputs({in[0], in[1]})), doctest::Contains("evaluate.by_input"),
-                       invalid_input);
+  // One capture cannot be held out against another.
+  CHECK_THROWS_WITH_AS(prepare_by_input(pool_inputs({in[0]})), doctest::Contains("evaluate.by_input"), invalid_input);
 }
 
 TEST_CASE("by input: the nested error per capture is the definition's - the layout chosen without it") {
@@ -186,4 +213,123 @@ TEST_CASE("low_rank: the best rank-r approximation as two factors - the variance
   CHECK(same.serialize() == s.serialize());
   CHECK_THROWS_AS(low_rank(s, 0), invalid_input);
   CHECK_THROWS_AS(low_rank(low_rank(s, 3), 2), invalid_input);
+}
+
+TEST_CASE("pool_inputs matches markers by name: permuted columns pool to the same capture, bit for bit") {
+  const std::vector<InputStatistics> in = three_inputs();
+  const Index m = in[0].marker_count();
+  const PooledInputs plain = pool_inputs(in);
+  // The first capture as it was, the others permuted: the same pooled capture, bit for bit.
+  const PooledInputs mixed = pool_inputs({in[0], permuted(in[1], reversed(m)), permuted(in[2], rotated(m))});
+  CHECK(mixed.capture.marker_names == plain.capture.marker_names);
+  CHECK(mixed.capture.positions == plain.capture.positions);
+  CHECK(mixed.input_begin == plain.input_begin);
+  REQUIRE(mixed.regions.regions.size() == plain.regions.regions.size());
+  CHECK(mixed.regions.regions[0].markers == plain.regions.regions[0].markers);
+  // The first permuted too: the first capture's order is the canonical one, and every column
+  // is the unpermuted pool's column of that name, bit for bit.
+  const PooledInputs all = pool_inputs({permuted(in[0], rotated(m)), permuted(in[1], reversed(m)), in[2]});
+  const NameIndex at(plain.capture.marker_names);
+  REQUIRE(all.capture.markers() == m);
+  for (Index j = 0; j < m; ++j) {
+    CHECK(all.capture.marker_names[std::size_t(j)] == in[0].markers[std::size_t((j + 2) % m)]);
+    const Index o = at.find(all.capture.marker_names[std::size_t(j)]);
+    for (Index a = 0; a < 3; ++a) CHECK(all.capture.positions.col(3 * j + a) == plain.capture.positions.col(3 * o + a));
+  }
+  // The nested QR layouts, by name, are the same whatever the columns' order (up to ties).
+  const EvaluationData d0 = prepare_by_input(plain), d1 = prepare_by_input(mixed);
+  const MethodComparison c0(d0, true), c1(d1, true);
+  const MethodRow r0 = c0.run(QrMethod(), {3}).front(), r1 = c1.run(QrMethod(), {3}).front();
+  CHECK(r0.nested_rmse == r1.nested_rmse);
+  CHECK(r0.nested_layouts == r1.nested_layouts);
+}
+
+TEST_CASE("pool_inputs: regions by name in every capture - --common-markers pools on the shared markers") {
+  std::vector<InputStatistics> in = three_inputs();
+  const Index m = in[0].marker_count();
+  // Two regions, listed in another order by the third capture: the same regions by name.
+  for (InputStatistics& s : in) {
+    s.regions = {"upper", "lower"};
+    for (Index j = 0; j < m; ++j) s.region[std::size_t(j)] = j < m / 2 ? 0 : 1;
+  }
+  in[2].regions = {"lower", "upper"};
+  for (Index j = 0; j < m; ++j) in[2].region[std::size_t(j)] = j < m / 2 ? 1 : 0;
+  const PooledInputs p = pool_inputs(in);
+  REQUIRE(p.regions.regions.size() == 2);
+  CHECK(p.regions.regions[0].name == "upper");
+  CHECK(Index(p.regions.regions[0].markers.size()) == m / 2);
+  // A marker in another region in one capture is refused, naming both.
+  std::vector<InputStatistics> moved = in;
+  moved[1].region[0] = 1;
+  CHECK_THROWS_WITH_AS(pool_inputs(moved), doctest::Contains("optimark.archive.regions"), invalid_input);
+  CHECK_THROWS_WITH_AS(pool_inputs(moved), doctest::Contains("'m0' is in region 'upper' in 'take0' but in region 'lower' in 'take1'"),
+                       invalid_input);
+  // An extra marker in one capture, one missing from another.
+  std::vector<InputStatistics> odd = three_inputs();
+  odd[1].markers[3] = "extra";
+  CHECK_THROWS_WITH_AS(pool_inputs(odd), doctest::Contains("'m3' is missing from 'take1'"), invalid_input);
+  PoolOptions common;
+  common.common_markers = true;
+  const PooledInputs shared = pool_inputs(odd, common);
+  CHECK(shared.capture.markers() == m - 1);
+  CHECK(std::find(shared.capture.marker_names.begin(), shared.capture.marker_names.end(), "m3") ==
+        shared.capture.marker_names.end());
+  CHECK(shared.dropped[0] == std::vector<std::string>{"m3"});
+  CHECK(shared.dropped[1] == std::vector<std::string>{"extra"});
+  CHECK(shared.dropped[2] == std::vector<std::string>{"m3"});
+  // The shared markers' columns are the captures' own, the first's rest pose plus displacements.
+  const Index j4 = 3;  // m4, after m3 was left out
+  REQUIRE(shared.capture.marker_names[std::size_t(j4)] == "m4");
+  for (Index i = 0; i < odd[1].frame_count(); ++i)
+    CHECK(shared.capture.positions(shared.input_begin[1] + i, 3 * j4) == odd[0].rest(4, 0) + odd[1].displacement(i, 12));
+  // Nothing in common is refused even so.
+  std::vector<InputStatistics> apart = {odd[0], odd[1]};
+  for (auto& name : apart[1].markers) name += "_other";
+  CHECK_THROWS_WITH_AS(pool_inputs(apart, common), doctest::Contains("no evaluated marker is in every one"), invalid_input);
+}
+
+TEST_CASE("by input from two captures: each held out once, the layout chosen on the other, temporal inner blocks") {
+  const std::vector<InputStatistics> all = three_inputs(30);
+  const std::vector<InputStatistics> in = {all[0], all[1]};
+  const EvaluationData d = prepare_by_input(pool_inputs(in));
+  CHECK(d.protocol.folds == 2);
+  CHECK(d.fold_begin == std::vector<Index>{0, 30, 61});
+  for (Index c = 0; c < 2; ++c) {
+    // The training data is the other capture alone, cut into 5 contiguous blocks.
+    const EvaluationData t = training_data(d, c);
+    const Index n = c == 0 ? 31 : 30;
+    REQUIRE(t.frame_count() == n);
+    CHECK(t.inputs == std::vector<std::string>{c == 0 ? "take1" : "take0"});
+    CHECK(t.protocol.folds == single_capture_inner_folds);
+    std::vector<Index> want;
+    for (Index b = 0; b <= 5; ++b) want.push_back(b * n / 5);
+    CHECK(t.fold_begin == want);
+  }
+  // Every method runs nested on it, optimized and greedy (which cross-validate inside) included;
+  // QR's held-out error per capture is the definition's, its layout chosen on the other capture.
+  const MethodComparison cmp(d, true);
+  const MethodRow r = cmp.run(QrMethod(), {3}).front();
+  double sse = 0;
+  for (Index c = 0; c < 2; ++c) {
+    CHECK(r.nested_layouts[std::size_t(c)] == QrMethod().choose(training_data(d, c), 3, {}).selected);
+    const double block = eval_support::definition_block_sse(d, r.nested_layouts[std::size_t(c)], c, {c});
+    const double n = double(d.fold_begin[std::size_t(c + 1)] - d.fold_begin[std::size_t(c)]);
+    CHECK(r.nested_block_rmse[std::size_t(c)] == doctest::Approx(std::sqrt(block / (n * double(d.marker_count())))));
+    sse += block;
+  }
+  CHECK(r.nested_rmse == doctest::Approx(std::sqrt(sse / double(d.frame_count() * d.marker_count()))));
+  MethodSettings settings;
+  for (const char* name : {"optimized", "greedy", "variance"}) {
+    CAPTURE(name);
+    const MethodRow row = cmp.run(*make_method(name, settings), {3}).front();
+    CHECK(row.nested_block_rmse.size() == 2);
+    CHECK(row.nested_rmse > 0);
+  }
+  // A temporal 2-block nested evaluation of one capture stays refused (its training data would
+  // be one block).
+  EvaluationProtocol two;
+  two.folds = 2;
+  const Capture one = eval_support::combination_capture(30, 5, 11, 0.05);
+  const EvaluationData t2 = prepare_evaluation(one, RegionMap::single(one), two);
+  CHECK_THROWS_WITH_AS(training_data(t2, 0), doctest::Contains("evaluate.nested"), invalid_input);
 }

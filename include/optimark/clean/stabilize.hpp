@@ -10,7 +10,8 @@
 // every marker and candidate, the spread (standard deviation) of their 3D distance over the
 // frames where both are present; a marker's non-rigidity is the mean of its `auto_count - 1`
 // smallest spreads (how rigidly it holds to its best nearby partners); the stable set is the
-// `auto_count` markers with the lowest non-rigidity (ties: capture order). A rigid group of
+// `auto_count` markers with the lowest non-rigidity (ties: capture order), listed in name order
+// (the fit sums over them in that order, so columns permuted give the same bits). A rigid group of
 // that size scores 0 whatever the rest of the face does. Skin over bone (forehead, nose
 // bridge, temples) keeps its distances; skin over the jaw and lips does not.
 // With neighbours = 0, or >= markers - 1, every other marker is a candidate: the all-pairs
@@ -283,7 +284,7 @@ inline void rigid_fit(const Eigen::Matrix3Xd& p, const Eigen::Matrix3Xd& q, Eige
 
 }  // namespace detail
 
-/// The automatic stable set (names), by the rule at the top of this header. `count`: the
+/// The automatic stable set (names, in name order), by the rule at the top of this header. `count`: the
 /// set's size (0 = a quarter of the markers, at least 4 and at most 12); `neighbours`:
 /// candidate partners per marker (0 = all pairs). defaults as in StabilizeOptions.
 inline std::vector<std::string> most_rigid_markers(const Capture& capture, Index count = 0, Index neighbours = 64) {
@@ -299,10 +300,12 @@ inline std::vector<std::string> most_rigid_markers(const Capture& capture, Index
   std::vector<Index> order(static_cast<std::size_t>(m));
   std::iota(order.begin(), order.end(), Index(0));
   std::stable_sort(order.begin(), order.end(), [&](Index a, Index b) { return score[std::size_t(a)] < score[std::size_t(b)]; });
-  std::vector<Index> chosen(order.begin(), order.begin() + count);
-  std::sort(chosen.begin(), chosen.end());
   std::vector<std::string> names;
-  for (Index i : chosen) names.push_back(capture.marker_names[std::size_t(i)]);
+  for (auto it = order.begin(); it != order.begin() + count; ++it) names.push_back(capture.marker_names[std::size_t(*it)]);
+  // In name order: the set, its report and the rigid fit (which sums over it in this order)
+  // are then the same whatever order the capture lists its markers in, so that two exports of
+  // one take, columns permuted, are stabilised to the same bits (pooled by name, by_input.hpp).
+  std::sort(names.begin(), names.end());
   return names;
 }
 

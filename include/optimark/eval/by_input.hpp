@@ -35,6 +35,7 @@
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -142,55 +143,124 @@ struct PooledInputs {
   RegionMap regions;                 // the first capture's regions, over capture.marker_names
   std::vector<std::string> sources;  // size = [C]
   std::vector<Index> input_begin;    // size = [C + 1]: capture c is rows [input_begin[c], input_begin[c + 1])
+  /// size = [C]: per capture, its evaluated markers left out because some other capture lacks
+  /// them (PoolOptions::common_markers), in its own order; empty lists otherwise.
+  std::vector<std::vector<std::string>> dropped;
 };
 
-/// Stacks `inputs` in the order given (see the top). Every capture must have the same evaluated
-/// markers in the same regions and order ("archive.markers", naming the capture that differs).
-inline PooledInputs pool_inputs(const std::vector<InputStatistics>& inputs) {
+/// How pool_inputs matches the captures' markers.
+struct PoolOptions {
+  /// false (default): every capture must have every evaluated marker of every other; a marker
+  /// missing anywhere is refused ("archive.markers", naming each marker and the capture it is
+  /// missing from). true: pool on the markers that every capture has (their regions as in the
+  /// first capture; a region left with none is dropped), and report the others (dropped).
+  bool common_markers = false;
+};
+
+/// Stacks `inputs` in the order given (see the top), matching markers by name: the captures may
+/// list their markers (their columns) in any order, and the pooled capture has the first
+/// capture's order (the canonical one: the JSONs list the markers in it). A marker must be in
+/// the region of the same name in every capture ("archive.regions"), so regions given by a file
+/// or made from the names apply alike whatever the column order. With the first capture in its
+/// own order, a capture's columns permuted give the same pooled capture, bit for bit (its
+/// values are moved, never recomputed). Throws "archive.markers" for markers that are missing
+/// from some capture (unless options.common_markers), or when no marker is common to all.
+inline PooledInputs pool_inputs(const std::vector<InputStatistics>& inputs, const PoolOptions& options = {}) {
   if (inputs.empty()) throw invalid_input("archive.inputs", "pooling needs at least one capture");
   const InputStatistics& first = inputs.front();
-  const Index m = first.marker_count();
-  Index rows = 0;
   for (const InputStatistics& s : inputs) {
-    if (s.markers != first.markers || s.region != first.region || s.regions != first.regions) {
-      std::string what = "its evaluated markers or regions differ";
-      for (std::size_t j = 0; j < first.markers.size(); ++j)
-        if (std::find(s.markers.begin(), s.markers.end(), first.markers[j]) == s.markers.end()) {
-          what = "it has no marker '" + first.markers[j] + "'";
-          break;
-        }
-      throw invalid_input("archive.markers", "capture '" + s.source + "' cannot be pooled with '" + first.source +
-                                                 "': " + what + " (every capture needs the same markers and regions)");
-    }
+    const Index m = s.marker_count();
     const Index cols = s.basis.size() ? s.basis.cols() : s.displacement.cols();
     if (s.displacement.rows() != s.frame_count() || cols != 3 * m || s.rest.rows() != m ||
-        (s.basis.size() && s.basis.rows() != s.displacement.cols()))
+        Index(s.region.size()) != m || (s.basis.size() && s.basis.rows() != s.displacement.cols()))
       throw invalid_input("archive.inputs", "capture '" + s.source + "': its statistics have inconsistent sizes");
-    rows += s.frame_count();
+    for (Index r : s.region)
+      if (r < 0 || r >= Index(s.regions.size()))
+        throw invalid_input("archive.inputs", "capture '" + s.source + "': a marker's region is out of range");
+  }
+  std::vector<NameIndex> index;
+  for (const InputStatistics& s : inputs) index.emplace_back(s.markers);
+  // Every marker of any capture, in order of first appearance (the first capture's first), and
+  // whether all captures have it (hashed: a dense mesh has 10^4-10^5 markers).
+  std::vector<std::string> every;
+  std::unordered_set<std::string> listed;
+  for (const InputStatistics& s : inputs)
+    for (const std::string& name : s.markers)
+      if (listed.insert(name).second) every.push_back(name);
+  std::vector<std::string> missing;    // "'NAME' is missing from 'SOURCE'"
+  std::unordered_set<std::string> kept;  // the markers that every capture has
+  for (const std::string& name : every) {
+    bool everywhere = true;
+    for (std::size_t c = 0; c < inputs.size(); ++c)
+      if (index[c].find(name) < 0) {
+        everywhere = false;
+        missing.push_back("'" + name + "' is missing from '" + inputs[c].source + "'");
+      }
+    if (everywhere) kept.insert(name);
+  }
+  if (!missing.empty() && !options.common_markers) {
+    std::string list;
+    const std::size_t shown = std::min<std::size_t>(missing.size(), 12);
+    for (std::size_t i = 0; i < shown; ++i) list += (i ? "; " : "") + missing[i];
+    if (missing.size() > shown) list += "; and " + std::to_string(missing.size() - shown) + " more";
+    throw invalid_input("archive.markers", "the captures cannot be pooled: " + list +
+                                               " (every capture needs the same markers, in any column order; "
+                                               "--common-markers pools on the markers they all have)");
+  }
+  if (kept.empty())
+    throw invalid_input("archive.markers", "the captures cannot be pooled: no evaluated marker is in every one of them");
+  // Kept markers in the first capture's order (its markers are grouped by region, in its
+  // region order); each must be in a region of the same name everywhere.
+  std::vector<Index> in_first;  // canonical marker j -> its index in the first capture
+  for (Index j = 0; j < first.marker_count(); ++j)
+    if (kept.count(first.markers[std::size_t(j)])) in_first.push_back(j);
+  const Index m = Index(in_first.size());
+  std::vector<std::vector<Index>> column(inputs.size());  // capture c: canonical j -> its marker index
+  for (std::size_t c = 0; c < inputs.size(); ++c) {
+    const InputStatistics& s = inputs[c];
+    for (Index j = 0; j < m; ++j) {
+      const std::string& name = first.markers[std::size_t(in_first[std::size_t(j)])];
+      const Index at = index[c].find(name);
+      const std::string& want = first.regions[std::size_t(first.region[std::size_t(in_first[std::size_t(j)])])];
+      const std::string& got = s.regions[std::size_t(s.region[std::size_t(at)])];
+      if (got != want)
+        throw invalid_input("archive.regions", "the captures cannot be pooled: marker '" + name + "' is in region '" +
+                                                   want + "' in '" + first.source + "' but in region '" + got +
+                                                   "' in '" + s.source + "' (every capture needs the same regions)");
+      column[c].push_back(at);
+    }
   }
   PooledInputs p;
-  p.capture.marker_names = first.markers;
+  Index rows = 0;
+  for (const InputStatistics& s : inputs) rows += s.frame_count();
+  for (Index j = 0; j < m; ++j) p.capture.marker_names.push_back(first.markers[std::size_t(in_first[std::size_t(j)])]);
   p.capture.frame_rate = first.frame_rate;
   p.capture.positions.resize(rows, 3 * m);
   std::string joined;
   Index row = 0;
-  for (const InputStatistics& s : inputs) {
+  for (std::size_t c = 0; c < inputs.size(); ++c) {
+    const InputStatistics& s = inputs[c];
     p.sources.push_back(s.source);
     p.input_begin.push_back(row);
     joined += (joined.empty() ? "" : ",") + s.source;
+    std::vector<std::string> left_out;
+    for (const std::string& name : s.markers)
+      if (!kept.count(name)) left_out.push_back(name);
+    p.dropped.push_back(std::move(left_out));
     const Eigen::MatrixXd d = s.full_displacement();
     for (Index i = 0; i < s.frame_count(); ++i, ++row)
       for (Index j = 0; j < m; ++j)
         for (Index a = 0; a < 3; ++a)
-          p.capture.positions(row, 3 * j + a) = first.rest(j, a) + d(i, 3 * j + a);
+          p.capture.positions(row, 3 * j + a) =
+              first.rest(in_first[std::size_t(j)], a) + d(i, 3 * column[c][std::size_t(j)] + a);
   }
   p.input_begin.push_back(row);
   p.capture.source = joined;
   for (std::size_t r = 0; r < first.regions.size(); ++r) {
     Region g{first.regions[r], {}};
     for (Index j = 0; j < m; ++j)
-      if (first.region[std::size_t(j)] == Index(r)) g.markers.push_back(first.markers[std::size_t(j)]);
-    p.regions.regions.push_back(std::move(g));
+      if (first.region[std::size_t(in_first[std::size_t(j)])] == Index(r)) g.markers.push_back(p.capture.marker_names[std::size_t(j)]);
+    if (!g.markers.empty()) p.regions.regions.push_back(std::move(g));  // a region left empty is dropped
   }
   return p;
 }
@@ -199,27 +269,41 @@ inline PooledInputs pool_inputs(const std::vector<InputStatistics>& inputs) {
 /// prepare_evaluation at stride 1 (the captures are already sampled), then the blocks set to
 /// the captures' rows and d.inputs / d.input_begin filled. `protocol.stride` is kept as given
 /// (the captures' sampling, for the report); `protocol.folds` becomes the number of captures.
-/// Refuses fewer than 3 captures ("evaluate.by_input": a fold's training data must still hold
-/// two, and nested evaluation needs 3 blocks) and a capture of fewer than 2 kept frames.
+/// With 2 captures each is held out once and the layout chosen on the other alone: a nested
+/// fold's training data (training_data, nested.hpp) is then one capture, cut into
+/// single_capture_inner_folds contiguous blocks for the methods that cross-validate inside it.
+/// Refuses fewer than 2 captures ("evaluate.by_input") and a capture of fewer than 2 kept frames.
 template <typename Kernel = DefaultKernel>
-EvaluationData prepare_by_input(const PooledInputs& pooled, EvaluationProtocol protocol = {}, Kernel&& kernel = Kernel()) {
-  const Index c = Index(pooled.sources.size());
-  if (c < 3)
-    throw invalid_input("evaluate.by_input", "leave-one-capture-out needs at least 3 captures, got " + std::to_string(c));
+EvaluationData prepare_by_input(const Capture& capture, const RegionMap& regions, const std::vector<std::string>& sources,
+                                const std::vector<Index>& input_begin, EvaluationProtocol protocol = {},
+                                Kernel&& kernel = Kernel()) {
+  const Index c = Index(sources.size());
+  if (c < 2)
+    throw invalid_input("evaluate.by_input", "leave-one-capture-out needs at least 2 captures, got " + std::to_string(c));
+  if (Index(input_begin.size()) != c + 1 || input_begin.front() != 0 || input_begin.back() != capture.frames())
+    throw invalid_input("evaluate.by_input", "the captures' rows must span the pooled capture's " +
+                                                 std::to_string(capture.frames()) + " frames");
   for (Index i = 0; i < c; ++i)
-    if (pooled.input_begin[std::size_t(i + 1)] - pooled.input_begin[std::size_t(i)] < 2)
-      throw invalid_input("evaluate.too_few_frames", "capture '" + pooled.sources[std::size_t(i)] +
+    if (input_begin[std::size_t(i + 1)] - input_begin[std::size_t(i)] < 2)
+      throw invalid_input("evaluate.too_few_frames", "capture '" + sources[std::size_t(i)] +
                                                          "' keeps fewer than 2 frames; each held-out capture needs 2");
   const Index stride = protocol.stride;
   protocol.stride = 1;
   protocol.folds = 2;  // any count the frames allow: the blocks are replaced below
-  EvaluationData d = prepare_evaluation(pooled.capture, pooled.regions, protocol, std::forward<Kernel>(kernel));
+  EvaluationData d = prepare_evaluation(capture, regions, protocol, std::forward<Kernel>(kernel));
   d.protocol.stride = stride;
   d.protocol.folds = c;
-  d.fold_begin = pooled.input_begin;
-  d.input_begin = pooled.input_begin;
-  d.inputs = pooled.sources;
+  d.fold_begin = input_begin;
+  d.input_begin = input_begin;
+  d.inputs = sources;
   return d;
+}
+
+/// prepare_by_input on pool_inputs()'s result.
+template <typename Kernel = DefaultKernel>
+EvaluationData prepare_by_input(const PooledInputs& pooled, EvaluationProtocol protocol = {}, Kernel&& kernel = Kernel()) {
+  return prepare_by_input(pooled.capture, pooled.regions, pooled.sources, pooled.input_begin, protocol,
+                          std::forward<Kernel>(kernel));
 }
 
 // ---- serialisation ---------------------------------------------------------------------------

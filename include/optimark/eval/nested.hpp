@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <utility>
@@ -20,6 +21,11 @@
 
 namespace optimark {
 
+/// The inner blocks of a training set that pools one capture (leave-one-capture-out from two
+/// captures, by_input.hpp): its frames cut into this many contiguous blocks, as the protocol
+/// cuts one capture by default.
+constexpr Index single_capture_inner_folds = 5;
+
 // ---- nested evaluation: every layout chosen without its test block ---------------------------
 
 /// Fold b's training frames (the kept frames outside block b) as an EvaluationData of their
@@ -31,10 +37,16 @@ namespace optimark {
 /// training_data(d, b) with the blocks whose boundaries are `fold_begin` (size = [F + 1], from 0
 /// to d's frames) instead of d's own: how an inner cross-validation (select/model_selection.hpp)
 /// cuts its training data again without a copy of it.
+/// Two pooled captures as the two blocks (leave-one-capture-out from two, by_input.hpp): the
+/// training data is the other capture alone, and its blocks are its frames cut into
+/// single_capture_inner_folds contiguous blocks (fewer when it keeps fewer than 2 frames per
+/// block), as the protocol cuts one capture.
 inline EvaluationData training_data(const EvaluationData& d, const std::vector<Index>& fold_begin, Index b) {
   const Index folds = Index(fold_begin.size()) - 1;
-  if (b < 0 || b >= folds || folds < 3)
-    throw invalid_input("evaluate.nested", "a nested evaluation needs at least 3 blocks and a block in range, got block " +
+  const bool two_captures = folds == 2 && d.input_begin.size() == 3 && fold_begin == d.input_begin;
+  if (b < 0 || b >= folds || (folds < 3 && !two_captures))
+    throw invalid_input("evaluate.nested", "a nested evaluation needs at least 3 blocks (or 2 pooled captures) and a "
+                                           "block in range, got block " +
                                                std::to_string(b) + " of " + std::to_string(folds));
   if (fold_begin.front() != 0 || fold_begin.back() != d.frame_count())
     throw invalid_input("evaluate.nested", "the blocks must span the " + std::to_string(d.frame_count()) +
@@ -51,8 +63,14 @@ inline EvaluationData training_data(const EvaluationData& d, const std::vector<I
   t.frames.assign(d.frames.begin(), d.frames.begin() + b0);
   t.frames.insert(t.frames.end(), d.frames.begin() + b1, d.frames.end());
   t.displacement = detail::rows_outside(d.displacement, b0, b1);
-  for (Index c = 0; c <= folds; ++c)
-    if (c != b + 1) t.fold_begin.push_back(fold_begin[std::size_t(c)] - (c > b ? b1 - b0 : 0));
+  if (two_captures) {
+    const Index n = t.frame_count(), inner = std::max<Index>(1, std::min<Index>(single_capture_inner_folds, n / 2));
+    for (Index c = 0; c <= inner; ++c) t.fold_begin.push_back(c * n / inner);
+    t.protocol.folds = inner;
+  } else {
+    for (Index c = 0; c <= folds; ++c)
+      if (c != b + 1) t.fold_begin.push_back(fold_begin[std::size_t(c)] - (c > b ? b1 - b0 : 0));
+  }
   // The captures (pooled, by_input.hpp) with rows left: each boundary moved past the cut rows.
   for (std::size_t c = 0; c + 1 < d.input_begin.size(); ++c) {
     const auto moved = [&](Index row) { return row < b0 ? row : row < b1 ? b0 : row - (b1 - b0); };

@@ -109,8 +109,10 @@ inline nlohmann::ordered_json recommendations_to_json(const std::vector<Recommen
 
 /// One capture of several (eval/by_input.hpp) as the JSON outputs list it: source, frames,
 /// frames_sampled, frames_used, rest_frame, frame_rate (with a low-rank form its rank and
-/// variance_kept), then its preprocessing report's sections.
-inline nlohmann::ordered_json input_to_json(const InputStatistics& s) {
+/// variance_kept), "markers_dropped" when it was pooled on the markers common to every capture
+/// (`pooled_markers`, PoolOptions::common_markers) and had others, then its preprocessing
+/// report's sections.
+inline nlohmann::ordered_json input_to_json(const InputStatistics& s, const std::vector<std::string>& pooled_markers = {}) {
   using json = nlohmann::ordered_json;
   json e = {{"source", s.source},
             {"frames", s.frames_read},
@@ -118,6 +120,13 @@ inline nlohmann::ordered_json input_to_json(const InputStatistics& s) {
             {"frames_used", s.frame_count()},
             {"rest_frame", s.frames.empty() ? Index(-1) : s.frames.front()},
             {"frame_rate", s.frame_rate}};
+  if (!pooled_markers.empty()) {  // pooled on the common markers: what this capture had beyond them
+    const NameIndex pooled(pooled_markers);
+    json dropped = json::array();
+    for (const std::string& name : s.markers)
+      if (pooled.find(name) < 0) dropped.push_back(name);
+    if (!dropped.empty()) e["markers_dropped"] = dropped;
+  }
   if (s.rank() > 0) {  // low_rank(): what the form kept
     e["rank"] = s.rank();
     e["variance_kept"] = s.variance_kept;
@@ -137,6 +146,23 @@ inline std::string inputs_credit(const std::vector<std::string>& sources, const 
   return "inputs: " + names + (extra.empty() ? "" : "; " + extra);
 }
 
+/// What the inner cross-validations of a leave-one-capture-out evaluation of `captures`
+/// captures hold out, in words (the JSON's protocol.inner_folds). A fold trains on the other
+/// captures: greedy's blocks are those captures (with one, its frames cut into
+/// single_capture_inner_folds contiguous blocks, nested.hpp), and optimized holds out one of them
+/// at a time when they are at least 3, else cuts their frames into its 5 contiguous blocks.
+inline std::string by_input_inner_folds(Index captures) {
+  const std::string n = std::to_string(captures - 1);
+  if (captures >= 4)
+    return "each fold's " + n + " training captures: greedy's blocks and optimized's inner folds are those captures, "
+           "one held out at a time";
+  if (captures == 3)
+    return "each fold's 2 training captures: greedy's blocks are those captures; optimized cuts their frames into 5 "
+           "contiguous blocks (it holds out whole captures from 3 training captures)";
+  return "each fold trains on the other capture alone: its frames cut into " + std::to_string(single_capture_inner_folds) +
+         " contiguous blocks for greedy's and optimized's inner cross-validation";
+}
+
 /// A leave-one-capture-out evaluation (eval/by_input.hpp) as the JSON document of
 /// `optimark evaluate --inputs ... --folds by-input --json` and of optimark.archive.evaluate:
 /// {"optimark_version", "inputs": [per capture: source, frames, frames_sampled, frames_used,
@@ -150,7 +176,7 @@ inline nlohmann::ordered_json by_input_evaluation_json(const std::vector<InputSt
   json j;
   j["optimark_version"] = version_string;
   json in = json::array();
-  for (const InputStatistics& s : inputs) in.push_back(input_to_json(s));
+  for (const InputStatistics& s : inputs) in.push_back(input_to_json(s, d.markers));
   j["inputs"] = in;
   j["credit"] = credit;
   j["protocol"] = {
@@ -162,9 +188,11 @@ inline nlohmann::ordered_json by_input_evaluation_json(const std::vector<InputSt
       {"stride", d.protocol.stride},
       {"frames_used", d.frame_count()},
       {"markers_evaluated", d.marker_count()},
+      {"markers", d.markers},
       {"regions", d.regions},
       {"split", "leave one capture out: each capture is a block, tested once, with the layout chosen and the map "
                 "fitted on the other captures"},
+      {"inner_folds", by_input_inner_folds(Index(inputs.size()))},
       {"displacements", "each capture's positions minus its own rest pose; the methods see the first capture's rest "
                         "pose plus each capture's displacements (one stencil on the first capture's face)"},
       {"reconstruction_linear",

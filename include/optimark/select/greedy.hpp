@@ -560,7 +560,7 @@ class NestedGreedy {
         all_(data.frame_space ? nullptr : std::make_shared<const FoldGrams>(fold_grams(data))),
         errors_(data.frame_space ? FoldErrors(data) : FoldErrors(all_)) {
     for (std::size_t b = 0; b < errors_.blocks(); ++b)
-      if (all_) {
+      if (all_ && errors_.blocks() >= 3) {  // two blocks (two pooled captures): training_data re-cuts them
         inner_.emplace_back(data, without_block(*all_, b), options);
       } else {
         train_.push_back(std::make_unique<EvaluationData>(training_data(data, Index(b))));
