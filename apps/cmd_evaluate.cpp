@@ -16,6 +16,7 @@
 #include <optimark/rig/mirror.hpp>
 #include <optimark/svg/eval_svg.hpp>
 #include <optimark/eval/marker_error.hpp>
+#include <optimark/eval/driving_error.hpp>
 #include <optimark/html/evaluate_page.hpp>
 
 #include <algorithm>
@@ -38,12 +39,12 @@ struct EvalArgs {
   Preprocess pre;
   std::string inputs, credit, counts = "6,10,15,20", methods = "seed,random,farthest,kmedoids,qr,greedy,variance,optimized", json_out,
       svg_out, html_out, fixed, forbidden, folds = "5";
-  Index stride = 5, draws = 20, max_count = 60, input_rank = 0;
+  Index stride = 5, draws = 20, max_count = 60, input_rank = 0, driving_max_markers = 8;
   double ridge = 1e-6, max_rmse = 0, min_spacing = 0;
   std::uint64_t seed = 1;
   int threads = 1;  // set by add_threads_option: all cores
   bool no_symmetry = false, no_region_minimum = false, nested = false, quiet = false;
-  bool optimized_pairs = false, optimized_region_minimum = false, common_markers = false;
+  bool optimized_pairs = false, optimized_region_minimum = false, common_markers = false, driving_models = false;
 };
 
 /// --inputs: several takes of the same markers back to back (io::read_takes), then the
@@ -243,6 +244,39 @@ int run(const EvalArgs& given) {
     rows.push_back(std::move(row));
   }
 
+  // --driving-models: every row's layout judged as the three driving rigs (eval/driving_error.hpp).
+  json driving_json = json::array();
+  std::vector<std::vector<optimark::DrivingReport>> driving;
+  if (a.driving_models) {
+    optimark::DrivingEvaluation de;
+    de.max_markers = a.driving_max_markers;
+    de.threads = threads;
+    const std::vector<optimark::Edge> edges = optimark::neighbour_edges(d.rest, de.neighbours);
+    for (const MethodRow& r : rows) {
+      driving.push_back(optimark::evaluate_driving_models(d, r.layout.selected, r.layout.owner, de, edges));
+      json models = json::array();
+      for (const optimark::DrivingReport& m : driving.back()) {
+        json per_region = json::array();
+        for (std::size_t g = 0; g < d.regions.size(); ++g)
+          per_region.push_back({{"region", d.regions[g]},
+                                {"rmse_mm", m.reconstruction.per_region[g].rmse_mm},
+                                {"p95_mm", m.reconstruction.per_region[g].p95_mm},
+                                {"max_mm", m.reconstruction.per_region[g].max_mm}});
+        models.push_back({{"model", m.model},
+                          {"rmse_mm", m.reconstruction.overall.rmse_mm},
+                          {"mean_mm", m.reconstruction.overall.mean_mm},
+                          {"p95_mm", m.reconstruction.overall.p95_mm},
+                          {"max_mm", m.reconstruction.overall.max_mm},
+                          {"edge_rmse_mm", m.edge_rmse_mm},
+                          {"per_region", per_region}});
+      }
+      driving_json.push_back({{"method", r.method},
+                              {"count", Index(r.layout.selected.size())},
+                              {"requested", r.requested},
+                              {"models", models}});
+    }
+  }
+
   // Table.
   std::printf("| method | K | RMSE linear (mm) | mean | p95 | max | RMSE influence (mm) |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|\n");
@@ -269,6 +303,19 @@ int run(const EvalArgs& given) {
         std::printf("| %s | %zu | %.3f | %.3f | %.3f | %.3f |\n", r.method.c_str(), r.layout.selected.size(),
                     r.linear.overall.rmse_mm, r.nested_rmse, r.influence.overall.rmse_mm, r.nested_rmse_influence);
   }
+  if (a.driving_models) {
+    std::printf("\n| method | K | influence RMSE / p95 / max (mm) | linear | sparse (P = %lld) | edge RMSE influence / "
+                "linear / sparse (mm) |\n|---|---:|---:|---:|---:|---:|\n",
+                static_cast<long long>(a.driving_max_markers));
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      std::printf("| %s | %zu |", rows[i].method.c_str(), rows[i].layout.selected.size());
+      for (const optimark::DrivingReport& m : driving[i])
+        std::printf(" %.3f / %.3f / %.3f |", m.reconstruction.overall.rmse_mm, m.reconstruction.overall.p95_mm,
+                    m.reconstruction.overall.max_mm);
+      std::printf(" %.3f / %.3f / %.3f |\n", driving[i][0].edge_rmse_mm, driving[i][1].edge_rmse_mm,
+                  driving[i][2].edge_rmse_mm);
+    }
+  }
   if (by_input) {  // each capture held out: its RMSE, then the pooled one
     std::printf("\n| method | K |");
     for (const auto& name : d.inputs) std::printf(" held out %s (mm) |", std::filesystem::path(name).filename().string().c_str());
@@ -283,7 +330,9 @@ int run(const EvalArgs& given) {
   }
 
   if (!a.json_out.empty() && by_input) {
-    write_output(log, a.json_out, optimark::io::by_input_evaluation_json(stats.stats, d, run, q, in.credit).dump(2) + "\n");
+    json j = optimark::io::by_input_evaluation_json(stats.stats, d, run, q, in.credit);
+    if (a.driving_models) j["driving_models"] = driving_json;
+    write_output(log, a.json_out, j.dump(2) + "\n");
   } else if (!a.json_out.empty()) {
     json j;
     j["optimark_version"] = optimark::version_string;
@@ -323,6 +372,15 @@ int run(const EvalArgs& given) {
                         "the methods that honour them: optimized, variance)"}};
     j["results"] = optimark::io::evaluation_rows_to_json(run, d, a.seed, target_json);
     if (a.nested) j["recommended"] = optimark::io::recommendations_to_json(recommended);
+    if (a.driving_models) {
+      j["protocol"]["driving_models"] =
+          "each row's layout as three driving rigs, each block reconstructed by the rig fitted on the others at "
+          "ridge_relative: influence (the paper's weights, nothing fitted), linear (reconstruction_linear), sparse "
+          "(each marker on at most P layout markers chosen for it by forward selection on the training blocks); "
+          "edge_rmse_mm: the RMSE of each edge vector to a marker's 6 nearest at rest; random: its first draw's "
+          "layout (eval/driving_error.hpp)";
+      j["driving_models"] = driving_json;
+    }
     write_output(log, a.json_out, j.dump(2) + "\n");
   }
   if (!a.svg_out.empty() || !a.html_out.empty()) {
@@ -396,6 +454,12 @@ Command add_evaluate_command(CLI::App& app) {
                 "also the nested error of every method: the layout chosen again inside each fold on its training "
                 "blocks alone (honest for a method that looks at the motion, greedy above all; costs folds x the "
                 "selection time)");
+  cmd->add_flag("--driving-models", args->driving_models,
+                "also every row's layout as the three driving rigs of `optimark rig` (influence, linear, sparse): "
+                "their held-out RMSE, p95, max and edge RMSE on the same blocks (a table and \"driving_models\" in "
+                "the JSON)");
+  cmd->add_option("--max-markers", args->driving_max_markers,
+                  "--driving-models: the sparse rig's markers per vertex (default 8)");
   cmd->add_option("--credit", args->credit, "data credit line for the JSON and the picture (e.g. the data's licence)");
   cmd->add_option("--json", args->json_out, "write the evaluation (JSON) here");
   cmd->add_option("--svg", args->svg_out, "write the RMSE-versus-K plot (SVG) here");

@@ -9,8 +9,10 @@
 //   eval/fold_error.hpp       one block's 4b error in either form (frame space: the frame Gram)
 //   eval/nested.hpp           every layout chosen again without its test block
 //   eval/marker_error.hpp     each marker's held-out error (where a layout fails)
+//   eval/driving_error.hpp    every driving rig (influence, linear, sparse) held out, with the edge error
 #pragma once
 
+#include "eval/driving_error.hpp"
 #include "eval/fold_error.hpp"
 #include "eval/gram_cv.hpp"
 #include "eval/influence_error.hpp"

@@ -279,4 +279,32 @@ TEST_SUITE("cli") {
             doctest::Approx(jb["accessors"][pb]["max"][c].get<double>()).epsilon(1e-5));
     CHECK(ja["accessors"][pa]["max"][0].get<double>() == doctest::Approx(0.5).epsilon(1e-3));  // 500 mm = 0.5 m
   }
+
+  TEST_CASE("evaluate --driving-models: every row's layout as the three rigs, linear = the row's own error") {
+    const auto plain = temp_path("eval_plain.json"), with = temp_path("eval_driving.json");
+    const std::string args = "evaluate --quiet --methods seed,qr --counts 8,16 --stride 20";
+    REQUIRE(run_cli(args + " --json " + q(plain)).exit_code == 0);
+    const auto r = run_cli(args + " --driving-models --max-markers 4 --json " + q(with));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("| sparse (P = 4) |") != std::string::npos);
+    const nlohmann::json a = nlohmann::json::parse(read_text(plain)), b = nlohmann::json::parse(read_text(with));
+    CHECK(!a.contains("driving_models"));
+    CHECK(a["results"] == b["results"]);  // the rows are unchanged by the flag
+    REQUIRE(b["driving_models"].size() == a["results"].size());
+    for (std::size_t i = 0; i < a["results"].size(); ++i) {
+      const auto& row = a["results"][i];
+      const auto& dm = b["driving_models"][i];
+      CHECK(dm["method"] == row["method"]);
+      CHECK(dm["count"] == row["count"]);
+      REQUIRE(dm["models"].size() == 3);
+      CHECK(dm["models"][0]["model"] == "influence");
+      CHECK(dm["models"][0]["rmse_mm"].get<double>() == doctest::Approx(row["rmse_mm_influence"].get<double>()));
+      CHECK(dm["models"][1]["model"] == "linear");
+      CHECK(dm["models"][1]["rmse_mm"].get<double>() == doctest::Approx(row["rmse_mm"].get<double>()));
+      CHECK(dm["models"][1]["p95_mm"].get<double>() == doctest::Approx(row["p95_mm"].get<double>()));
+      CHECK(dm["models"][2]["model"] == "sparse");
+      CHECK(dm["models"][2]["edge_rmse_mm"].get<double>() > 0);
+    }
+  }
 }
