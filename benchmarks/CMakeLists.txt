@@ -47,7 +47,7 @@ target_compile_options(bench_matrix_free_rss PRIVATE -O3)
 
 if(OPTIMARK_BUILD_TESTS)
   add_test(NAME benchmarks.correlation.smoke
-           COMMAND bench_correlation "--benchmark_filter=markers:25/frames:600(/threads:2/real_time)?$"
+           COMMAND bench_correlation "--benchmark_filter=markers:25/frames:600(/threads:2/real_time|/iterations:1/manual_time)?$"
                    --benchmark_min_time=0.01)
   add_test(NAME benchmarks.matrix_free.smoke
            COMMAND bench_correlation --benchmark_filter=BM_LayoutMatrixFree/markers:2000/frames:200/

@@ -19,11 +19,23 @@
 // Counters: GFLOPs = 6 * M^2 * N per call (three axes, full M x M products, two flops per
 // multiply-add) as a rate; bytes = the input read once per call.
 //
-// OpenBLAS: Debian's 0.3.21 does not recognise Sapphire Rapids and picks its oldest kernel;
-// it reads OPENBLAS_CORETYPE when the shared library is loaded, before main. So main() sets
-// OPENBLAS_CORETYPE=SkylakeX (when the CPU has AVX-512 and the variable is unset) and re-execs
-// itself once; the kernel that ran is printed and stored in the JSON context as
-// "openblas_core". Set OPENBLAS_CORETYPE yourself to override.
+// The FMA peak: main() measures one core's fused multiply-add rate (16 independent chains of
+// the widest vectors this CPU has, AVX-512 or AVX2, double and float) before the benchmarks,
+// prints it and stores it in the context ("fma_peak_gflops_double", "_float"); every
+// correlation row then has "peak_fraction": its rate counting the triangle's flops (3 axes x
+// M (M + 1) / 2 entries x N x 2, what a symmetric product must do) over that peak.
+//
+// OpenBLAS: it reads OPENBLAS_CORETYPE when the shared library is loaded, before main, and a
+// machine may set it to an older core than the CPU runs (this one: Haswell, AVX2, on an
+// AVX-512 CPU; and Debian's 0.3.21 does not recognise Sapphire Rapids at all). The baseline
+// must be OpenBLAS at its best, so main() re-execs itself once under the best core type this
+// CPU supports (SkylakeX with AVX-512, Haswell with AVX2 + FMA), OPENBLAS_L2_SIZE unset for it;
+// BM_CorrelationOpenBLAS runs there, labelled with the core that ran. When the environment set
+// another core, BM_CorrelationOpenBLASEnvCore times that one too (each row in a child process
+// started with the environment's OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE), labelled likewise.
+// Each core's correlation matrices are first checked against SimdCovariance's (141 x 600,
+// double: 1e-12 relative to the largest entry); a core that computes wrong results is
+// excluded, its rows skipped with the error, and main() says so.
 #include <benchmark/benchmark.h>
 
 #include <optimark/correlation.hpp>
@@ -33,11 +45,18 @@
 #include <optimark/fast/simd_covariance.hpp>
 #include <optimark/synth/dense.hpp>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 
+#include <immintrin.h>
+#include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #ifdef OPTIMARK_HAVE_OPENBLAS
@@ -65,6 +84,84 @@ optimark::RegionSample<Scalar> make_sample(optimark::Index m, optimark::Index n)
     }
   }
   return sample;
+}
+
+// ---- the FMA peak of one core ----------------------------------------------------------------
+
+double g_peak_double = 0, g_peak_float = 0;  // flop/s, one thread, widest vectors
+
+/// Seconds for `reps` rounds of 16 independent FMA chains (2 flops per lane each): long enough
+/// chains that the FMA latency is hidden, short enough that everything stays in registers.
+/// This thread's CPU time (s): what Google Benchmark's rates are measured in, so that the peak
+/// and the rows it divides are timed alike (and a busy machine's other work counts in neither).
+double thread_seconds() {
+  timespec t;
+  ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+__attribute__((target("avx512f"))) double fma_seconds_avx512(bool single, long reps) {
+  const double t0 = thread_seconds();
+  if (single) {
+    __m512 a[16], b = _mm512_set1_ps(0.999999f), c = _mm512_set1_ps(1e-7f);
+    for (int i = 0; i < 16; ++i) a[i] = _mm512_set1_ps(1.0f + 0.001f * float(i));
+    for (long r = 0; r < reps; ++r)
+      for (int i = 0; i < 16; ++i) a[i] = _mm512_fmadd_ps(a[i], b, c);
+    __m512 sum = a[0];
+    for (int i = 1; i < 16; ++i) sum = _mm512_add_ps(sum, a[i]);
+    volatile float sink = _mm512_reduce_add_ps(sum);
+    (void)sink;
+  } else {
+    __m512d a[16], b = _mm512_set1_pd(0.9999999), c = _mm512_set1_pd(1e-9);
+    for (int i = 0; i < 16; ++i) a[i] = _mm512_set1_pd(1.0 + 0.001 * double(i));
+    for (long r = 0; r < reps; ++r)
+      for (int i = 0; i < 16; ++i) a[i] = _mm512_fmadd_pd(a[i], b, c);
+    __m512d sum = a[0];
+    for (int i = 1; i < 16; ++i) sum = _mm512_add_pd(sum, a[i]);
+    volatile double sink = _mm512_reduce_add_pd(sum);
+    (void)sink;
+  }
+  return thread_seconds() - t0;
+}
+__attribute__((target("avx2,fma"))) double fma_seconds_avx2(bool single, long reps) {
+  const double t0 = thread_seconds();
+  if (single) {
+    __m256 a[16], b = _mm256_set1_ps(0.999999f), c = _mm256_set1_ps(1e-7f);
+    for (int i = 0; i < 16; ++i) a[i] = _mm256_set1_ps(1.0f + 0.001f * float(i));
+    for (long r = 0; r < reps; ++r)
+      for (int i = 0; i < 16; ++i) a[i] = _mm256_fmadd_ps(a[i], b, c);
+    alignas(32) float out[8];
+    __m256 sum = a[0];
+    for (int i = 1; i < 16; ++i) sum = _mm256_add_ps(sum, a[i]);
+    _mm256_store_ps(out, sum);
+    volatile float sink = out[0];
+    (void)sink;
+  } else {
+    __m256d a[16], b = _mm256_set1_pd(0.9999999), c = _mm256_set1_pd(1e-9);
+    for (int i = 0; i < 16; ++i) a[i] = _mm256_set1_pd(1.0 + 0.001 * double(i));
+    for (long r = 0; r < reps; ++r)
+      for (int i = 0; i < 16; ++i) a[i] = _mm256_fmadd_pd(a[i], b, c);
+    alignas(32) double out[4];
+    __m256d sum = a[0];
+    for (int i = 1; i < 16; ++i) sum = _mm256_add_pd(sum, a[i]);
+    _mm256_store_pd(out, sum);
+    volatile double sink = out[0];
+    (void)sink;
+  }
+  return thread_seconds() - t0;
+}
+
+/// One core's FMA rate in flop/s (the best of 5 runs of ~0.1 s), with the widest vectors this
+/// CPU has; 0 without AVX2 + FMA.
+double fma_peak(bool single) {
+  const bool avx512 = __builtin_cpu_supports("avx512f");
+  if (!avx512 && !(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))) return 0;
+  const int lanes = (avx512 ? 64 : 32) / (single ? 4 : 8);
+  const long reps = 4000000;
+  double best = 1e300;
+  for (int k = 0; k < 5; ++k)
+    best = std::min(best, avx512 ? fma_seconds_avx512(single, reps) : fma_seconds_avx2(single, reps));
+  return double(reps) * 16.0 * lanes * 2.0 / best;
 }
 
 /// Centre once into a kept workspace, then C = Xc^T Xc / N as a general product (both
@@ -120,6 +217,13 @@ struct OpenBlasCovariance {
 };
 #endif
 
+/// Threads a kernel runs on (SimdCovariance's team; 1 for the others).
+template <typename Kernel>
+int threads_of(const Kernel& k) {
+  if constexpr (std::is_same<Kernel, optimark::SimdCovariance>::value) return k.threads();
+  else return 1;
+}
+
 template <typename Scalar, typename Kernel>
 void run(benchmark::State& state, Kernel kernel = Kernel()) {
   const optimark::Index m = state.range(0), n = state.range(1);
@@ -132,6 +236,12 @@ void run(benchmark::State& state, Kernel kernel = Kernel()) {
   }
   const double flops = 6.0 * double(m) * double(m) * double(n);
   state.counters["GFLOPs"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  // The triangle's flops (what a symmetric product must do) over one core's FMA peak; a team
+  // of threads is judged against one core's peak times its size.
+  const double triangle = 3.0 * double(m) * double(m + 1) * double(n);
+  const double peak = (std::is_same<Scalar, float>::value ? g_peak_float : g_peak_double) * double(threads_of(kernel));
+  if (peak > 0)
+    state.counters["peak_fraction"] = benchmark::Counter(triangle / peak, benchmark::Counter::kIsIterationInvariantRate);
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(3 * m * n) * int64_t(sizeof(Scalar)));
   state.SetItemsProcessed(int64_t(state.iterations()));
 }
@@ -155,9 +265,105 @@ void BM_CorrelationEigenSyrk(benchmark::State& state) {
   run<Scalar, optimark::RankUpdateCovariance>(state);
 }
 #ifdef OPTIMARK_HAVE_OPENBLAS
+std::string g_openblas_core;  // the core this process's OpenBLAS runs
+std::string g_openblas_wrong;  // why it is excluded, or empty
+
 template <typename Scalar>
 void BM_CorrelationOpenBLAS(benchmark::State& state) {
+  if (!g_openblas_wrong.empty()) {
+    state.SkipWithError(g_openblas_wrong.c_str());
+    return;
+  }
+  state.SetLabel("core " + g_openblas_core);
   run<Scalar, OpenBlasCovariance>(state);
+}
+
+/// max |C - C_ref| / max |C_ref| over the three per-axis correlation matrices of OpenBLAS and
+/// of SimdCovariance, 141 markers x 600 frames, double.
+double openblas_relative_error() {
+  const auto sample = make_sample<double>(141, 600);
+  OpenBlasCovariance blas;
+  optimark::SimdCovariance simd;
+  const auto a = optimark::pearson_per_axis(sample, blas), b = optimark::pearson_per_axis(sample, simd);
+  double diff = 0, scale = 0;
+  for (std::size_t k = 0; k < 3; ++k) {
+    diff = std::max(diff, (a[k] - b[k]).cwiseAbs().maxCoeff());
+    scale = std::max(scale, b[k].cwiseAbs().maxCoeff());
+  }
+  return diff / scale;
+}
+
+/// The child of BM_CorrelationOpenBLASEnvCore: `--openblas-child float|double M N` times the
+/// OpenBLAS correlation under the core this process loaded and prints
+/// "core NAME relerr X seconds S" (S per call, the mean CPU time over at least 0.5 s and 3 calls).
+int openblas_child(const std::string& scalar, optimark::Index m, optimark::Index n) {
+  openblas_set_num_threads(1);
+  const double err = openblas_relative_error();
+  const auto time = [&](auto tag) {
+    using Scalar = decltype(tag);
+    const auto sample = make_sample<Scalar>(m, n);
+    OpenBlasCovariance blas;
+    long calls = 0;
+    const double t0 = thread_seconds();  // CPU time, as the rows of the parent
+    double seconds = 0;
+    while (calls < 3 || seconds < 0.5) {
+      auto r = optimark::pearson_per_axis(sample, blas);
+      benchmark::DoNotOptimize(r[0].data());
+      ++calls;
+      seconds = thread_seconds() - t0;
+    }
+    return seconds / double(calls);
+  };
+  const double s = scalar == "float" ? time(float{}) : time(double{});
+  std::printf("core %s relerr %.3g seconds %.9g\n", openblas_get_corename(), err, s);
+  return 0;
+}
+
+/// The environment's OpenBLAS core (OPTIMARK_BENCH_ENV_CORE, saved by main() before it switched
+/// to the best one), timed in a child process per row: manual time, one iteration.
+template <typename Scalar>
+void BM_CorrelationOpenBLASEnvCore(benchmark::State& state, int64_t m, int64_t n) {
+  const char* core = std::getenv("OPTIMARK_BENCH_ENV_CORE");
+  const char* l2 = std::getenv("OPTIMARK_BENCH_ENV_L2");
+  const std::string cmd = std::string("env -u OPTIMARK_BENCH_ROLE OPENBLAS_CORETYPE='") + (core ? core : "") + "'" +
+                          (l2 && *l2 ? std::string(" OPENBLAS_L2_SIZE='") + l2 + "'" : std::string(" -u OPENBLAS_L2_SIZE")) +
+                          " OPTIMARK_BENCH_ROLE=child /proc/" + std::to_string(::getpid()) + "/exe --openblas-child " +
+                          (std::is_same<Scalar, float>::value ? "float " : "double ") + std::to_string(m) + " " +
+                          std::to_string(n);
+  std::string out;
+  if (FILE* p = ::popen(cmd.c_str(), "r")) {
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, p)) out += buf;
+    ::pclose(p);
+  }
+  char name[64] = {0};
+  double err = 0, seconds = 0;
+  if (std::sscanf(out.c_str(), "core %63s relerr %lf seconds %lf", name, &err, &seconds) != 3) {
+    state.SkipWithError(("the child process gave no timing: " + out).c_str());
+    return;
+  }
+  if (!(err <= 1e-12)) {
+    state.SkipWithError(("excluded: OpenBLAS core " + std::string(name) + " computes wrong results (relative error " +
+                         std::to_string(err) + ")").c_str());
+    return;
+  }
+  for (auto _ : state) state.SetIterationTime(seconds);
+  state.SetLabel(std::string("core ") + name + " (the environment's)");
+  state.counters["GFLOPs"] = benchmark::Counter(6.0 * double(m) * double(m) * double(n) * 1e-9,
+                                                benchmark::Counter::kIsIterationInvariantRate);
+  const double peak = std::is_same<Scalar, float>::value ? g_peak_float : g_peak_double;
+  if (peak > 0)
+    state.counters["peak_fraction"] = benchmark::Counter(3.0 * double(m) * double(m + 1) * double(n) / peak,
+                                                         benchmark::Counter::kIsIterationInvariantRate);
+}
+
+/// The best OpenBLAS core type this CPU runs.
+const char* best_openblas_core() {
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") &&
+      __builtin_cpu_supports("avx512vl"))
+    return "SkylakeX";
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return "Haswell";
+  return nullptr;
 }
 #endif
 template <typename Scalar>
@@ -262,17 +468,54 @@ BENCHMARK(BM_LayoutMatrixFree)
 
 int main(int argc, char** argv) {
 #ifdef OPTIMARK_HAVE_OPENBLAS
-  // OpenBLAS reads OPENBLAS_CORETYPE when it is loaded (before main): set it and re-exec once.
-  if (std::getenv("OPENBLAS_CORETYPE") == nullptr && __builtin_cpu_supports("avx512f")) {
-    ::setenv("OPENBLAS_CORETYPE", "SkylakeX", 1);
-    ::execv("/proc/self/exe", argv);  // returns only on failure: carry on with the default
+  if (argc == 5 && std::string(argv[1]) == "--openblas-child")
+    return openblas_child(argv[2], std::atol(argv[3]), std::atol(argv[4]));
+  // OpenBLAS reads OPENBLAS_CORETYPE when it is loaded (before main): switch to the best core
+  // this CPU runs and re-exec once, keeping the environment's choice to time it as well.
+  const char* best = best_openblas_core();
+  const char* env_core = std::getenv("OPENBLAS_CORETYPE");
+  if (std::getenv("OPTIMARK_BENCH_ROLE") == nullptr && best && (env_core == nullptr || std::strcmp(env_core, best) != 0)) {
+    if (env_core) {
+      ::setenv("OPTIMARK_BENCH_ENV_CORE", env_core, 1);
+      const char* l2 = std::getenv("OPENBLAS_L2_SIZE");
+      ::setenv("OPTIMARK_BENCH_ENV_L2", l2 ? l2 : "", 1);
+    }
+    ::setenv("OPENBLAS_CORETYPE", best, 1);
+    ::unsetenv("OPENBLAS_L2_SIZE");
+    ::setenv("OPTIMARK_BENCH_ROLE", "main", 1);
+    ::execv("/proc/self/exe", argv);  // returns only on failure: carry on with the core loaded
   }
   openblas_set_num_threads(1);
-  const std::string core = openblas_get_corename();
-  std::fprintf(stderr, "OpenBLAS kernel: %s (OPENBLAS_CORETYPE=%s)\n", core.c_str(),
-               std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "unset");
-  benchmark::AddCustomContext("openblas_core", core);
+  g_openblas_core = openblas_get_corename();
+  const double err = openblas_relative_error();
+  if (!(err <= 1e-12))
+    g_openblas_wrong = "excluded: OpenBLAS core " + g_openblas_core + " computes wrong results (relative error " +
+                       std::to_string(err) + " against SimdCovariance)";
+  std::fprintf(stderr, "OpenBLAS kernel: %s (OPENBLAS_CORETYPE=%s), the best this CPU runs: %s; relative error %.2g%s\n",
+               g_openblas_core.c_str(), std::getenv("OPENBLAS_CORETYPE") ? std::getenv("OPENBLAS_CORETYPE") : "unset",
+               best ? best : "none known", err, g_openblas_wrong.empty() ? "" : " - EXCLUDED");
+  benchmark::AddCustomContext("openblas_core", g_openblas_core);
+  if (const char* e = std::getenv("OPTIMARK_BENCH_ENV_CORE")) {
+    std::fprintf(stderr, "the environment's OpenBLAS core %s is timed too (BM_CorrelationOpenBLASEnvCore)\n", e);
+    benchmark::AddCustomContext("openblas_env_core", e);
+    for (const char* scalar : {"double", "float"})
+      for (int64_t m : {25, 56, 141, 512, 2048})
+        for (int64_t n : {600, 6000}) {
+          const std::string name = std::string("BM_CorrelationOpenBLASEnvCore<") + scalar + ">/markers:" +
+                                   std::to_string(m) + "/frames:" + std::to_string(n);
+          auto* b = std::string(scalar) == "double"
+                        ? benchmark::RegisterBenchmark(name.c_str(), BM_CorrelationOpenBLASEnvCore<double>, m, n)
+                        : benchmark::RegisterBenchmark(name.c_str(), BM_CorrelationOpenBLASEnvCore<float>, m, n);
+          b->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
+        }
+  }
 #endif
+  g_peak_double = fma_peak(false);
+  g_peak_float = fma_peak(true);
+  std::fprintf(stderr, "FMA peak of one core: %.1f GFLOP/s double, %.1f float (%s)\n", g_peak_double * 1e-9,
+               g_peak_float * 1e-9, __builtin_cpu_supports("avx512f") ? "AVX-512" : "AVX2");
+  benchmark::AddCustomContext("fma_peak_gflops_double", std::to_string(g_peak_double * 1e-9));
+  benchmark::AddCustomContext("fma_peak_gflops_float", std::to_string(g_peak_float * 1e-9));
   benchmark::AddCustomContext("simd_isa", optimark::simd::isa_name(optimark::SimdCovariance().isa()));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
