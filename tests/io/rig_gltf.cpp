@@ -116,7 +116,7 @@ TEST_SUITE("io") {
     for (const char* model : {"linear", "sparse"}) {
       p.model = model;
       const DrivingModel m = fit_driving_model(s, p);
-      RigAnimation take;
+      io::RigAnimation take;
       for (Index t = 0; t < 3; ++t) take.times.push_back(double(t) / 30);
       take.weights = s.x.topRows(3);
       for (bool binary : {true, false}) {
