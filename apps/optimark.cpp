@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include <optimark/allocator.hpp>
+#include <optimark/support/allocator.hpp>
 #include <optimark/version.hpp>
 
 #include "cli.hpp"

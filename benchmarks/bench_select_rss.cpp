@@ -9,14 +9,14 @@
 // `passes`: the conditional-variance optimiser's exchange passes (variance, optimized; default
 // 20): 0 times its greedy alone, so the difference is the exchange's (-1: the default).
 // `threads`: MethodSettings::threads (optimized's inner blocks; default 1, as the library's).
-// The allocator is tuned as the CLI tunes it (optimark/allocator.hpp); as there, any MALLOC_*_
+// The allocator is tuned as the CLI tunes it (optimark/support/allocator.hpp); as there, any MALLOC_*_
 // variable keeps glibc's defaults (MALLOC_TOP_PAD_=131072 is its default), to measure what the
 // tuning saves.
 //
 // Prints the input size, the form, the preparation and selection times; compare "Maximum
 // resident set size" from time -v with the input bytes printed here (the dense form's [3M, 3M]
 // covariance alone would be 9 (3M)^2 bytes: 91.8 GB at 35,709 markers).
-#include <optimark/allocator.hpp>
+#include <optimark/support/allocator.hpp>
 #include <optimark/eval/protocol.hpp>
 #include <optimark/select/registry.hpp>
 #include <optimark/synth/dense.hpp>

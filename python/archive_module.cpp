@@ -13,7 +13,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <optimark/allocator.hpp>
+#include <optimark/support/allocator.hpp>
 #include <optimark/compare/evaluation.hpp>
 #include <optimark/eval/by_input.hpp>
 #include <optimark/fast/simd_covariance.hpp>
@@ -195,12 +195,9 @@ py::tuple pooled_layout(const std::vector<py::bytes>& bytes, const std::string& 
     settings.capture = &pooled.capture;
     settings.regions = pooled.regions;
     settings.threads = threads;
-    const auto m = optimark::make_method(method, settings);
-    optimark::SelectionConstraints constraints;
-    constraints.fixed_names = fixed;
-    constraints.forbidden_names = forbidden;
-    constraints.min_spacing_mm = min_spacing;
-    optimark::check_constraints(*m, constraints);
+    const optimark::MethodChoice choice = optimark::method_with_constraints(method, settings, fixed, forbidden, min_spacing);
+    const auto& m = choice.method;
+    const optimark::SelectionConstraints& constraints = choice.constraints;
     const optimark::ClusteredLayout chosen = m->choose(d, k, constraints);
     optimark::check_layout(*m, d, k, chosen);
     for (Index j : chosen.selected) {

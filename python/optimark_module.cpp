@@ -14,7 +14,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <optimark/allocator.hpp>
+#include <optimark/support/allocator.hpp>
 #include <optimark/clean/stabilize.hpp>
 #include <optimark/correlation.hpp>
 #include <optimark/covariance.hpp>
@@ -454,13 +454,11 @@ std::shared_ptr<PySelection> select_markers(const py::array& positions, const st
   settings.capture = &sel->owner->capture;
   settings.regions = map;
   settings.threads = team;
-  const auto m = optimark::make_method(method, settings);
-  optimark::SelectionConstraints constraints;
-  constraints.fixed_names = fixed;
-  constraints.forbidden_names = forbidden;
-  constraints.min_spacing_mm = min_spacing;
-  constraints.one_per_region = false;  // as `optimark evaluate`: regions are not a rule unless asked
-  optimark::check_constraints(*m, constraints);
+  // As `optimark evaluate`: regions are not a rule unless asked.
+  const optimark::MethodChoice choice =
+      optimark::method_with_constraints(method, settings, fixed, forbidden, min_spacing, /*one_per_region=*/false);
+  const auto& m = choice.method;
+  const optimark::SelectionConstraints& constraints = choice.constraints;
   py::gil_scoped_release release;
   sel->data = optimark::prepare_evaluation(sel->owner->capture, map, protocol_of(stride, folds, ridge),
                                            optimark::SimdCovariance(team));

@@ -17,9 +17,11 @@
 // The library, by stage. The core pipeline sits at the top, one header per method step, in
 // order; each folder below it is one stage with an umbrella header of the same name. A header
 // includes only headers of its own or an earlier stage (tests/hygiene checks it):
+//   support/ (support.hpp)   machinery, not method steps: memory.hpp (large allocations refused
+//                            past the memory available), parallel.hpp (parallel_for: independent
+//                            work on several threads, same results), allocator.hpp
+//                            (tune_allocator: big temporaries reused, not mapped anew)
 //   core   types.hpp         Capture, Region, RegionMap, Matrix<Scalar>
-//          parallel.hpp      parallel_for: independent work on several threads, same results
-//          allocator.hpp     tune_allocator: big temporaries reused, not mapped anew (dense captures)
 //          regions.hpp       region map -> marker indices (checks), regions by name prefix
 //          sample.hpp        steps 1-2: stride, listwise deletion, position matrices
 //          covariance.hpp    step 3's kernels: naive reference, rank-update
@@ -42,10 +44,10 @@
 
 #include "version.hpp"
 #include "errors.hpp"
-#include "memory.hpp"
+#include "support/memory.hpp"
 #include "types.hpp"
-#include "parallel.hpp"
-#include "allocator.hpp"
+#include "support/parallel.hpp"
+#include "support/allocator.hpp"
 #include "regions.hpp"
 #include "sample.hpp"
 #include "covariance.hpp"

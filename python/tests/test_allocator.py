@@ -1,4 +1,4 @@
-"""optimark.tune_allocator(): the CLI's allocator settings for a Python process (allocator.hpp).
+"""optimark.tune_allocator(): the CLI's allocator settings for a Python process (support/allocator.hpp).
 
 Each case runs in a fresh interpreter, since the settings are the process's: they are taken
 where the user set none, left alone where MALLOC_*_ says otherwise, and change no result.

@@ -4,7 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <optimark/compare/comparison.hpp>
-#include <optimark/parallel.hpp>
+#include <optimark/support/parallel.hpp>
 #include <optimark/select/registry.hpp>
 #include <optimark/synth/dense.hpp>
 #include <optimark/synth/face.hpp>

@@ -3,7 +3,7 @@
 // an allocator the user set (its effect on the output, none, is tested in tests/cli/cli_scale.cpp).
 #include <doctest/doctest.h>
 
-#include <optimark/allocator.hpp>
+#include <optimark/support/allocator.hpp>
 #include <optimark/types.hpp>
 
 #include <cstdlib>

@@ -3,7 +3,9 @@
 
 The stages, in pipeline order (include/optimark/optimark.hpp says what each holds):
   core steps 1-9 (the top-level headers but layout.hpp), fast/, clean/, layout.hpp, rig/,
-  eval/, select/, compare/, io/, svg/, html/, synth/; version/errors/memory/types/parallel/allocator come first. The umbrella headers (fast.hpp,
+  eval/, select/, compare/, io/, svg/, html/, synth/; version, errors, support/memory, types,
+  support/parallel and support/allocator come first (support/ is machinery, not a step: each
+  of its headers keeps its place in that order). The umbrella headers (fast.hpp,
   ..., optimark.hpp) only gather their stage and are not checked.
 Usage: check_stages.py INCLUDE_DIR   (exit 1 and one line per violation)
 """
@@ -14,7 +16,8 @@ import sys
 CORE = ["version", "errors", "memory", "types", "parallel", "allocator", "regions", "sample", "covariance", "correlation",
         "displacement", "cluster"]
 FOLDERS = ["fast", "clean", None, "rig", "eval", "select", "compare", "io", "svg", "html", "synth"]  # None = layout.hpp
-UMBRELLAS = {"optimark", "fast", "clean", "rig", "eval", "select", "compare", "io", "svg", "html", "synth"}
+SUPPORT = {"memory", "parallel", "allocator"}  # support/X.hpp ranks as X in CORE
+UMBRELLAS = {"optimark", "support", "fast", "clean", "rig", "eval", "select", "compare", "io", "svg", "html", "synth"}
 
 
 def rank(rel):
@@ -24,9 +27,11 @@ def rank(rel):
         stem = parts[0][:-4]
         if stem == "layout":
             return len(CORE) + FOLDERS.index(None)
-        if stem in CORE:
+        if stem in CORE and stem not in SUPPORT:
             return CORE.index(stem)
         return None  # an umbrella
+    if parts[0] == "support" and parts[1][:-4] in SUPPORT:
+        return CORE.index(parts[1][:-4])
     return len(CORE) + FOLDERS.index(parts[0])
 
 

@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "../errors.hpp"
-#include "../parallel.hpp"
+#include "../support/parallel.hpp"
 #include "../types.hpp"
 #include "../select/constraints.hpp"
 #include "../eval/fold_error.hpp"

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "../errors.hpp"
-#include "../memory.hpp"
+#include "../support/memory.hpp"
 #include "../types.hpp"
 #include "protocol.hpp"
 

@@ -57,7 +57,7 @@
 #include <vector>
 
 #include "../errors.hpp"
-#include "../parallel.hpp"
+#include "../support/parallel.hpp"
 #include "../regions.hpp"
 #include "../sample.hpp"
 #include "../types.hpp"

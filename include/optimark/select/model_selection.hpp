@@ -42,7 +42,7 @@
 #include <vector>
 
 #include "../errors.hpp"
-#include "../parallel.hpp"
+#include "../support/parallel.hpp"
 #include "../types.hpp"
 #include "../eval/fold_error.hpp"
 #include "../eval/gram_cv.hpp"

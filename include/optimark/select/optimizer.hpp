@@ -83,7 +83,7 @@
 #include <vector>
 
 #include "../errors.hpp"
-#include "../memory.hpp"
+#include "../support/memory.hpp"
 #include "../types.hpp"
 #include "constraints.hpp"
 #include "../eval/protocol.hpp"

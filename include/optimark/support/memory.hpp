@@ -19,7 +19,7 @@
 #include <limits>
 #include <string>
 
-#include "errors.hpp"
+#include "../errors.hpp"
 
 #if defined(__linux__)
 #include <sys/resource.h>

@@ -20,7 +20,7 @@
 
 #include <Eigen/Core>
 
-#include "types.hpp"
+#include "../types.hpp"
 
 namespace optimark {
 
