@@ -86,12 +86,10 @@ optimark::LayoutResult chosen_layout(const LayoutArgs& a, const Input& in,
   settings.capture = &in.capture;
   settings.regions = in.regions;
   settings.threads = threads;
-  const auto method = optimark::make_method(a.method, settings);
-  optimark::SelectionConstraints constraints;  // one marker per region when K allows
-  constraints.fixed_names = split_names(a.fixed);
-  constraints.forbidden_names = split_names(a.forbidden);
-  constraints.min_spacing_mm = a.min_spacing;
-  optimark::check_constraints(*method, constraints);
+  optimark::MethodChoice choice =  // one marker per region when K allows
+      optimark::method_with_constraints(a.method, settings, split_names(a.fixed), split_names(a.forbidden), a.min_spacing);
+  const auto& method = choice.method;
+  const optimark::SelectionConstraints& constraints = choice.constraints;
   optimark::ClusteredLayout chosen;
   optimark::Index requested = a.target_count;
   if (a.max_rmse > 0) {

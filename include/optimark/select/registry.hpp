@@ -79,4 +79,30 @@ std::unique_ptr<LayoutMethod> make_method(const std::string& name, const Setting
   throw invalid_input("select.unknown_method", "unknown method '" + name + "' (known: " + known + ")");
 }
 
+/// A method chosen by name and the constraints it is asked to keep: what `optimark layout
+/// --method`, optimark.archive.layout and Python's MarkerSelector set up before they choose, in
+/// one place so that the three agree.
+struct MethodChoice {
+  std::unique_ptr<LayoutMethod> method;
+  SelectionConstraints constraints;
+};
+
+/// make_method(name, settings), and the constraints: markers that must be in the layout
+/// (`fixed`) or may not (`forbidden`), no two closer than `min_spacing_mm` at rest (0 = no
+/// rule), and one marker per region when K allows (`one_per_region`; the CLI's layout and the
+/// archive keep it, MarkerSelector and evaluate do not unless asked). check_constraints
+/// refuses a method that does not honour what is asked ("select.unsupported").
+template <typename Settings = MethodSettings>
+MethodChoice method_with_constraints(const std::string& name, const Settings& settings, std::vector<std::string> fixed,
+                                     std::vector<std::string> forbidden, double min_spacing_mm,
+                                     bool one_per_region = true) {
+  MethodChoice c{make_method(name, settings), {}};
+  c.constraints.fixed_names = std::move(fixed);
+  c.constraints.forbidden_names = std::move(forbidden);
+  c.constraints.min_spacing_mm = min_spacing_mm;
+  c.constraints.one_per_region = one_per_region;
+  check_constraints(*c.method, c.constraints);
+  return c;
+}
+
 }  // namespace optimark
