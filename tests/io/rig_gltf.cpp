@@ -95,6 +95,16 @@ TEST_SUITE("io") {
       CHECK((a - b).cwiseAbs().maxCoeff() <= 1e-6);
     }
     CHECK(back.model.positions(d.row(0))(2, 2) == doctest::Approx(12.0).epsilon(1e-6));  // 0 + 2 * 6
+    // Any glTF reader reads the sparse targets: io/gltf.hpp's mesh reader gives the same deltas
+    // (mm per mm: 1 for a.x on vertex 0, 2 for b.z on vertex 2, zeros for a.z).
+    const io::GltfMesh g = io::parse_gltf_mesh(glb, "hand.glb");
+    REQUIRE(g.morph_targets.size() == 6);
+    CHECK(g.morph_targets[0](0, 0) == doctest::Approx(1.0));
+    CHECK(g.morph_targets[0].bottomRows(2).isZero(0));
+    CHECK(g.morph_targets[1](0, 1) == doctest::Approx(0.5));
+    CHECK(g.morph_targets[2].isZero(0));
+    CHECK(g.morph_targets[5](2, 2) == doctest::Approx(2.0));
+    CHECK(g.mesh.vertex_count() == 3);
     // Written again from what was read: the same bytes.
     CHECK(io::format_rig_gltf(back.model, back.mesh.faces, true, nullptr, &back.info) == glb);
   }

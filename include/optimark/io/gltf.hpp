@@ -10,8 +10,10 @@
 // below exist and throw invalid_input "gltf.unavailable".
 //
 // Read: the first mesh of the file, all its primitives merged (mode TRIANGLES, or POINTS /
-// no indices for a point set), POSITION as float VEC3 (byteStride honoured; sparse accessors
-// refused), indices of any unsigned type; NORMAL and TEXCOORD_0 kept when every primitive has
+// no indices for a point set), POSITION as float VEC3 (byteStride honoured; a sparse accessor
+// is its base, or zeros without a buffer view, with its listed elements replaced, as glTF 2.0
+// "Sparse Accessors" says: an optimark rig's morph targets are; an accessor without a buffer
+// view is zeros), indices of any unsigned type; NORMAL and TEXCOORD_0 kept when every primitive has
 // them. The mesh is placed by the world transform of the first node (depth first from the
 // default scene's roots) that instances it: matrix or translation * rotation * scale, composed
 // down the node hierarchy, applied to positions (normals by its inverse transpose, morph deltas
@@ -104,12 +106,16 @@ inline void check_mm_per_unit(double mm_per_unit, const std::string& what) {
 #ifdef OPTIMARK_HAS_TINYGLTF
 namespace detail {
 
+/// The bytes of `accessor`'s buffer view, checked. `base_of_sparse`: a sparse accessor's base
+/// is read (gltf_floats applies its substitutions); otherwise sparse accessors are refused.
 inline const unsigned char* gltf_data(const tinygltf::Model& m, int accessor, int components, int component_type,
-                                      std::size_t& stride, std::size_t& count, const std::string& name) {
+                                      std::size_t& stride, std::size_t& count, const std::string& name,
+                                      bool base_of_sparse = false) {
   if (accessor < 0 || accessor >= int(m.accessors.size()))
     throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + " does not exist");
   const tinygltf::Accessor& a = m.accessors[std::size_t(accessor)];
-  if (a.sparse.isSparse) throw parse_error("gltf.accessor", name, "", "sparse accessors are not supported");
+  if (a.sparse.isSparse && !base_of_sparse)
+    throw parse_error("gltf.accessor", name, "", "sparse accessors are not supported here");
   if (component_type >= 0 && a.componentType != component_type)
     throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + ": component type " +
                                                      std::to_string(a.componentType) + ", expected " +
@@ -149,7 +155,104 @@ inline const unsigned char* gltf_data(const tinygltf::Model& m, int accessor, in
   return b.data.data() + begin;
 }
 
+/// A sparse accessor's substitutions applied to `out` (its base, [count, components]): every
+/// index and offset checked against its buffer view; indices strictly increasing.
+inline void gltf_sparse_substitute(const tinygltf::Model& m, int accessor, int components, Eigen::MatrixXd& out,
+                                   const std::string& name) {
+  const tinygltf::Accessor& a = m.accessors[std::size_t(accessor)];
+  const auto& sp = a.sparse;
+  const std::string where = "accessor " + std::to_string(accessor) + ": ";
+  if (sp.count < 1 || std::size_t(sp.count) > a.count)
+    throw parse_error("gltf.accessor", name, "", where + "sparse count " + std::to_string(sp.count) + " outside [1, " +
+                                                     std::to_string(a.count) + "]");
+  const auto span = [&](int bv, int offset, std::size_t bytes) -> const unsigned char* {
+    if (bv < 0 || bv >= int(m.bufferViews.size()) || offset < 0)
+      throw parse_error("gltf.accessor", name, "", where + "sparse buffer view " + std::to_string(bv) + " does not exist");
+    const tinygltf::BufferView& view = m.bufferViews[std::size_t(bv)];
+    if (view.buffer < 0 || view.buffer >= int(m.buffers.size()))
+      throw parse_error("gltf.accessor", name, "", where + "a sparse buffer view names no buffer");
+    const std::size_t size = m.buffers[std::size_t(view.buffer)].data.size();
+    if (view.byteOffset > size || view.byteLength > size - view.byteOffset || std::size_t(offset) > view.byteLength ||
+        bytes > view.byteLength - std::size_t(offset))
+      throw parse_error("gltf.accessor", name, "", where + "sparse data outside its buffer view");
+    return m.buffers[std::size_t(view.buffer)].data.data() + view.byteOffset + std::size_t(offset);
+  };
+  const std::size_t n = std::size_t(sp.count);
+  const int type = sp.indices.componentType;
+  const std::size_t isize = type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT     ? 4
+                            : type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                            : type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE  ? 1
+                                                                             : 0;
+  if (isize == 0) throw parse_error("gltf.accessor", name, "", where + "sparse indices must be unsigned byte, short or int");
+  const std::size_t elem = 4 * std::size_t(components);
+  const unsigned char* ip = span(sp.indices.bufferView, sp.indices.byteOffset, n * isize);
+  const unsigned char* vp = span(sp.values.bufferView, sp.values.byteOffset, n * elem);
+  std::uint64_t previous = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t ix = 0;
+    if (isize == 4) {
+      std::uint32_t x;
+      std::memcpy(&x, ip + 4 * i, 4);
+      ix = x;
+    } else if (isize == 2) {
+      std::uint16_t x;
+      std::memcpy(&x, ip + 2 * i, 2);
+      ix = x;
+    } else {
+      ix = ip[i];
+    }
+    if (ix >= std::uint64_t(out.rows()) || (i > 0 && ix <= previous))
+      throw parse_error("gltf.accessor", name, "", where + "sparse index " + std::to_string(ix) +
+                                                       " out of order or past its " + std::to_string(out.rows()) +
+                                                       " elements");
+    previous = ix;
+    for (int c = 0; c < components; ++c) {
+      float f;
+      std::memcpy(&f, vp + i * elem + std::size_t(c) * 4, 4);
+      if (!std::isfinite(f))
+        throw parse_error("gltf.not_finite", name, "", where + "sparse element " + std::to_string(i) + ": a non-finite float");
+      out(Index(ix), c) = f;
+    }
+  }
+}
+
 inline Eigen::MatrixXd gltf_floats(const tinygltf::Model& m, int accessor, int components, const std::string& name) {
+  // Without a buffer view an accessor is zeros (glTF 2.0, "Accessors"), sparse data or not.
+  const bool no_view = accessor >= 0 && accessor < int(m.accessors.size()) && m.accessors[std::size_t(accessor)].bufferView < 0;
+  if (accessor >= 0 && accessor < int(m.accessors.size()) && (m.accessors[std::size_t(accessor)].sparse.isSparse || no_view)) {
+    const tinygltf::Accessor& a = m.accessors[std::size_t(accessor)];
+    if (a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
+        tinygltf::GetNumComponentsInType(std::uint32_t(a.type)) != components)
+      throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + " is not " +
+                                                       std::to_string(components) + " floats an element");
+    Eigen::MatrixXd out;
+    if (a.bufferView < 0) {  // zeros, then the substitutions
+      // Its count comes from the file alone: bounded by the bytes the file holds (every real
+      // mesh has its POSITION data there), so that a hostile count cannot allocate gigabytes.
+      std::size_t held = std::size_t(1) << 16;
+      for (const auto& b : m.buffers) held += b.data.size();
+      if (a.count > held)
+        throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + ": " +
+                                                         std::to_string(a.count) +
+                                                         " elements without a buffer view, more than the file holds");
+      out = Eigen::MatrixXd::Zero(Index(a.count), components);
+    } else {
+      std::size_t stride = 0, count = 0;
+      const unsigned char* p = gltf_data(m, accessor, components, TINYGLTF_COMPONENT_TYPE_FLOAT, stride, count, name, true);
+      out.resize(Index(count), components);
+      for (std::size_t i = 0; i < count; ++i)
+        for (int c = 0; c < components; ++c) {
+          float f;
+          std::memcpy(&f, p + i * stride + std::size_t(c) * 4, 4);
+          if (!std::isfinite(f))
+            throw parse_error("gltf.not_finite", name, "", "accessor " + std::to_string(accessor) + ", element " +
+                                                               std::to_string(i) + ": a non-finite float");
+          out(Index(i), c) = f;
+        }
+    }
+    if (a.sparse.isSparse) gltf_sparse_substitute(m, accessor, components, out, name);
+    return out;
+  }
   std::size_t stride = 0, count = 0;
   const unsigned char* p = gltf_data(m, accessor, components, TINYGLTF_COMPONENT_TYPE_FLOAT, stride, count, name);
   Eigen::MatrixXd out(Index(count), components);

@@ -25,8 +25,8 @@
 // Reading (read_rig_gltf / parse_rig_gltf) refuses, with the file's name: bytes that are
 // neither glTF binary nor glTF JSON, and a glTF with no optimark rig in it ("rig.not_a_rig"); a
 // file tinygltf cannot read, e.g. one cut anywhere ("rig.read"); a rig whose parts do not agree
-// (the count of targets, their names, their sizes, an index out of order: "rig.malformed",
-// "gltf.accessor", "gltf.not_finite"). The model read back has rest = the file's base mesh
+// (the count of targets, their names, their sizes: "rig.malformed"; an accessor or a sparse
+// index out of bounds or order: "gltf.accessor"; "gltf.not_finite"). The model read back has rest = the file's base mesh
 // (rest + c) and c = 0: the same driven positions, to float precision.
 //
 // Needs tinygltf and nlohmann/json; the tinygltf implementation as io/gltf.hpp says.
@@ -376,7 +376,8 @@ inline std::string format_rig_gltf(const DrivingModel& model, const std::vector<
 
 namespace detail {
 /// A morph target's VEC3 float deltas, size = [count, 3], file units: a plain accessor, a
-/// sparse one over zeros (no buffer view), or neither (zeros). Every offset is checked.
+/// sparse one (io/gltf.hpp reads both, every offset checked), or one with neither a buffer
+/// view nor sparse data (zeros, as glTF 2.0 allows).
 inline Eigen::MatrixXd rig_target(const tinygltf::Model& m, int accessor, Index count, const std::string& name) {
   if (accessor < 0 || accessor >= int(m.accessors.size()))
     throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + " does not exist");
@@ -384,65 +385,8 @@ inline Eigen::MatrixXd rig_target(const tinygltf::Model& m, int accessor, Index 
   if (Index(a.count) != count || a.type != TINYGLTF_TYPE_VEC3 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
     throw parse_error("gltf.accessor", name, "", "morph target accessor " + std::to_string(accessor) +
                                                      " is not " + std::to_string(count) + " float VEC3");
-  if (!a.sparse.isSparse) {
-    if (a.bufferView < 0) return Eigen::MatrixXd::Zero(count, 3);
-    return gltf_floats(m, accessor, 3, name);
-  }
-  if (a.bufferView >= 0)
-    throw parse_error("rig.malformed", name, "", "accessor " + std::to_string(accessor) +
-                                                     ": a sparse target over a buffer view (optimark writes them over zeros)");
-  const auto& sp = a.sparse;
-  if (sp.count < 1 || Index(sp.count) > count)
-    throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + ": sparse count " +
-                                                     std::to_string(sp.count) + " outside [1, " + std::to_string(count) + "]");
-  const auto span = [&](int bv, int offset, std::size_t bytes) -> const unsigned char* {
-    if (bv < 0 || bv >= int(m.bufferViews.size()) || offset < 0)
-      throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) + ": sparse buffer view " +
-                                                       std::to_string(bv) + " does not exist");
-    const tinygltf::BufferView& view = m.bufferViews[std::size_t(bv)];
-    if (view.buffer < 0 || view.buffer >= int(m.buffers.size()))
-      throw parse_error("gltf.accessor", name, "", "buffer view " + std::to_string(bv) + " names no buffer");
-    const std::size_t size = m.buffers[std::size_t(view.buffer)].data.size();
-    if (view.byteOffset > size || view.byteLength > size - view.byteOffset || std::size_t(offset) > view.byteLength ||
-        bytes > view.byteLength - std::size_t(offset))
-      throw parse_error("gltf.accessor", name, "", "accessor " + std::to_string(accessor) +
-                                                       ": sparse data outside its buffer view");
-    return m.buffers[std::size_t(view.buffer)].data.data() + view.byteOffset + std::size_t(offset);
-  };
-  const std::size_t n = std::size_t(sp.count);
-  const int type = sp.indices.componentType;
-  const std::size_t isize = type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT ? 4 : type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
-                            : type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ? 1 : 0;
-  if (isize == 0) throw parse_error("gltf.accessor", name, "", "sparse indices must be unsigned byte, short or int");
-  const unsigned char* ip = span(sp.indices.bufferView, sp.indices.byteOffset, n * isize);
-  const unsigned char* vp = span(sp.values.bufferView, sp.values.byteOffset, n * 12);
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(count, 3);
-  std::uint64_t previous = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint64_t ix = 0;
-    if (isize == 4) {
-      std::uint32_t x;
-      std::memcpy(&x, ip + 4 * i, 4);
-      ix = x;
-    } else if (isize == 2) {
-      std::uint16_t x;
-      std::memcpy(&x, ip + 2 * i, 2);
-      ix = x;
-    } else {
-      ix = ip[i];
-    }
-    if (ix >= std::uint64_t(count) || (i > 0 && ix <= previous))
-      throw parse_error("rig.malformed", name, "", "accessor " + std::to_string(accessor) + ": sparse index " +
-                                                       std::to_string(ix) + " out of order or past the vertices");
-    previous = ix;
-    for (int c = 0; c < 3; ++c) {
-      float f;
-      std::memcpy(&f, vp + 12 * i + 4 * std::size_t(c), 4);
-      if (!std::isfinite(f)) throw parse_error("gltf.not_finite", name, "", "a morph target delta is not finite");
-      out(Index(ix), c) = f;
-    }
-  }
-  return out;
+  if (!a.sparse.isSparse && a.bufferView < 0) return Eigen::MatrixXd::Zero(count, 3);
+  return gltf_floats(m, accessor, 3, name);
 }
 
 inline RigFile rig_from_bytes(const std::string& bytes, const std::string& path, const std::string* base_dir) {
