@@ -70,6 +70,13 @@ double mesh_mm_per_unit(const std::string& units) {
   return 0.0;
 }
 
+void add_up_option(CLI::App* cmd, std::string& up) {
+  cmd->add_option("--up", up,
+                  "with --html: the viewer's up axis, +x, -x, +y, -y, +z or -z (default auto: chosen from the data, "
+                  "the largest extent with the most-moving end down; the page and the log say which)")
+      ->check(CLI::IsMember({"auto", "+x", "-x", "+y", "-y", "+z", "-z"}));
+}
+
 void add_threads_option(CLI::App* cmd, int& threads) {
   threads = int(std::max(1u, std::thread::hardware_concurrency()));
   cmd->add_option("--threads", threads,

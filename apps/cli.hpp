@@ -63,6 +63,10 @@ void add_mesh_units_option(CLI::App* cmd, std::string& units);
 /// metres, OBJ mm), mm 1, cm 10, m 1000.
 double mesh_mm_per_unit(const std::string& units);
 
+/// Adds --up auto|+x|-x|+y|-y|+z|-z (the viewer page's up axis; auto: chosen from the data,
+/// html/up_axis.hpp) to `cmd`, stored in `up`.
+void add_up_option(CLI::App* cmd, std::string& up);
+
 /// Adds --threads N (the covariance kernel's team, >= 1; default = all cores, as
 /// std::thread::hardware_concurrency reports, 1 when it cannot tell) to `cmd`, stored in
 /// `threads`. The output does not depend on N (SimdCovariance sums in a fixed order).

@@ -38,7 +38,7 @@ using optimark::Index;
 struct EvalArgs {
   Preprocess pre;
   std::string inputs, credit, counts = "6,10,15,20", methods = "seed,random,farthest,kmedoids,qr,greedy,variance,optimized", json_out,
-      svg_out, html_out, fixed, forbidden, folds = "5";
+      svg_out, html_out, fixed, forbidden, folds = "5", up = "auto";
   Index stride = 5, draws = 20, max_count = 60, input_rank = 0, driving_max_markers = 8;
   double ridge = 1e-6, max_rmse = 0, min_spacing = 0;
   std::uint64_t seed = 1;
@@ -93,6 +93,9 @@ std::string evaluate_html(const Input& in, const optimark::EvaluationData& d, co
   }
   optimark::html::EvaluatePageOptions o;
   o.credit = in.credit;
+  o.up = a.up;
+  const optimark::html::View view = optimark::html::choose_view(in.capture, a.up);
+  log("viewer: up %s, front %s (%s)", view.up.name().c_str(), view.front().name().c_str(), view.reason.c_str());
   o.chart_svg = chart.substr(chart.find("<svg"));
   o.error_label = a.nested ? "nested held-out RMSE" : "held-out RMSE";
   o.summary = {std::to_string(d.frame_count()) + " frames used (stride " + std::to_string(a.stride) + "), " +
@@ -466,6 +469,7 @@ Command add_evaluate_command(CLI::App& app) {
   cmd->add_option("--html", args->html_out,
                   "write the 3D viewer here: each marker's held-out error on the face, by method and K (one "
                   "self-contained HTML file)");
+  add_up_option(cmd, args->up);
   add_threads_option(cmd, args->threads);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress messages on stderr");
   return {cmd, [args] { return run(*args); }};

@@ -17,7 +17,7 @@ namespace {
 
 struct InfluenceArgs {
   Preprocess pre;
-  std::string layout, mesh, out, json_out, svg_out, html_out, credit, kernel = "wendland-c2", mesh_units = "auto";
+  std::string layout, mesh, out, json_out, svg_out, html_out, credit, kernel = "wendland-c2", mesh_units = "auto", up = "auto";
   double radius = 0;
   optimark::Index max_influences = 0;
   bool quiet = false;
@@ -75,6 +75,9 @@ int run(const InfluenceArgs& a) {
     optimark::html::InfluencePageOptions o;
     o.credit = in.credit;
     o.vertex_names = vertex_names;
+    o.up = a.up;
+    const optimark::html::View view = optimark::html::choose_view(mesh.vertices, Eigen::VectorXd(), a.up);
+    log("viewer: up %s, front %s (%s)", view.up.name().c_str(), view.front().name().c_str(), view.reason.c_str());
     write_output(log, a.html_out,
                  optimark::html::influence_page(w, mesh.vertices, mesh.faces, layout.positions, o).text(assets));
   }
@@ -97,6 +100,7 @@ Command add_influence_command(CLI::App& app) {
   cmd->add_option("--json", args->json_out, "also write the weights as JSON here");
   cmd->add_option("--svg", args->svg_out, "write the influence picture (SVG) here");
   cmd->add_option("--html", args->html_out, "write the 3D viewer of the weights here (one self-contained HTML file)");
+  add_up_option(cmd, args->up);
   cmd->add_option("--credit", args->credit, "data credit line for the pictures (e.g. the data's licence)");
   cmd->add_option("--radius", args->radius,
                   "fall-off radius in mm (default 0: 2 x the median nearest-neighbour distance of the dense markers)");

@@ -25,7 +25,7 @@ namespace {
 struct LayoutArgs {
   Preprocess pre;
   std::string json_out, svg_out, html_out, mesh, mesh_units = "auto", credit, metric = "pearson-sum", scalar = "double", midline, side_tokens = "L,R";
-  std::string method = "seed", fixed, forbidden, inputs;
+  std::string method = "seed", fixed, forbidden, inputs, up = "auto";
   optimark::Index stride = 5, target_count = 0, max_count = 60, input_rank = 0;
   double refinement = 1.0, mirror_tolerance = 3.0, max_rmse = 0, min_spacing = 0;
   double row_cache_mib = double(optimark::LayoutParameters{}.row_cache_bytes >> 20);
@@ -235,6 +235,9 @@ int run(const LayoutArgs& a) {
     optimark::html::LayoutPageOptions o;
     o.credit = in.credit;
     o.twins = twins;
+    o.up = a.up;
+    const optimark::html::View view = optimark::html::choose_view(in.capture, a.up);
+    log("viewer: up %s, front %s (%s)", view.up.name().c_str(), view.front().name().c_str(), view.reason.c_str());
     if (a.method != "seed") o.method_line = "method " + a.method + ", stride " + std::to_string(a.stride);
     optimark::Mesh mesh;
     if (!a.mesh.empty()) {
@@ -306,6 +309,7 @@ Command add_layout_command(CLI::App& app) {
   cmd->add_option("--credit", args->credit,
                   "data credit line for the pictures (e.g. the data's licence: \"AnimFace, CC BY-SA 4.0\")");
   add_mesh_units_option(cmd, args->mesh_units);
+  add_up_option(cmd, args->up);
   add_threads_option(cmd, args->threads);
   cmd->add_flag("--quiet,-q", args->quiet, "no progress messages on stderr");
   return {cmd, [args] { return run(*args); }};

@@ -76,4 +76,26 @@ TEST_SUITE("cli") {
     CHECK(read_text(layout) == layout_text);
     expect_error(run_cli("layout -q --mesh " + q(csv)), "cli.mesh_needs_html");
   }
+
+  TEST_CASE("cli html: --up on layout, evaluate and influence - chosen from the data without it, and said") {
+    const auto a = temp_path("up_auto.html"), b = temp_path("up_given.html"), e = temp_path("up_eval.html");
+    const auto layout = temp_path("up_layout.json"), infl = temp_path("up_infl.html"), w = temp_path("up_w.csv");
+    const auto r = run_cli("layout --json " + q(layout) + " --html " + q(a));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("viewer: up +y, front +z (the largest extent is along y") != std::string::npos);
+    const auto d = viewer_page_data(read_text(a));
+    CHECK(d["view"]["up"] == "+y");
+    CHECK(d["view"]["automatic"] == true);
+    REQUIRE(run_cli("layout -q --up -y --html " + q(b)).exit_code == 0);
+    CHECK(viewer_page_data(read_text(b))["view"]["up"] == "-y");
+    CHECK(viewer_page_data(read_text(b))["view"]["automatic"] == false);
+    REQUIRE(run_cli("evaluate -q --methods qr --counts 4 --up +z --html " + q(e)).exit_code == 0);
+    CHECK(viewer_page_data(read_text(e))["view"]["up"] == "+z");
+    REQUIRE(run_cli("influence -q --layout " + q(layout) + " --out " + q(w) + " --up -x --html " + q(infl)).exit_code == 0);
+    CHECK(viewer_page_data(read_text(infl))["view"]["up"] == "-x");
+    const auto bad = run_cli("layout -q --up sideways --html " + q(temp_path("up_bad.html")));
+    CHECK(bad.exit_code == 2);
+    CHECK(bad.output.find("--up") != std::string::npos);
+  }
 }

@@ -267,3 +267,27 @@ def test_gaps_are_drawn_missing_never_at_zero(browser, pages):
     assert browser.execute_script(f"return {v}.screenOf('gap')") is None
     browser.execute_script(f"{v}.setFrame(20)")
     assert browser.execute_script(f"return {v}.isDrawn('gap')")
+
+
+def test_the_up_control_turns_the_stage_and_the_page_says_what_it_chose(browser, pages):
+    """The built-in capture has y up: chosen from the data, said on the page; the Up control
+    (and setUp) turns the stage, so a marker above another on screen ends up below it."""
+    load(browser, pages["layout"])
+    view = browser.execute_script("return optimarkViewer.view()")
+    assert view["up"] == "+y" and view["front"] == "+z" and view["automatic"]
+    assert browser.execute_script("return optimarkViewer.up()") == [0, 1, 0]
+    assert "largest extent is along y" in browser.find_element(By.ID, "up-reason").text
+    sel = Select(browser.find_element(By.ID, "up"))
+    assert sel.first_selected_option.get_attribute("value") == "+y"
+    assert len(sel.options) == 6
+    # The top- and bottom-most layout markers on screen swap when up is -y.
+    names = [m["name"] for m in pages["layout_json"]["layout"] if "mirror_of" not in m]
+    ys = {n: browser.execute_script("return optimarkViewer.screenOf(arguments[0])", n)["y"] for n in names}
+    top, bottom = min(ys, key=ys.get), max(ys, key=ys.get)
+    sel.select_by_value("-y")
+    assert browser.execute_script("return optimarkViewer.up()") == [0, -1, 0]
+    after = {n: browser.execute_script("return optimarkViewer.screenOf(arguments[0])", n)["y"] for n in (top, bottom)}
+    assert after[top] > after[bottom]
+    browser.execute_script("optimarkViewer.setUp('+y')")
+    back = {n: browser.execute_script("return optimarkViewer.screenOf(arguments[0])", n)["y"] for n in (top, bottom)}
+    assert back[top] < back[bottom]

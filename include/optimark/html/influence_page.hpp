@@ -61,6 +61,7 @@ inline Page influence_page(const InfluenceWeights& w, const Eigen::MatrixXd& ver
     dummy.push_back(j);
   }
   page.data["layout"] = {{"markers", dummy}, {"positions", positions}, {"names", w.markers}, {"twins", json::array()}};
+  page.data["view"] = view_json(choose_view(vertices, Eigen::VectorXd(), options.up));  // no motion here
   if (!faces.empty()) {
     Mesh mesh;
     mesh.vertices = vertices;

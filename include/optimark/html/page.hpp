@@ -20,6 +20,7 @@
 #include "../types.hpp"
 #include "assets.hpp"
 #include "frames.hpp"
+#include "up_axis.hpp"
 
 namespace optimark {
 namespace html {
@@ -35,6 +36,8 @@ struct PageOptions {
   /// (35,709 markers x 117 frames).
   Index max_frames = 800;
   std::size_t max_position_bytes = std::size_t(24) << 20;
+  /// The stage's up axis: "auto" (default: chosen from the data, up_axis.hpp) or +x, -x, ..., -z.
+  std::string up = "auto";
 };
 
 /// A page being built: its data (JSON) and binary blocks, then text().
@@ -69,6 +72,7 @@ struct Page {
     if (kind == "influence") s += "<div class=\"controls\"><label>Layout marker <select id=\"target\"></select></label></div>\n";
     s += "<div id=\"legend\" style=\"display:none\"><div id=\"legend-bar\"></div><span id=\"legend-lo\"></span>"
          "<span id=\"legend-hi\"></span></div>\n";
+    s += "<div class=\"controls\"><label>Up <select id=\"up\"></select></label> <span id=\"up-reason\"></span></div>\n";
     s += "<div id=\"info\">Click a marker.</div>\n";
     if (kind == "evaluate") s += "<div id=\"chart\"></div>\n";
     s += "<div id=\"notes\"><div id=\"quantisation\"></div><div id=\"credit\"></div>\n"
@@ -95,7 +99,7 @@ struct Page {
            "#regions{padding-left:18px;margin:6px 0}\n.controls label{display:inline-block;margin:6px 10px 6px 0}\n"
            "#row-summary{margin:4px 0 8px;font-weight:bold}\n"
            "#legend{margin:8px 0}\n#legend-bar{height:12px;border:1px solid #888}\n"
-           "#legend-hi{float:right}\n#info{margin:10px 0;padding:8px;background:#fff;border:1px solid #ddd;"
+           "#legend-hi{float:right}\n#up-reason{color:#555;font-size:11px}\n#info{margin:10px 0;padding:8px;background:#fff;border:1px solid #ddd;"
            "min-height:40px}\n#info .name{font-weight:bold;font-size:14px;margin-bottom:4px}\n"
            "#chart svg{width:100%;height:auto}\n#notes{color:#555;font-size:11px;margin-top:10px}\n"
            "#notes div{margin-top:4px}\n"
@@ -143,6 +147,7 @@ inline void add_capture(Page& page, const Capture& capture, const LayoutResult* 
                           {"representative", representative}, {"palette", palette},
                           {"largest_displacement_mm", disp}};
   page.data["layout"] = {{"markers", layout}, {"twins", json::array()}};
+  page.data["view"] = view_json(choose_view(capture, options.up));
   page.data["frames"] = {{"count", q.frames},
                          {"markers", q.markers},
                          {"lo", {q.lo(0), q.lo(1), q.lo(2)}},

@@ -96,8 +96,8 @@
   const light = new THREE.DirectionalLight(0xffffff, 0.6);
   light.position.set(0.3, 0.5, 1);
   camera.add(light);
-  const controls = new THREE.OrbitControls(camera, canvas);
-  controls.addEventListener('change', render);
+  // OrbitControls takes the camera's up when it is made, so frameView makes it anew.
+  let controls = null;
 
   // Round point sprites: a disc, and a disc with a dark rim (layout markers), a rim alone (twins).
   function sprite(fill, rim) {
@@ -235,9 +235,17 @@
     camera.updateProjectionMatrix();
     render();
   }
-  // Frame the capture: look along -z (the SVG's front view: x right, y up) from far enough
-  // that the bounds fit.
-  (function frameView() {
+  // Frame the capture: look at its front with its up axis up (data.view, html/up_axis.hpp: the
+  // tool's --up, or chosen from the data), from far enough that the bounds fit. The Up control
+  // turns the stage to any signed axis; each has its front in data.view.fronts.
+  const view = data.view || {up: '+y', front: '+z', automatic: false, reason: '', fronts: {}};
+  function unit(name) {
+    const v = [0, 0, 0];
+    v['xyz'.indexOf(name[1])] = name[0] === '-' ? -1 : 1;
+    return v;
+  }
+  function frameView(upName) {
+    const front = unit(view.fronts[upName] || (upName[1] === 'z' ? '+y' : '+z')), up = unit(upName);
     let lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
     for (let i = 0; i < pos.length; i += 3)
       if (!Number.isNaN(pos[i]))
@@ -248,12 +256,36 @@
     if (!(lo[0] <= hi[0])) lo = hi = [0, 0, 0];
     const mid = [0, 1, 2].map((k) => (lo[k] + hi[k]) / 2);
     const size = Math.max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1);
-    const d = 1.15 * size / (2 * Math.tan((camera.fov * Math.PI) / 360)) + (hi[2] - lo[2]) / 2;
-    camera.position.set(mid[0], mid[1], mid[2] + d);
+    const depth = front.reduce((s, f, k) => s + Math.abs(f) * (hi[k] - lo[k]), 0);
+    const d = 1.15 * size / (2 * Math.tan((camera.fov * Math.PI) / 360)) + depth / 2;
+    camera.up.set(up[0], up[1], up[2]);
+    camera.position.set(mid[0] + d * front[0], mid[1] + d * front[1], mid[2] + d * front[2]);
     camera.near = d / 100;
     camera.far = d * 100;
+    camera.updateProjectionMatrix();
+    if (controls) controls.dispose();
+    controls = new THREE.OrbitControls(camera, canvas);
+    controls.addEventListener('change', render);
     controls.target.set(mid[0], mid[1], mid[2]);
+    camera.lookAt(controls.target);
     controls.update();
+  }
+  frameView(view.up);
+  (function upControl() {
+    const sel = $('up');
+    if (!sel) return;
+    for (const a of ['+x', '-x', '+y', '-y', '+z', '-z']) {
+      const o = document.createElement('option');
+      o.value = a;
+      o.textContent = a + (a === view.up ? (view.automatic ? ' (chosen from the data)' : ' (given)') : '');
+      sel.appendChild(o);
+    }
+    sel.value = view.up;
+    $('up-reason').textContent = view.automatic ? view.reason : '';
+    sel.addEventListener('change', () => {
+      frameView(sel.value);
+      render();
+    });
   })();
 
   // --- picking: the nearest layout marker on screen within 12 px, else a dense one within 6 ---
@@ -477,6 +509,13 @@
       if (!q) return null;
       const s = toScreen(q), rect = canvas.getBoundingClientRect();
       return {x: rect.left + s.x, y: rect.top + s.y};
+    },
+    // The stage's up axis and front ("+y", ...), and turning it (what the Up control does).
+    up: () => [camera.up.x, camera.up.y, camera.up.z],
+    view: () => view,
+    setUp: (name) => {
+      frameView(name);
+      render();
     },
     drawnCount: () => dense.drawn.length,
     isDrawn: (name) => dense.drawn.indexOf(byName.get(name)) >= 0,
