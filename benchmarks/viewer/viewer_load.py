@@ -7,6 +7,8 @@ set after the first render), the median of --repeats loads. Captures:
   builtin    the built-in capture, the seed method (target: <= 2 MB)
   dense      optimark.synthesize_dense(35709, 67, 3), `--method qr --target-count 40
              --stride 1` (targets: <= 40 MB, <= 5 s)
+  face4d     `optimark synth --kind face4d --markers 35709 --frames 67 --seed 3`, the same
+             layout (a face-like capture: the same size of page, other clusters)
 Usage (from the repository root, after scripts/setup):
   PYTHONPATH=build/python python3 benchmarks/viewer/viewer_load.py [--smoke] [--repeats 3]
 --smoke: a 2,000-marker x 20-frame capture instead of the dense one and one load: the tests
@@ -78,6 +80,14 @@ def main():
         subprocess.run([CLI, "layout", "-q", "--input", csv, "--stride", "1", "--method", "qr", "--target-count",
                         "40", "--html", dense], check=True, stdout=subprocess.DEVNULL)
         pages.append((f"synthesize_dense({m}, {n}, 3), qr, K = 40", dense))
+        # A face-like capture (synthesize_4d_face: a real 4D face's statistics), written by the tool.
+        face4d_csv = os.path.join(tmp, "face4d.csv")
+        subprocess.run([CLI, "synth", "-q", "--kind", "face4d", "--markers", str(m), "--frames", str(n), "--seed", "3",
+                        "--out", face4d_csv], check=True, stdout=subprocess.DEVNULL)
+        face4d = os.path.join(tmp, "face4d.html")
+        subprocess.run([CLI, "layout", "-q", "--input", face4d_csv, "--stride", "1", "--method", "qr", "--target-count",
+                        "40", "--html", face4d], check=True, stdout=subprocess.DEVNULL)
+        pages.append((f"synthesize_4d_face({m}, {n}, 3), qr, K = 40", face4d))
         repeats = 1 if a.smoke else a.repeats
         for label, path in pages:
             times = [load_seconds(d, path) for _ in range(repeats)]
