@@ -33,6 +33,18 @@ struct DenseRng {
   std::uint64_t next() { return splitmix64(state); }
   double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }  // [0, 1)
 };
+
+/// An empty generated capture at 60 Hz: markers "v0", "v1", ..., and its source
+/// "GENERATOR(markers, frames, seed)" (the generators' common frame).
+inline Capture generated_capture(const char* generator, Index markers, Index frames, std::uint64_t seed) {
+  Capture c;
+  c.frame_rate = 60.0;
+  c.source = std::string(generator) + "(" + std::to_string(markers) + ", " + std::to_string(frames) + ", " +
+             std::to_string(seed) + ")";
+  c.marker_names.reserve(std::size_t(markers));
+  for (Index m = 0; m < markers; ++m) c.marker_names.push_back("v" + std::to_string(m));
+  return c;
+}
 }  // namespace detail
 
 /// A dense synthetic capture of `markers` markers (names "v0", "v1", ...) over `frames`
@@ -46,12 +58,7 @@ inline Capture synthesize_dense(Index markers, Index frames, std::uint64_t seed)
   constexpr int sources = 16;
   constexpr double pi = 3.14159265358979323846;
   detail::DenseRng rng{seed * 0x2545f4914f6cdd1dull + 0x5eed};
-  Capture c;
-  c.frame_rate = 60.0;
-  c.source = "synthesize_dense(" + std::to_string(markers) + ", " + std::to_string(frames) + ", " +
-             std::to_string(seed) + ")";
-  c.marker_names.reserve(std::size_t(markers));
-  for (Index m = 0; m < markers; ++m) c.marker_names.push_back("v" + std::to_string(m));
+  Capture c = detail::generated_capture("synthesize_dense", markers, frames, seed);
 
   // Latent motions: motion[a] size = [frames, sources], mm, zero at frame 0.
   Eigen::MatrixXd centre(2, sources), motion[3];

@@ -25,8 +25,10 @@
 // then shifted to be zero at frame 0 (the rest pose). Marker m's motion is the sum of the
 // modes' fields at m times their activations, plus 0.02 mm of uniform noise per sample. With
 // fewer frames than modes, only the first (frames) activations are kept (the rest are zero).
-// Same (markers, frames, seed), same capture, on every platform that rounds IEEE double
-// arithmetic and std::exp / std::sqrt / std::log / std::cos alike.
+// Same (markers, frames, seed), same capture, bit for bit, from one build; a build for another
+// vector width (-march) may differ in the last bits, since Eigen's QR and sums follow it
+// (measured: an AVX-512 and an SSE2 build of the 35,709 x 67 capture differ from byte 930,884
+// of its CSV on).
 #pragma once
 
 #include <Eigen/Core>
@@ -58,12 +60,7 @@ inline Capture synthesize_4d_face(Index markers, Index frames, std::uint64_t see
     const double u1 = 1.0 - rng.uniform(), u2 = rng.uniform();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2 * pi * u2);
   };
-  Capture c;
-  c.frame_rate = 60.0;
-  c.source = "synthesize_4d_face(" + std::to_string(markers) + ", " + std::to_string(frames) + ", " +
-             std::to_string(seed) + ")";
-  c.marker_names.reserve(std::size_t(markers));
-  for (Index m = 0; m < markers; ++m) c.marker_names.push_back("v" + std::to_string(m));
+  Capture c = detail::generated_capture("synthesize_4d_face", markers, frames, seed);
 
   // The sheet coordinates first, so that a marker's place does not depend on the mode count.
   Eigen::MatrixXd uv(2, markers);
