@@ -74,3 +74,12 @@ if(Python3_EXECUTABLE)
   set_tests_properties(viewer.browser PROPERTIES LABELS viewer TIMEOUT 900 SKIP_REGULAR_EXPRESSION "SKIPPED \\["
     ENVIRONMENT "OPTIMARK_CLI=$<TARGET_FILE:optimark_cli>;OPTIMARK_VIEWER_OUT=${CMAKE_CURRENT_BINARY_DIR}/viewer")
 endif()
+
+# Blender as a real client of the rig (tests/blender): Debian's blender imports the rig and a take
+# with its own glTF importer, headless; skipped where blender is not installed.
+if(Python3_EXECUTABLE)
+  add_test(NAME blender.rig
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/blender/blender_rig.py $<TARGET_FILE:optimark_cli>
+            ${CMAKE_CURRENT_BINARY_DIR}/blender)
+  set_tests_properties(blender.rig PROPERTIES LABELS blender TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIPPED: ")
+endif()
