@@ -59,7 +59,8 @@ struct LayoutParameters {
   /// threshold was set to avoid. 0 = never (always form R). default = 4096.
   Index matrix_free_threshold = 4096;
   /// Target-count mode on the matrix-free path: the correlation rows kept between the
-  /// clusterings of the bisection, in bytes (least recently used rows go first; a clustering
+  /// clusterings of the bisection, in bytes, per region above the matrix-free threshold
+  /// (least recently used rows go first; a clustering
   /// keeps the rows it reads while it runs, one per cluster it forms). Nearby factors share
   /// most representatives, so kept rows are not computed again. 0 = keep none between
   /// clusterings. default = 256 MiB (320 rows at 100,000 markers in double).
@@ -109,7 +110,7 @@ struct TargetSearch {
   bool exhaustive = true;
   /// The bisection only (exhaustive = false): correlation rows computed (a row evicted and
   /// needed again counted again), the bound on the rows kept between clusterings
-  /// (LayoutParameters::row_cache_bytes), and the most bytes of rows kept at once.
+  /// (LayoutParameters::row_cache_bytes), and the most bytes of rows kept at once, all regions together.
   Index rows_computed = 0;
   std::size_t row_cache_limit_bytes = 0;
   std::size_t row_cache_peak_bytes = 0;
@@ -351,16 +352,16 @@ class LayoutOptimizer {
       return free[g] ? ClusterProblem<Scalar>(*free[g], free[g]->displacement(), f * free[g]->mean_correlation())
                      : ClusterProblem<Scalar>(dense[g].similarity, dense[g].displacement, f * dense[g].mean_correlation);
     };
+    // Between clusterings: each region's rows kept, bounded. Rows only accumulate between two
+    // trims, so the most bytes kept at once is what the regions hold together just before one.
     std::size_t peak_bytes = 0;
-    const auto trim = [&] {  // between clusterings: the rows they keep, bounded
+    const auto trim = [&] {
       std::size_t kept = 0;
       for (const auto& mf : free)
-        if (mf) {
-          peak_bytes = std::max(peak_bytes, std::size_t(mf->peak_rows_kept()) * mf->row_bytes());
-          mf->trim(parameters_.row_cache_bytes);
-          kept += std::size_t(mf->rows_kept()) * mf->row_bytes();
-        }
-      return kept;
+        if (mf) kept += std::size_t(mf->rows_kept()) * mf->row_bytes();
+      peak_bytes = std::max(peak_bytes, kept);
+      for (const auto& mf : free)
+        if (mf) mf->trim(parameters_.row_cache_bytes);
     };
     // Every region's clusters at f, or cap + 1 once they are more than cap.
     const auto count_capped = [&](double f, Index cap) {
