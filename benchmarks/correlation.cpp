@@ -217,6 +217,18 @@ struct OpenBlasCovariance {
 };
 #endif
 
+/// GFLOPs (6 M^2 N per call: three axes, full products) and peak_fraction: the triangle's flops
+/// (3 M (M + 1) N, what a symmetric product must do) over one core's FMA peak times `threads`.
+template <typename Scalar>
+void rate_counters(benchmark::State& state, optimark::Index m, optimark::Index n, int threads) {
+  state.counters["GFLOPs"] = benchmark::Counter(6.0 * double(m) * double(m) * double(n) * 1e-9,
+                                                benchmark::Counter::kIsIterationInvariantRate);
+  const double peak = (std::is_same<Scalar, float>::value ? g_peak_float : g_peak_double) * double(threads);
+  if (peak > 0)
+    state.counters["peak_fraction"] = benchmark::Counter(3.0 * double(m) * double(m + 1) * double(n) / peak,
+                                                         benchmark::Counter::kIsIterationInvariantRate);
+}
+
 /// Threads a kernel runs on (SimdCovariance's team; 1 for the others).
 template <typename Kernel>
 int threads_of(const Kernel& k) {
@@ -234,14 +246,7 @@ void run(benchmark::State& state, Kernel kernel = Kernel()) {
     benchmark::DoNotOptimize(r[2].data());
     benchmark::ClobberMemory();
   }
-  const double flops = 6.0 * double(m) * double(m) * double(n);
-  state.counters["GFLOPs"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
-  // The triangle's flops (what a symmetric product must do) over one core's FMA peak; a team
-  // of threads is judged against one core's peak times its size.
-  const double triangle = 3.0 * double(m) * double(m + 1) * double(n);
-  const double peak = (std::is_same<Scalar, float>::value ? g_peak_float : g_peak_double) * double(threads_of(kernel));
-  if (peak > 0)
-    state.counters["peak_fraction"] = benchmark::Counter(triangle / peak, benchmark::Counter::kIsIterationInvariantRate);
+  rate_counters<Scalar>(state, m, n, threads_of(kernel));
   state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(3 * m * n) * int64_t(sizeof(Scalar)));
   state.SetItemsProcessed(int64_t(state.iterations()));
 }
@@ -349,12 +354,7 @@ void BM_CorrelationOpenBLASEnvCore(benchmark::State& state, int64_t m, int64_t n
   }
   for (auto _ : state) state.SetIterationTime(seconds);
   state.SetLabel(std::string("core ") + name + " (the environment's)");
-  state.counters["GFLOPs"] = benchmark::Counter(6.0 * double(m) * double(m) * double(n) * 1e-9,
-                                                benchmark::Counter::kIsIterationInvariantRate);
-  const double peak = std::is_same<Scalar, float>::value ? g_peak_float : g_peak_double;
-  if (peak > 0)
-    state.counters["peak_fraction"] = benchmark::Counter(3.0 * double(m) * double(m + 1) * double(n) / peak,
-                                                         benchmark::Counter::kIsIterationInvariantRate);
+  rate_counters<Scalar>(state, m, n, 1);
 }
 
 /// The best OpenBLAS core type this CPU runs.
