@@ -94,8 +94,6 @@ std::string evaluate_html(const Input& in, const optimark::EvaluationData& d, co
   optimark::html::EvaluatePageOptions o;
   o.credit = in.credit;
   o.up = a.up;
-  const optimark::html::View view = optimark::html::choose_view(in.capture, a.up);
-  log("viewer: up %s, front %s (%s)", view.up.name().c_str(), view.front().name().c_str(), view.reason.c_str());
   o.chart_svg = chart.substr(chart.find("<svg"));
   o.error_label = a.nested ? "nested held-out RMSE" : "held-out RMSE";
   o.summary = {std::to_string(d.frame_count()) + " frames used (stride " + std::to_string(a.stride) + "), " +
@@ -106,7 +104,9 @@ std::string evaluate_html(const Input& in, const optimark::EvaluationData& d, co
     o.initial_method = recommended.back().method;
     o.initial_k = recommended.back().k;
   }
-  return optimark::html::evaluate_page(in.capture, d, out, o).text(assets);
+  const optimark::html::Page page = optimark::html::evaluate_page(in.capture, d, out, o);
+  log("viewer: %s", optimark::html::view_text(page.data["view"]).c_str());
+  return page.text(assets);
 }
 
 int run(const EvalArgs& given) {

@@ -76,10 +76,9 @@ int run(const InfluenceArgs& a) {
     o.credit = in.credit;
     o.vertex_names = vertex_names;
     o.up = a.up;
-    const optimark::html::View view = optimark::html::choose_view(mesh.vertices, Eigen::VectorXd(), a.up);
-    log("viewer: up %s, front %s (%s)", view.up.name().c_str(), view.front().name().c_str(), view.reason.c_str());
-    write_output(log, a.html_out,
-                 optimark::html::influence_page(w, mesh.vertices, mesh.faces, layout.positions, o).text(assets));
+    const optimark::html::Page page = optimark::html::influence_page(w, mesh.vertices, mesh.faces, layout.positions, o);
+    log("viewer: %s", optimark::html::view_text(page.data["view"]).c_str());
+    write_output(log, a.html_out, page.text(assets));
   }
   return 0;
 }

@@ -236,8 +236,6 @@ int run(const LayoutArgs& a) {
     o.credit = in.credit;
     o.twins = twins;
     o.up = a.up;
-    const optimark::html::View view = optimark::html::choose_view(in.capture, a.up);
-    log("viewer: up %s, front %s (%s)", view.up.name().c_str(), view.front().name().c_str(), view.reason.c_str());
     if (a.method != "seed") o.method_line = "method " + a.method + ", stride " + std::to_string(a.stride);
     optimark::Mesh mesh;
     if (!a.mesh.empty()) {
@@ -246,7 +244,9 @@ int run(const LayoutArgs& a) {
           mesh.faces.size());
       o.mesh = &mesh;
     }
-    write_output(log, a.html_out, optimark::html::layout_page(in.capture, result, o).text(assets));
+    const optimark::html::Page page = optimark::html::layout_page(in.capture, result, o);
+    log("viewer: %s", optimark::html::view_text(page.data["view"]).c_str());
+    write_output(log, a.html_out, page.text(assets));
   }
   return 0;
 }

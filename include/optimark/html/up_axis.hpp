@@ -145,6 +145,12 @@ inline View choose_view(const Capture& c, const std::string& up = "auto") {
   return choose_view(rest, moved, up);
 }
 
+/// The page's view (view_json) in words, for a log: "up +y, front +z (why)".
+inline std::string view_text(const nlohmann::ordered_json& view) {
+  return "up " + view["up"].get<std::string>() + ", front " + view["front"].get<std::string>() + " (" +
+         view["reason"].get<std::string>() + ")";
+}
+
 /// The view as the page's data: {"up", "front", "automatic", "reason", "fronts": {axis: front}}.
 inline nlohmann::ordered_json view_json(const View& v) {
   nlohmann::ordered_json fronts = nlohmann::ordered_json::object();
