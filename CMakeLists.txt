@@ -111,6 +111,8 @@ if(OPTIMARK_INSTALL)
                 ${CMAKE_CURRENT_BINARY_DIR}/optimarkConfigVersion.cmake
           DESTINATION ${OPTIMARK_CMAKE_DIR})
   install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/optimark)
+  # The Blender add-on (File > Import > optimark layout), for Edit > Preferences > Add-ons > Install.
+  install(FILES blender/optimark_layout.py DESTINATION ${CMAKE_INSTALL_DATADIR}/optimark/blender)
   if(OPTIMARK_BUILD_APPS)
     install(TARGETS optimark_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
