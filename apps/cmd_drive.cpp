@@ -97,6 +97,14 @@ int run_rig(const DriveArgs& a) {
     take.times.push_back(double(frames[i]) / tracks.frame_rate);
     take.weights.row(optimark::Index(i)) = tracks.displacement.row(frames[i]);
   }
+  // Blender clamps a shape key's value to -10..10 (its widest range): say so before an artist
+  // finds the jaw stuck.
+  const double largest = take.weights.size() ? take.weights.cwiseAbs().maxCoeff() / rig.model.weight_unit_mm : 0.0;
+  if (largest > 10)
+    std::fprintf(stderr,
+                 "note: a morph weight reaches %.1f; Blender's shape keys stop at -10..10, so it would clamp there: "
+                 "write the rig with `optimark rig --weight-unit cm`\n",
+                 largest);
   nlohmann::ordered_json info = rig.info;
   info["take"] = {{"source", in.capture.source},
                   {"capture_frames", in.capture.frames()},

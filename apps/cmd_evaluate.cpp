@@ -71,17 +71,81 @@ std::string folds_text(const optimark::EvaluationData& d) {
   return std::to_string(d.protocol.folds) + "-block cross-validation";
 }
 
+/// With --nested: whether `r` holds a layout (and its clusters) per block.
+bool has_nested_layouts(const MethodRow& r, const optimark::EvaluationData& d, const EvalArgs& a) {
+  return a.nested && r.nested_layouts.size() == std::size_t(d.protocol.folds) &&
+         r.nested_owners.size() == r.nested_layouts.size();
+}
+
+/// --driving-models: one row's models as the JSON's "models" (and "models_nested").
+json driving_models_json(const std::vector<optimark::DrivingReport>& reports, const optimark::EvaluationData& d) {
+  json models = json::array();
+  for (const optimark::DrivingReport& m : reports) {
+    json per_region = json::array();
+    for (std::size_t g = 0; g < d.regions.size(); ++g)
+      per_region.push_back({{"region", d.regions[g]},
+                            {"rmse_mm", m.reconstruction.per_region[g].rmse_mm},
+                            {"p95_mm", m.reconstruction.per_region[g].p95_mm},
+                            {"max_mm", m.reconstruction.per_region[g].max_mm}});
+    models.push_back({{"model", m.model},
+                      {"rmse_mm", m.reconstruction.overall.rmse_mm},
+                      {"mean_mm", m.reconstruction.overall.mean_mm},
+                      {"p95_mm", m.reconstruction.overall.p95_mm},
+                      {"max_mm", m.reconstruction.overall.max_mm},
+                      {"edge_rmse_mm", m.edge_rmse_mm},
+                      {"per_region", per_region}});
+  }
+  return models;
+}
+
+/// --driving-models: what the JSON's "driving_models" hold (its protocol entry).
+std::string driving_protocol_text() {
+  return "each row's layout as three driving rigs, each block reconstructed by the rig fitted on the others at "
+         "ridge_relative: influence (the paper's weights, nothing fitted), linear (reconstruction_linear), sparse "
+         "(each marker on at most P layout markers chosen for it by forward selection on the training blocks); "
+         "edge_rmse_mm: the RMSE of each edge vector to a marker's 6 nearest at rest; random: its first draw's "
+         "layout; models_nested (with --nested and --folds by-input): each block driven by its fold's layout, chosen "
+         "without it, with that layout's clusters (eval/driving_error.hpp)";
+}
+
+/// --driving-models: the table of the rows' models (rows without them, e.g. a plain row under
+/// --nested, are left out).
+void print_driving_table(const std::vector<MethodRow>& rows, const std::vector<std::vector<optimark::DrivingReport>>& driving,
+                         Index max_markers, const char* what) {
+  std::printf("\n| method | K | influence RMSE / p95 / max (mm)%s | linear | sparse (P = %lld) | edge RMSE "
+              "influence / linear / sparse (mm) |\n|---|---:|---:|---:|---:|---:|\n",
+              what, static_cast<long long>(max_markers));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (driving[i].size() != 3) continue;
+    std::printf("| %s | %zu |", rows[i].method.c_str(), rows[i].layout.selected.size());
+    for (const optimark::DrivingReport& m : driving[i])
+      std::printf(" %.3f / %.3f / %.3f |", m.reconstruction.overall.rmse_mm, m.reconstruction.overall.p95_mm,
+                  m.reconstruction.overall.max_mm);
+    std::printf(" %.3f / %.3f / %.3f |\n", driving[i][0].edge_rmse_mm, driving[i][1].edge_rmse_mm,
+                driving[i][2].edge_rmse_mm);
+  }
+}
+
 /// --html: the evaluate page (html/evaluate_page.hpp). Each row's per-marker held-out error
 /// (eval/marker_error.hpp) from its nested layouts with --nested, else from its layout;
 /// random's from its first draw (the row's RMSE is the draws' mean).
 std::string evaluate_html(const Input& in, const optimark::EvaluationData& d, const std::vector<MethodRow>& rows,
                           const std::vector<optimark::Recommendation>& recommended, const EvalArgs& a,
-                          const std::string& chart, const optimark::html::ViewerAssets& assets, const Log& log) {
+                          const std::string& chart, const optimark::html::ViewerAssets& assets,
+                          const std::vector<std::vector<optimark::DrivingReport>>& driving,
+                          const std::vector<std::vector<optimark::DrivingReport>>& driving_nested, const Log& log) {
   log("viewer: each marker's held-out error for %zu rows", rows.size());
   std::vector<optimark::html::EvaluatedRow> out;
-  for (const MethodRow& r : rows) {
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const MethodRow& r = rows[i];
     if (r.requested == 0) continue;  // --max-rmse-mm's row: the table and the JSON have it
     optimark::html::EvaluatedRow e;
+    // --driving-models: the rigs' errors beside the row's, nested where the page's errors are.
+    const bool nested_rigs = i < driving_nested.size() && !driving_nested[i].empty();
+    if (i < driving.size())
+      for (const optimark::DrivingReport& m : nested_rigs ? driving_nested[i] : driving[i])
+        e.driving.push_back({m.model, m.reconstruction.overall.rmse_mm, m.reconstruction.overall.p95_mm,
+                             m.reconstruction.overall.max_mm, m.edge_rmse_mm});
     e.method = r.method;
     e.k = Index(r.layout.selected.size());
     e.layout = r.layout.selected;
@@ -247,9 +311,10 @@ int run(const EvalArgs& given) {
     rows.push_back(std::move(row));
   }
 
-  // --driving-models: every row's layout judged as the three driving rigs (eval/driving_error.hpp).
+  // --driving-models: every row's layout judged as the three driving rigs (eval/driving_error.hpp);
+  // with --nested (and by-input) also each fold's own layout driving its held-out block.
   json driving_json = json::array();
-  std::vector<std::vector<optimark::DrivingReport>> driving;
+  std::vector<std::vector<optimark::DrivingReport>> driving, driving_nested;
   if (a.driving_models) {
     optimark::DrivingEvaluation de;
     de.max_markers = a.driving_max_markers;
@@ -257,26 +322,18 @@ int run(const EvalArgs& given) {
     const std::vector<optimark::Edge> edges = optimark::neighbour_edges(d.rest, de.neighbours);
     for (const MethodRow& r : rows) {
       driving.push_back(optimark::evaluate_driving_models(d, r.layout.selected, r.layout.owner, de, edges));
-      json models = json::array();
-      for (const optimark::DrivingReport& m : driving.back()) {
-        json per_region = json::array();
-        for (std::size_t g = 0; g < d.regions.size(); ++g)
-          per_region.push_back({{"region", d.regions[g]},
-                                {"rmse_mm", m.reconstruction.per_region[g].rmse_mm},
-                                {"p95_mm", m.reconstruction.per_region[g].p95_mm},
-                                {"max_mm", m.reconstruction.per_region[g].max_mm}});
-        models.push_back({{"model", m.model},
-                          {"rmse_mm", m.reconstruction.overall.rmse_mm},
-                          {"mean_mm", m.reconstruction.overall.mean_mm},
-                          {"p95_mm", m.reconstruction.overall.p95_mm},
-                          {"max_mm", m.reconstruction.overall.max_mm},
-                          {"edge_rmse_mm", m.edge_rmse_mm},
-                          {"per_region", per_region}});
+      json row = {{"method", r.method},
+                  {"count", Index(r.layout.selected.size())},
+                  {"requested", r.requested},
+                  {"models", driving_models_json(driving.back(), d)}};
+      if (has_nested_layouts(r, d, a)) {
+        driving_nested.push_back(
+            optimark::evaluate_driving_models_nested(d, r.nested_layouts, r.nested_owners, de, edges));
+        row["models_nested"] = driving_models_json(driving_nested.back(), d);
+      } else {
+        driving_nested.emplace_back();
       }
-      driving_json.push_back({{"method", r.method},
-                              {"count", Index(r.layout.selected.size())},
-                              {"requested", r.requested},
-                              {"models", models}});
+      driving_json.push_back(std::move(row));
     }
   }
 
@@ -307,17 +364,10 @@ int run(const EvalArgs& given) {
                     r.linear.overall.rmse_mm, r.nested_rmse, r.influence.overall.rmse_mm, r.nested_rmse_influence);
   }
   if (a.driving_models) {
-    std::printf("\n| method | K | influence RMSE / p95 / max (mm) | linear | sparse (P = %lld) | edge RMSE influence / "
-                "linear / sparse (mm) |\n|---|---:|---:|---:|---:|---:|\n",
-                static_cast<long long>(a.driving_max_markers));
-    for (std::size_t i = 0; i < rows.size(); ++i) {
-      std::printf("| %s | %zu |", rows[i].method.c_str(), rows[i].layout.selected.size());
-      for (const optimark::DrivingReport& m : driving[i])
-        std::printf(" %.3f / %.3f / %.3f |", m.reconstruction.overall.rmse_mm, m.reconstruction.overall.p95_mm,
-                    m.reconstruction.overall.max_mm);
-      std::printf(" %.3f / %.3f / %.3f |\n", driving[i][0].edge_rmse_mm, driving[i][1].edge_rmse_mm,
-                  driving[i][2].edge_rmse_mm);
-    }
+    bool any = false;
+    for (const auto& n : driving_nested) any = any || !n.empty();
+    print_driving_table(rows, driving, a.driving_max_markers, any ? ", layout chosen on all frames" : "");
+    if (any) print_driving_table(rows, driving_nested, a.driving_max_markers, ", each block's layout chosen without it");
   }
   if (by_input) {  // each capture held out: its RMSE, then the pooled one
     std::printf("\n| method | K |");
@@ -334,7 +384,10 @@ int run(const EvalArgs& given) {
 
   if (!a.json_out.empty() && by_input) {
     json j = optimark::io::by_input_evaluation_json(stats.stats, d, run, q, in.credit);
-    if (a.driving_models) j["driving_models"] = driving_json;
+    if (a.driving_models) {
+      j["protocol"]["driving_models"] = driving_protocol_text();
+      j["driving_models"] = driving_json;
+    }
     write_output(log, a.json_out, j.dump(2) + "\n");
   } else if (!a.json_out.empty()) {
     json j;
@@ -376,12 +429,7 @@ int run(const EvalArgs& given) {
     j["results"] = optimark::io::evaluation_rows_to_json(run, d, a.seed, target_json);
     if (a.nested) j["recommended"] = optimark::io::recommendations_to_json(recommended);
     if (a.driving_models) {
-      j["protocol"]["driving_models"] =
-          "each row's layout as three driving rigs, each block reconstructed by the rig fitted on the others at "
-          "ridge_relative: influence (the paper's weights, nothing fitted), linear (reconstruction_linear), sparse "
-          "(each marker on at most P layout markers chosen for it by forward selection on the training blocks); "
-          "edge_rmse_mm: the RMSE of each edge vector to a marker's 6 nearest at rest; random: its first draw's "
-          "layout (eval/driving_error.hpp)";
+      j["protocol"]["driving_models"] = driving_protocol_text();
       j["driving_models"] = driving_json;
     }
     write_output(log, a.json_out, j.dump(2) + "\n");
@@ -409,7 +457,7 @@ int run(const EvalArgs& given) {
     }
     const std::string chart = optimark::eval_svg(series, o);
     if (!a.svg_out.empty()) write_output(log, a.svg_out, chart);
-    if (!a.html_out.empty()) write_output(log, a.html_out, evaluate_html(in, d, rows, recommended, a, chart, assets, log));
+    if (!a.html_out.empty()) write_output(log, a.html_out, evaluate_html(in, d, rows, recommended, a, chart, assets, driving, driving_nested, log));
   }
   return 0;
 }

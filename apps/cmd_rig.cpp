@@ -17,6 +17,7 @@ namespace {
 struct RigArgs {
   Preprocess pre;
   std::string layout, mesh, out, json_out, model = "sparse", mesh_units = "auto";
+  std::string weight_unit = "mm";
   optimark::Index max_markers = 8, stride = 1, folds = 5;
   int threads = 0;
   bool quiet = false;
@@ -44,9 +45,10 @@ int run(const RigArgs& a) {
     log("mesh %s: %lld vertices, %zu faces", a.mesh.c_str(), static_cast<long long>(mesh.vertex_count()),
         mesh.faces.size());
   }
-  const optimark::DrivingModel rig =
+  optimark::DrivingModel rig =
       optimark::fit_driving_model(in.capture, layout.clusters, layout.report.has_plane ? &layout.report.plane : nullptr,
                                   a.mesh.empty() ? nullptr : &mesh, p);
+  rig.weight_unit_mm = a.weight_unit == "cm" ? 10.0 : 1.0;
   const std::string bytes = optimark::io::format_rig_gltf(rig, a.mesh.empty() ? std::vector<optimark::MeshFace>{} : mesh.faces,
                                                           ext == "glb");
   write_output(log, a.out, bytes);
@@ -82,6 +84,10 @@ Command add_rig_command(CLI::App& app) {
                   "their motion interpolated");
   add_mesh_units_option(cmd, args->mesh_units);
   cmd->add_option("--out", args->out, "the rig: .glb (binary glTF) or .gltf, positions in metres")->required();
+  cmd->add_option("--weight-unit", args->weight_unit,
+                  "the shape keys' unit: mm (default; a weight of 1 = 1 mm of marker displacement) or cm (for faces "
+                  "whose markers move more than 10 mm: Blender clamps shape keys to -10..10)")
+      ->check(CLI::IsMember({"mm", "cm"}));
   cmd->add_option("--json", args->json_out, "also write the rig's description (its extras.optimark) as JSON here");
   cmd->add_option("--stride", args->stride, "fit on every N-th frame (default 1: all)");
   cmd->add_option("--folds", args->folds,

@@ -5,6 +5,7 @@ importer, headless, reads them (check_rig.py); then the add-on blender/optimark_
 the layout on the take's face and Cycles renders it to OUT_DIR/blender_layout.png
 (check_layout.py; the README's screenshot). Prints "SKIPPED: ..." and exits 0 where Debian's
 blender is not installed. Usage: blender_rig.py OPTIMARK_CLI OUT_DIR"""
+import json
 import os
 import shutil
 import subprocess
@@ -35,6 +36,40 @@ run("rig", "-q", "--input", p("dense.csv"), "--layout", p("layout.json"), "--mod
 run("drive", "-q", "--rig", p("rig.glb"), "--input", p("dense.csv"), "--max-frames", "12", "--out", p("take.glb"))
 run("drive", "-q", "--rig", p("rig.glb"), "--input", p("dense.csv"), "--max-frames", "12", "--out",
     p("frames/take.obj"))
+# A face whose markers move more than Blender's shape keys reach in mm (-10..10): the built-in
+# capture's first 600 frames with their motion from frame 0 made 15 times larger (up to about
+# 20 mm). In mm, drive says it would clamp; a rig in cm (--weight-unit cm) plays it exactly.
+with open(p("dense.csv")) as f, open(p("wide.csv"), "w") as g:
+    head = f.readline()
+    g.write(head)
+    first = None
+    for i, line in enumerate(f):
+        if i == 600:
+            break
+        cells = line.rstrip("\n").split(",")
+        values = [float(v) for v in cells[2:]]
+        first = first or values
+        g.write(",".join(cells[:2] + [repr(a + 15 * (v - a)) for a, v in zip(first, values)]) + "\n")
+run("layout", "-q", "--input", p("wide.csv"), "--regions", p("regions.json"), "--target-count", "10",
+    "--json", p("wide_layout.json"))
+with open(p("wide_layout.json")) as f:
+    wide_k = len(json.load(f)["layout"])
+run("rig", "-q", "--input", p("wide.csv"), "--layout", p("wide_layout.json"), "--model", "sparse", "--out",
+    p("wide_mm.glb"))
+r = subprocess.run([cli, "drive", "-q", "--rig", p("wide_mm.glb"), "--input", p("wide.csv"), "--max-frames", "12",
+                    "--out", p("wide_mm_take.glb")], capture_output=True, text=True)
+assert r.returncode == 0 and "Blender's shape keys stop at -10..10" in r.stderr, r.stderr
+print("wide face in mm:", r.stderr.strip())
+run("rig", "-q", "--input", p("wide.csv"), "--layout", p("wide_layout.json"), "--model", "sparse", "--weight-unit", "cm",
+    "--out", p("wide_cm.glb"))
+os.makedirs(p("wide_frames"), exist_ok=True)
+for f in os.listdir(p("wide_frames")):
+    os.remove(os.path.join(p("wide_frames"), f))
+for target in ("wide_cm_take.glb", "wide_frames/take.obj"):
+    r = subprocess.run([cli, "drive", "-q", "--rig", p("wide_cm.glb"), "--input", p("wide.csv"), "--max-frames", "12",
+                        "--out", p(target)], capture_output=True, text=True)
+    assert r.returncode == 0 and "stop at -10..10" not in r.stderr, r.stdout + r.stderr
+
 here = os.path.dirname(os.path.abspath(__file__))
 addons = os.path.join(os.path.dirname(os.path.dirname(here)), "blender")
 
@@ -49,5 +84,16 @@ def blender_check(script, *args, ok):
 
 
 blender_check("check_rig.py", p("rig.glb"), p("take.glb"), p("frames"), "10", ok="BLENDER_RIG_OK")
+# The same face in mm does clamp in Blender (so the note is no false alarm): check_rig.py fails.
+os.makedirs(p("wide_mm_frames"), exist_ok=True)
+run("drive", "-q", "--rig", p("wide_mm.glb"), "--input", p("wide.csv"), "--max-frames", "12", "--out",
+    p("wide_mm_frames/take.obj"))
+r = subprocess.run([blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+                    os.path.join(here, "check_rig.py"), "--", p("wide_mm.glb"), p("wide_mm_take.glb"),
+                    p("wide_mm_frames"), str(wide_k)], capture_output=True, text=True, timeout=600)
+clamped = [line for line in r.stdout.splitlines() if "largest difference" in line]
+assert r.returncode != 0 and "BLENDER_RIG_OK" not in r.stdout and clamped, r.stdout[-2000:] + r.stderr[-2000:]
+print("wide face in mm, in Blender (clamped, as expected):", clamped[0])
+blender_check("check_rig.py", p("wide_cm.glb"), p("wide_cm_take.glb"), p("wide_frames"), str(wide_k), ok="BLENDER_RIG_OK")
 blender_check("check_layout.py", addons, p("take.glb"), p("layout.json"), "10", p("blender_layout.png"),
               ok="BLENDER_LAYOUT_OK")

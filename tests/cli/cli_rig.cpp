@@ -307,4 +307,32 @@ TEST_SUITE("cli") {
       CHECK(dm["models"][2]["edge_rmse_mm"].get<double>() > 0);
     }
   }
+
+  TEST_CASE("evaluate --nested --driving-models: each block driven by its fold's layout; the page shows the rigs") {
+    const auto with = temp_path("eval_driving_nested.json"), page = temp_path("eval_driving_nested.html");
+    const std::string args = "evaluate --quiet --methods seed,qr --counts 8,16 --stride 20 --nested";
+    const auto r = run_cli(args + " --driving-models --max-markers 4 --json " + q(with) + " --html " + q(page));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("each block's layout chosen without it") != std::string::npos);
+    const nlohmann::json b = nlohmann::json::parse(read_text(with));
+    CHECK(b["protocol"]["driving_models"].get<std::string>().find("models_nested") != std::string::npos);
+    REQUIRE(b["driving_models"].size() == b["results"].size());
+    for (std::size_t i = 0; i < b["results"].size(); ++i) {
+      const auto& row = b["results"][i];
+      const auto& dm = b["driving_models"][i];
+      REQUIRE(dm["models_nested"].size() == 3);
+      // The nested rigs are the protocol's own nested errors: linear = rmse_mm_nested,
+      // influence = rmse_mm_influence_nested (computed elsewhere, eval/nested.hpp).
+      CHECK(dm["models_nested"][0]["rmse_mm"].get<double>() ==
+            doctest::Approx(row["rmse_mm_influence_nested"].get<double>()).epsilon(1e-9));
+      CHECK(dm["models_nested"][1]["rmse_mm"].get<double>() ==
+            doctest::Approx(row["rmse_mm_nested"].get<double>()).epsilon(1e-9));
+      CHECK(dm["models"][1]["rmse_mm"].get<double>() == doctest::Approx(row["rmse_mm"].get<double>()));
+    }
+    // The evaluate page carries each row's nested rigs (the viewer draws them as a table).
+    const std::string html = read_text(page);
+    const auto at = html.find("\"driving\":[{\"model\":\"influence\"");
+    CHECK(at != std::string::npos);
+  }
 }

@@ -76,4 +76,46 @@ TEST_SUITE("eval") {
     CHECK_THROWS_WITH_AS(evaluate_driving_models(d, selected, owner, e),
                          doctest::Contains("[optimark.evaluate.max_markers]"), invalid_input);
   }
+
+  TEST_CASE("driving models nested: each block's own layout; linear and influence are nested_linear's and nested_influence's") {
+    const Capture c = eval_support::combination_capture(180, 9, 4, 0.2);
+    EvaluationProtocol p;
+    p.stride = 1;
+    p.form = EvaluationForm::dense;
+    const EvaluationData d = prepare_evaluation(c, RegionMap::single(c), p);
+    // A different layout per block (as --nested chooses them), each with its own clusters.
+    std::vector<std::vector<Index>> layouts, owners;
+    for (Index b = 0; b < p.folds; ++b) {
+      layouts.push_back({b % 9, (b + 3) % 9, (b + 5) % 9});
+      owners.push_back(assign_by_correlation(d, layouts.back()));
+    }
+    DrivingEvaluation e;
+    e.max_markers = 3;  // = K: sparse is linear
+    const std::vector<DrivingReport> r = evaluate_driving_models_nested(d, layouts, owners, e);
+    REQUIRE(r.size() == 3);
+    const NestedEvaluation lin = nested_linear(d, [&](Index b) { return layouts[std::size_t(b)]; });
+    const NestedEvaluation inf = nested_influence(d, [&](Index b) {
+      ClusteredLayout l;
+      l.selected = layouts[std::size_t(b)];
+      l.owner = owners[std::size_t(b)];
+      return l;
+    });
+    CHECK(r[0].reconstruction.overall.rmse_mm == doctest::Approx(inf.rmse).epsilon(1e-12));
+    CHECK(r[1].reconstruction.overall.rmse_mm == doctest::Approx(lin.rmse).epsilon(1e-10));
+    CHECK(r[2].reconstruction.overall.rmse_mm == doctest::Approx(lin.rmse).epsilon(1e-8));
+    // The plain form is the nested one with one layout for every block.
+    const std::vector<std::vector<Index>> same(std::size_t(p.folds), layouts[0]), same_owner(std::size_t(p.folds), owners[0]);
+    const std::vector<DrivingReport> n = evaluate_driving_models_nested(d, same, same_owner, e);
+    const std::vector<DrivingReport> plain = evaluate_driving_models(d, layouts[0], owners[0], e);
+    for (std::size_t m = 0; m < 3; ++m) {
+      CHECK(n[m].reconstruction.overall.rmse_mm == plain[m].reconstruction.overall.rmse_mm);
+      CHECK(n[m].reconstruction.overall.max_mm == plain[m].reconstruction.overall.max_mm);
+      CHECK(n[m].edge_rmse_mm == plain[m].edge_rmse_mm);
+    }
+    // And not with different layouts: the per-block layouts are used.
+    CHECK(r[1].reconstruction.overall.rmse_mm != plain[1].reconstruction.overall.rmse_mm);
+    layouts.pop_back();
+    CHECK_THROWS_WITH_AS(evaluate_driving_models_nested(d, layouts, owners, e),
+                         doctest::Contains("[optimark.evaluate.nested_layouts]"), invalid_input);
+  }
 }

@@ -109,6 +109,61 @@ TEST_SUITE("io") {
     CHECK(io::format_rig_gltf(back.model, back.mesh.faces, true, nullptr, &back.info) == glb);
   }
 
+  TEST_CASE("rig glTF: weight unit cm: targets per cm, weights in cm, read back per mm") {
+    DrivingModel m = hand_rig();
+    io::RigAnimation take;
+    take.times = {0.0, 0.5};
+    take.weights.resize(2, 6);
+    take.weights << 30, 2, 3, 4, 5, -60,  // 30 mm and -60 mm: beyond Blender's +-10 in mm
+        -1, 0, 0.5, 0, 0, -2;
+    const std::string mm = io::format_rig_gltf(m, {}, true, &take);
+    m.weight_unit_mm = 10;
+    const std::string cm = io::format_rig_gltf(m, {}, true, &take);
+    const nlohmann::json a = glb_json(mm), b = glb_json(cm);
+    CHECK(!a["meshes"][0]["extras"]["optimark"].contains("weight_unit_mm"));
+    CHECK(b["meshes"][0]["extras"]["optimark"]["weight_unit_mm"] == 10.0);
+    CHECK(b["meshes"][0]["extras"]["optimark"]["units"]["weights"] == "cm of marker displacement from its rest frame");
+    // a.x: 1 mm per mm = 0.001 m per mm, so 0.01 m per cm.
+    const auto target0 = [](const nlohmann::json& j) {
+      return j["accessors"][j["meshes"][0]["primitives"][0]["targets"][0]["POSITION"].get<int>()]["max"][0].get<double>();
+    };
+    CHECK(target0(a) == doctest::Approx(0.001));
+    CHECK(target0(b) == doctest::Approx(0.01));
+    // The take's weights, read from the binary chunk: mm / 10 (30 mm -> 3, -60 mm -> -6).
+    const auto weights = [](const std::string& glb, const nlohmann::json& j) {
+      const auto& acc = j["accessors"][j["animations"][0]["samplers"][0]["output"].get<int>()];
+      const auto& view = j["bufferViews"][acc["bufferView"].get<int>()];
+      std::uint32_t n = 0;
+      std::memcpy(&n, glb.data() + 12, 4);
+      const std::size_t at = 20 + n + 8 + view.value("byteOffset", 0) + acc.value("byteOffset", 0);
+      std::vector<float> w(acc["count"].get<std::size_t>());
+      std::memcpy(w.data(), glb.data() + at, 4 * w.size());
+      return w;
+    };
+    const std::vector<float> wa = weights(mm, a), wb = weights(cm, b);
+    REQUIRE(wa.size() == 12);
+    REQUIRE(wb.size() == 12);
+    for (std::size_t i = 0; i < 12; ++i)
+      CHECK(wb[i] == doctest::Approx(take.weights(Index(i / 6), Index(i % 6)) / 10).epsilon(1e-6));
+    CHECK(wa[0] == doctest::Approx(30.0));
+    CHECK(wb[0] == doctest::Approx(3.0));
+    CHECK(wb[5] == doctest::Approx(-6.0));
+    // Read back, the model is per mm again, with its unit: the same driven positions.
+    const io::RigFile back = io::parse_rig_gltf(cm, "cm.glb");
+    CHECK(back.model.weight_unit_mm == 10.0);
+    for (Index t = 0; t < 2; ++t)
+      CHECK((m.positions(take.weights.row(t)) - back.model.positions(take.weights.row(t))).cwiseAbs().maxCoeff() <= 1e-5);
+    CHECK(io::format_rig_gltf(back.model, {}, true, &take, &back.info) == cm);
+    // A unit that is no positive number is refused.
+    m.weight_unit_mm = 0;
+    CHECK_THROWS_WITH_AS(io::format_rig_gltf(m, {}), doctest::Contains("[optimark.rig.weight_unit]"), invalid_input);
+    m.weight_unit_mm = 10;
+    nlohmann::json text = nlohmann::json::parse(io::format_rig_gltf(m, {}, false));  // glTF JSON, buffers inline
+    text["meshes"][0]["extras"]["optimark"]["weight_unit_mm"] = -1;
+    CHECK_THROWS_WITH_AS(io::parse_rig_gltf(text.dump(), "bad.gltf"), doctest::Contains("[optimark.rig.malformed]"),
+                         parse_error);
+  }
+
   TEST_CASE("rig glTF: a fitted rig round trip, dense and sparse targets, and a take") {
     fixtures::Rng rng(5);
     RigSample s;

@@ -52,7 +52,7 @@ def pages():
     layout_json = os.path.join(OUT, "layout.json")
     run("layout", "-q", "--mirror", "--json", layout_json, "--html", p["layout"], "--credit", "picture: tests/viewer/test_viewer.py")
     run("evaluate", "-q", "--methods", "qr,variance,farthest", "--counts", "6,12", "--nested",
-        "--html", p["evaluate"])
+        "--driving-models", "--html", p["evaluate"])
     run("influence", "-q", "--layout", layout_json, "--out", os.path.join(OUT, "weights.csv"),
         "--html", p["influence"])
     # Four markers, 30 frames; marker "gap" is missing in frames 10-19.
@@ -240,6 +240,20 @@ def test_evaluate_lists_change_the_colours(browser, pages):
     assert browser.find_element(By.ID, "row-summary").text.startswith("variance, K = 12")
     assert browser.find_element(By.ID, "chart").find_element(By.TAG_NAME, "svg")
     assert "mm" in browser.find_element(By.ID, "legend-hi").text
+
+    # --driving-models: the row's three rigs (nested, as the page's errors are) in a table that
+    # follows the row chosen.
+    def rigs():
+        rows = browser.find_element(By.ID, "driving").find_elements(By.TAG_NAME, "tr")
+        return [[c.text for c in r.find_elements(By.XPATH, "./*")] for r in rows]
+    b_rigs = rigs()
+    assert [r[0] for r in b_rigs] == ["driving rig", "influence", "linear", "sparse"]
+    assert all(float(v) > 0 for r in b_rigs[1:] for v in r[1:])
+    # the linear rig's nested RMSE is the row's own nested error
+    assert browser.find_element(By.ID, "row-summary").text.endswith(b_rigs[2][1] + " mm")
+    method.select_by_visible_text("farthest")
+    Select(browser.find_element(By.ID, "count")).select_by_visible_text("K = 6")
+    assert rigs() != b_rigs
 
 
 def test_influence_page_shows_the_chosen_markers_weights(browser, pages):

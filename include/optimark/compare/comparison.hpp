@@ -52,6 +52,7 @@ struct MethodRow {
   // nested (-1 when not asked): each fold's layout chosen without its block.
   double nested_rmse = -1, nested_rmse_influence = -1;
   std::vector<std::vector<Index>> nested_layouts;  // per block (run_draws: the first draw's)
+  std::vector<std::vector<Index>> nested_owners;   // per block: those layouts' clusters (as ClusteredLayout::owner)
   std::vector<double> nested_block_rmse;           // per block, mm (run_draws: the mean over the draws)
 };
 
@@ -210,6 +211,7 @@ class MethodComparison {
       r.nested_block_rmse = lin.block_rmse;
       r.nested_rmse_influence =
           nested_influence(data_, [&](Index b) { return chosen[std::size_t(1 + b)][i]; }, influence_).rmse;
+      for (Index b = 0; b < data_.protocol.folds; ++b) r.nested_owners.push_back(chosen[std::size_t(1 + b)][i].owner);
     });
     return rows;
   }

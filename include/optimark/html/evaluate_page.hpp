@@ -1,10 +1,12 @@
 // The evaluate page: choose a method and K from the lists, see each marker's held-out error
 // (eval/marker_error.hpp) as colour on the moving face, with a legend in mm, beside the
-// RMSE-against-K chart (svg/eval_svg.hpp, inlined).
+// RMSE-against-K chart (svg/eval_svg.hpp, inlined); with --driving-models, the row's driving
+// rigs' held-out errors in a table under it.
 #pragma once
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -18,12 +20,20 @@ namespace optimark {
 namespace html {
 
 /// One row of the evaluation as the page shows it.
+/// A driving rig's held-out error for a row (evaluate --driving-models, eval/driving_error.hpp).
+struct DrivingError {
+  std::string model;  // influence, linear, sparse
+  double rmse_mm = 0, p95_mm = 0, max_mm = 0;
+  double edge_rmse_mm = 0;  // NaN: no edges
+};
+
 struct EvaluatedRow {
   std::string method;
   Index k = 0;
   double rmse_mm = 0;              // the row's pooled held-out RMSE (nested when the evaluation is)
   std::vector<Index> layout;       // indices into EvaluationData::markers: the layout drawn
   Eigen::VectorXd marker_rmse_mm;  // size = [M]: each evaluated marker's held-out RMSE
+  std::vector<DrivingError> driving;  // the rigs' errors, shown with the row; default = none
 };
 
 struct EvaluatePageOptions : PageOptions {
@@ -76,6 +86,15 @@ inline Page evaluate_page(const Capture& capture, const EvaluationData& d, const
     json layout = json::array();
     for (Index j : r.layout) layout.push_back(d.capture_index[std::size_t(j)]);
     out.push_back({{"method", r.method}, {"K", r.k}, {"rmse_mm", r.rmse_mm}, {"layout", layout}});
+    if (!r.driving.empty()) {
+      json rigs = json::array();
+      for (const DrivingError& m : r.driving) {
+        json one = {{"model", m.model}, {"rmse_mm", m.rmse_mm}, {"p95_mm", m.p95_mm}, {"max_mm", m.max_mm}};
+        if (std::isfinite(m.edge_rmse_mm)) one["edge_rmse_mm"] = m.edge_rmse_mm;  // JSON has no NaN
+        rigs.push_back(std::move(one));
+      }
+      out.back()["driving"] = std::move(rigs);
+    }
     page.blocks.emplace_back("optimark-error-" + std::to_string(i), little_endian_base64(e));
   }
   std::sort(all.begin(), all.end());

@@ -436,8 +436,38 @@
       layout = row.layout.slice();
       rebuildLabels();
       $('row-summary').textContent = row.method + ', K = ' + row.K + ': ' + E.error_label + ' ' + row.rmse_mm.toFixed(3) + ' mm';
+      drivingTable(row.driving);
       if (selected >= 0) showMarker(selected, -1);
       update();
+    }
+    // evaluate --driving-models: the row's rigs (influence, linear, sparse), in a table made here
+    // so that pages without them keep their markup.
+    function drivingTable(rigs) {
+      let t = $('driving');
+      if (!rigs) { if (t) t.remove(); return; }
+      if (!t) {
+        t = document.createElement('table');
+        t.id = 'driving';
+        t.style.cssText = 'border-collapse:collapse;margin:0 0 8px;font-size:12px';
+        $('row-summary').after(t);
+      }
+      t.textContent = '';
+      const head = t.insertRow();
+      ['driving rig', 'RMSE', 'p95', 'max', 'edge RMSE (mm)'].forEach((h) => {
+        const c = document.createElement('th');
+        c.textContent = h;
+        c.style.cssText = 'text-align:left;padding:1px 6px 1px 0';
+        head.appendChild(c);
+      });
+      rigs.forEach((m) => {
+        const r = t.insertRow();
+        r.dataset.model = m.model;
+        [m.model, m.rmse_mm, m.p95_mm, m.max_mm, m.edge_rmse_mm].forEach((v, i) => {
+          const c = r.insertCell();
+          c.textContent = i === 0 ? v : (v === undefined ? '-' : v.toFixed(3));
+          c.style.padding = '1px 6px 1px 0';
+        });
+      });
     }
     method.addEventListener('change', () => { counts(); show(); });
     count.addEventListener('change', show);

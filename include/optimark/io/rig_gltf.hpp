@@ -4,7 +4,10 @@
 // Units: glTF's metre for positions; morph target deltas are metres of vertex displacement per
 // 1 mm of marker displacement; morph weights (the take's animation) are the markers'
 // displacements in mm. So Blender's shape-key sum, base + sum_i weight_i target_i, is the
-// model's rest + c + d(t) W, in metres.
+// model's rest + c + d(t) W, in metres. A model with weight_unit_mm = u != 1 (rig --weight-unit
+// cm: u = 10) writes targets per u mm and weights in units of u mm, and says so in
+// extras.optimark.weight_unit_mm: Blender clamps a shape key's value to -10..10, so in mm a
+// marker may move at most 10 mm per axis, in cm 100 mm.
 //
 // The file:
 //   - mesh 0 ("optimark_rig"), one primitive: POSITION = the model's vertices at d = 0,
@@ -61,7 +64,7 @@ inline constexpr int rig_format_version = 1;
 /// An animation of a rig's morph weights: a take.
 struct RigAnimation {
   std::vector<double> times;  // size = [F], s, increasing
-  Eigen::MatrixXd weights;    // size = [F, 3K], mm: the markers' displacements
+  Eigen::MatrixXd weights;    // size = [F, 3K], mm: the markers' displacements (written / weight_unit_mm)
 };
 
 /// A rig file read back.
@@ -79,6 +82,14 @@ struct RigFile {
 /// "edges", "edges_from"}, "ridge_search": {"candidates", "rmse_mm"}}. An undefined value (an
 /// error not measured, no search) is left out rather than written null: tinygltf reads nulls
 /// and empty lists back as nothing, and a rig read and written again keeps its bytes.
+namespace detail {
+inline std::string number_text(double x) {
+  std::ostringstream o;
+  o << x;
+  return o.str();
+}
+}  // namespace detail
+
 inline nlohmann::ordered_json rig_info(const DrivingModel& m) {
   using J = nlohmann::ordered_json;
   J j;
@@ -94,9 +105,17 @@ inline nlohmann::ordered_json rig_info(const DrivingModel& m) {
   j["ridge"] = m.ridge;
   if (m.model == "sparse") j["max_markers"] = m.max_markers;
   j["vertices"] = m.vertices();
-  j["units"] = {{"positions", "m"},
-                {"targets", "m of vertex displacement per mm of marker displacement"},
-                {"weights", "mm of marker displacement from its rest frame"}};
+  if (m.weight_unit_mm == 1) {  // the default: the file as it always was
+    j["units"] = {{"positions", "m"},
+                  {"targets", "m of vertex displacement per mm of marker displacement"},
+                  {"weights", "mm of marker displacement from its rest frame"}};
+  } else {
+    const std::string u = m.weight_unit_mm == 10 ? std::string("cm") : detail::number_text(m.weight_unit_mm) + " mm";
+    j["units"] = {{"positions", "m"},
+                  {"targets", "m of vertex displacement per " + u + " of marker displacement"},
+                  {"weights", u + " of marker displacement from its rest frame"}};
+    j["weight_unit_mm"] = m.weight_unit_mm;
+  }
   j["offset_max_mm"] = m.offset.size() ? m.offset.cwiseAbs().maxCoeff() : 0.0;
   J fit;
   fit["source"] = m.fit.source;
@@ -286,6 +305,7 @@ inline std::string format_rig_gltf(const DrivingModel& model, const std::vector<
   }
   // Targets are rows of W: the row-major copy visits each row's vertices in order.
   const Eigen::SparseMatrix<double, Eigen::RowMajor> rows = model.weights;
+  const double per_weight = unit * model.weight_unit_mm;  // m of vertex per weight unit of marker
   std::vector<tinygltf::Value> names;
   static const char* axis[3] = {"x", "y", "z"};
   for (Index r = 0; r < targets; ++r) {
@@ -297,7 +317,7 @@ inline std::string format_rig_gltf(const DrivingModel& model, const std::vector<
         index.push_back(vertex);
         values.insert(values.end(), 3, 0.0f);
       }
-      values[values.size() - 3 + std::size_t(it.col() % 3)] = to_float(it.value() * unit);
+      values[values.size() - 3 + std::size_t(it.col() % 3)] = to_float(it.value() * per_weight);
     }
     // Sparse when its index and delta (16 bytes a vertex) take less than the dense deltas (12).
     const bool sparse = 4 * index.size() < 3 * std::size_t(v);
@@ -335,7 +355,7 @@ inline std::string format_rig_gltf(const DrivingModel& model, const std::vector<
     std::vector<float> times, weights;
     for (Index i = 0; i < f; ++i) {
       times.push_back(float(animation->times[std::size_t(i)] - animation->times.front()));
-      for (Index c = 0; c < targets; ++c) weights.push_back(to_float(animation->weights(i, c)));
+      for (Index c = 0; c < targets; ++c) weights.push_back(to_float(animation->weights(i, c) / model.weight_unit_mm));
     }
     for (std::size_t i = 1; i < times.size(); ++i)
       if (!(times[i] > times[i - 1]))
@@ -448,6 +468,12 @@ inline RigFile rig_from_bytes(const std::string& bytes, const std::string& path,
   if (info.contains("ridge") && info["ridge"].is_number()) out.model.ridge = info["ridge"].get<double>();
   if (info.contains("max_markers") && info["max_markers"].is_number_integer())
     out.model.max_markers = info["max_markers"].get<Index>();
+  if (info.contains("weight_unit_mm")) {
+    const auto& u = info["weight_unit_mm"];
+    if (!u.is_number() || !(u.get<double>() > 0) || !std::isfinite(u.get<double>()))
+      throw malformed("extras.optimark.weight_unit_mm is not a positive number of mm");
+    out.model.weight_unit_mm = u.get<double>();
+  }
   const Index k = out.model.marker_count();
   if (info.contains("marker_rest_mm") && info["marker_rest_mm"].is_array() && Index(info["marker_rest_mm"].size()) == k) {
     out.model.marker_rest.resize(k, 3);
@@ -499,7 +525,7 @@ inline RigFile rig_from_bytes(const std::string& bytes, const std::string& path,
     const Eigen::MatrixXd d = rig_target(model, tp->second, v, path);
     for (Index i = 0; i < v; ++i)
       for (Index b = 0; b < 3; ++b)
-        if (d(i, b) != 0) t.emplace_back(r, 3 * i + b, d(i, b) * gltf_mm_per_unit);
+        if (d(i, b) != 0) t.emplace_back(r, 3 * i + b, d(i, b) * gltf_mm_per_unit / out.model.weight_unit_mm);
   }
   out.model.rest = out.mesh.vertices;
   out.model.offset = Eigen::RowVectorXd::Zero(3 * v);

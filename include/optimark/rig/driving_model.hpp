@@ -60,6 +60,11 @@ struct DrivingModel {
   Eigen::SparseMatrix<double> weights;  // W, size = [3K, 3V]
   double ridge = 0;                     // the relative ridge chosen (linear, sparse; 0 for influence)
   Index max_markers = 0;                // sparse: at most this many markers per vertex; else 0
+  /// The rig file's weight unit: a morph weight of 1 is this many mm of marker displacement
+  /// (rig --weight-unit: 1 = mm, 10 = cm). It changes only the file's scale (targets x unit,
+  /// weights / unit), so that a face whose markers move more than 10 mm stays inside
+  /// Blender's shape-key range of -10..10. default = 1.
+  double weight_unit_mm = 1;
   DrivingFit fit;
 
   Index marker_count() const { return Index(markers.size()); }
@@ -98,6 +103,9 @@ struct DrivingModel {
                                           "] and c [" + std::to_string(3 * v) + "], got W [" +
                                           std::to_string(weights.rows()) + ", " + std::to_string(weights.cols()) +
                                           "] and c [" + std::to_string(offset.size()) + "]");
+    if (!(weight_unit_mm > 0) || !std::isfinite(weight_unit_mm))
+      throw invalid_input("rig.weight_unit", "a rig's weight unit must be a positive number of mm, got " +
+                                                 std::to_string(weight_unit_mm));
   }
 };
 
