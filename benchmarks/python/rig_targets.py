@@ -8,7 +8,9 @@
    capture (optimark.synthesize_dense), at K = 10, 20, 40 variance-free seed layouts
    (optimark.layout with target_count), and on AnimFace (fit on three takes, drive the fourth:
    the vertex RMSE of the fourth take's markers driven from its layout markers), when
-   ../shared/data is there.
+   ../shared/data is there; and the issue's protocol through `optimark evaluate --driving-models`:
+   the synthetic face plain and nested, AnimFace leave-one-take-out (--folds by-input, nested),
+   variance and seed layouts.
 2. Scale: at V vertices x T frames (default 35,709 x 67), K markers, P = 8: `optimark rig`'s
    wall time and peak RSS (/usr/bin/time), the rig file's size, and driving 1,000 frames
    (`optimark drive --rig` to a take, and Rig.drive in Python: the vertices' positions).
@@ -83,6 +85,26 @@ def animface(counts):
               f"{m['sparse'] / m['influence']:.2f})", flush=True)
 
 
+def protocol(cli, work, label, args):
+    """`optimark evaluate ARGS --driving-models`: per method and K, the three rigs' held-out
+    vertex and edge RMSE, plain (the layout chosen on all frames) and nested (each block's
+    layout chosen without it: models_nested), with the issue's ratios."""
+    out = work / (label.replace(" ", "_") + ".json")
+    t, rss, _ = timed([cli, "evaluate", "-q", *args, "--driving-models", "--json", out])
+    for row in json.loads(out.read_text())["driving_models"]:
+        for key in ("models", "models_nested"):
+            if key not in row:
+                continue
+            m = {r["model"]: r for r in row[key]}
+            s, l, i = m["sparse"], m["linear"], m["influence"]
+            print(f"{label} {'nested' if key == 'models_nested' else 'plain'} {row['method']} K={row['count']}: vertex "
+                  f"RMSE influence {i['rmse_mm']:.3f} linear {l['rmse_mm']:.3f} sparse {s['rmse_mm']:.3f} mm "
+                  f"(sparse/linear {s['rmse_mm'] / l['rmse_mm']:.2f}, sparse/influence "
+                  f"{s['rmse_mm'] / i['rmse_mm']:.2f}, influence/linear {i['rmse_mm'] / l['rmse_mm']:.2f}); edge "
+                  f"sparse/linear {s['edge_rmse_mm'] / l['edge_rmse_mm']:.2f}", flush=True)
+    print(f"{label}: {t:.1f} s, {rss:.0f} MB", flush=True)
+
+
 def scale(cli, work, vertices, frames, markers):
     pos, names, rate = optimark.synthesize_dense(vertices, frames)
     dense = work / "dense.c3d"
@@ -134,6 +156,18 @@ def main():
         pos, names, rate = optimark.synthesize_dense(468, 232)
         accuracy(pos, names, "synthetic 468 x 232", [10, 20, 40])
         animface([10, 15, 20])
+        # The issue's own protocol, through evaluate --driving-models: the synthetic face plain
+        # and nested, and AnimFace leave-one-take-out (nested), for variance and seed layouts.
+        synth = work / "synthetic_468x232.c3d"
+        optimark.write_capture(str(synth), *optimark.synthesize_dense(468, 232))
+        protocol(a.cli, work, "synthetic 468 x 232 evaluate", ["--input", synth, "--stride", "1", "--nested",
+                                                               "--methods", "variance,seed", "--counts", "10,20,40"])
+        folder = pathlib.Path(os.environ.get("OPTIMARK_SHARED_DIR", SOURCE.parent / "shared")) / "data" / "animface-mocap"
+        takes = [folder / t for t in ("CheeksMoCap.ma", "EyebrowsMoCap.ma", "JawMoCap.ma", "NoseMoCap.ma")]
+        if all(t.exists() for t in takes):
+            protocol(a.cli, work, "animface by-input", ["--inputs", ",".join(map(str, takes)), "--folds", "by-input",
+                                                        "--stabilize", "auto", "--methods", "variance,seed",
+                                                        "--counts", "10,15,20"])
     if not a.skip_scale:
         scale(a.cli, work, a.vertices, a.frames, a.markers)
 
