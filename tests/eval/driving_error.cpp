@@ -7,13 +7,21 @@
 
 #include "eval_support.hpp"
 
+namespace driving_error_test {
+/// 180 frames of 9 markers, 4 sources (eval_support), every frame, the dense form.
+inline EvaluationData data() {
+  const Capture c = eval_support::combination_capture(180, 9, 4, 0.2);
+  EvaluationProtocol p;
+  p.stride = 1;
+  p.form = EvaluationForm::dense;
+  return prepare_evaluation(c, RegionMap::single(c), p);
+}
+}  // namespace driving_error_test
+
 TEST_SUITE("eval") {
   TEST_CASE("driving models: linear and influence are the protocol's, sparse at P = K is linear") {
-    const Capture c = eval_support::combination_capture(180, 9, 4, 0.2);
-    EvaluationProtocol p;
-    p.stride = 1;
-    p.form = EvaluationForm::dense;
-    const EvaluationData d = prepare_evaluation(c, RegionMap::single(c), p);
+    const EvaluationData d = driving_error_test::data();
+    const EvaluationProtocol& p = d.protocol;
     const std::vector<Index> selected = {0, 1, 2, 5};
     const std::vector<Index> owner = assign_by_correlation(d, selected);
     DrivingEvaluation e;
@@ -78,11 +86,8 @@ TEST_SUITE("eval") {
   }
 
   TEST_CASE("driving models nested: each block's own layout; linear and influence are nested_linear's and nested_influence's") {
-    const Capture c = eval_support::combination_capture(180, 9, 4, 0.2);
-    EvaluationProtocol p;
-    p.stride = 1;
-    p.form = EvaluationForm::dense;
-    const EvaluationData d = prepare_evaluation(c, RegionMap::single(c), p);
+    const EvaluationData d = driving_error_test::data();
+    const EvaluationProtocol& p = d.protocol;
     // A different layout per block (as --nested chooses them), each with its own clusters.
     std::vector<std::vector<Index>> layouts, owners;
     for (Index b = 0; b < p.folds; ++b) {
