@@ -508,7 +508,8 @@ Command add_evaluate_command(CLI::App& app) {
   cmd->add_flag("--driving-models", args->driving_models,
                 "also every row's layout as the three driving rigs of `optimark rig` (influence, linear, sparse): "
                 "their held-out RMSE, p95, max and edge RMSE on the same blocks (a table and \"driving_models\" in "
-                "the JSON)");
+                "the JSON); with --nested and --folds by-input also each block driven by its fold's own layout "
+                "(\"models_nested\", a second table), and --html shows the chosen row's rigs");
   cmd->add_option("--max-markers", args->driving_max_markers,
                   "--driving-models: the sparse rig's markers per vertex (default 8)");
   cmd->add_option("--credit", args->credit, "data credit line for the JSON and the picture (e.g. the data's licence)");
