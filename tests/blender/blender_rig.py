@@ -12,22 +12,29 @@ import subprocess
 import sys
 
 cli, out = sys.argv[1], sys.argv[2]
-blender = shutil.which("blender")
-if not blender:
+blender_exe = shutil.which("blender")
+if not blender_exe:
     print("SKIPPED: Debian's blender is not installed (apt-get install blender)")
     sys.exit(0)
-os.makedirs(os.path.join(out, "frames"), exist_ok=True)
-for f in os.listdir(os.path.join(out, "frames")):
-    os.remove(os.path.join(out, "frames", f))
 
 
 def run(*args):
+    """optimark ARGS; exits naming the command when it fails; returns its result."""
     r = subprocess.run([cli, *args], capture_output=True, text=True)
     if r.returncode != 0:
         sys.exit(f"optimark {' '.join(args)} failed: {r.stdout}{r.stderr}")
+    return r
+
+
+def fresh_dir(name):
+    """OUT/name, emptied: OBJ frames of an earlier run would be compared too."""
+    os.makedirs(p(name), exist_ok=True)
+    for f in os.listdir(p(name)):
+        os.remove(os.path.join(p(name), f))
 
 
 p = lambda name: os.path.join(out, name)  # noqa: E731
+fresh_dir("frames")
 run("synth", "-q", "--out", p("dense.csv"), "--regions-out", p("regions.json"))
 run("layout", "-q", "--input", p("dense.csv"), "--regions", p("regions.json"), "--stride", "5", "--target-count", "10",
     "--json", p("layout.json"))
@@ -56,27 +63,29 @@ with open(p("wide_layout.json")) as f:
     wide_k = len(json.load(f)["layout"])
 run("rig", "-q", "--input", p("wide.csv"), "--layout", p("wide_layout.json"), "--model", "sparse", "--out",
     p("wide_mm.glb"))
-r = subprocess.run([cli, "drive", "-q", "--rig", p("wide_mm.glb"), "--input", p("wide.csv"), "--max-frames", "12",
-                    "--out", p("wide_mm_take.glb")], capture_output=True, text=True)
-assert r.returncode == 0 and "Blender's shape keys stop at -10..10" in r.stderr, r.stderr
+r = run("drive", "-q", "--rig", p("wide_mm.glb"), "--input", p("wide.csv"), "--max-frames", "12", "--out",
+        p("wide_mm_take.glb"))
+assert "Blender's shape keys stop at -10..10" in r.stderr, r.stderr
 print("wide face in mm:", r.stderr.strip())
 run("rig", "-q", "--input", p("wide.csv"), "--layout", p("wide_layout.json"), "--model", "sparse", "--weight-unit", "cm",
     "--out", p("wide_cm.glb"))
-os.makedirs(p("wide_frames"), exist_ok=True)
-for f in os.listdir(p("wide_frames")):
-    os.remove(os.path.join(p("wide_frames"), f))
+fresh_dir("wide_frames")
 for target in ("wide_cm_take.glb", "wide_frames/take.obj"):
-    r = subprocess.run([cli, "drive", "-q", "--rig", p("wide_cm.glb"), "--input", p("wide.csv"), "--max-frames", "12",
-                        "--out", p(target)], capture_output=True, text=True)
-    assert r.returncode == 0 and "stop at -10..10" not in r.stderr, r.stdout + r.stderr
+    r = run("drive", "-q", "--rig", p("wide_cm.glb"), "--input", p("wide.csv"), "--max-frames", "12", "--out", p(target))
+    assert "stop at -10..10" not in r.stderr, r.stdout + r.stderr
 
 here = os.path.dirname(os.path.abspath(__file__))
 addons = os.path.join(os.path.dirname(os.path.dirname(here)), "blender")
 
 
+def blender(script, *args):
+    """Blender, headless, running tests/blender/SCRIPT -- ARGS; its result."""
+    return subprocess.run([blender_exe, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
+                           os.path.join(here, script), "--", *args], capture_output=True, text=True, timeout=600)
+
+
 def blender_check(script, *args, ok):
-    r = subprocess.run([blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
-                        os.path.join(here, script), "--", *args], capture_output=True, text=True, timeout=600)
+    r = blender(script, *args)
     print(r.stdout[-4000:])
     if r.returncode != 0 or ok not in r.stdout:
         print(r.stderr[-4000:])
@@ -85,12 +94,10 @@ def blender_check(script, *args, ok):
 
 blender_check("check_rig.py", p("rig.glb"), p("take.glb"), p("frames"), "10", ok="BLENDER_RIG_OK")
 # The same face in mm does clamp in Blender (so the note is no false alarm): check_rig.py fails.
-os.makedirs(p("wide_mm_frames"), exist_ok=True)
+fresh_dir("wide_mm_frames")
 run("drive", "-q", "--rig", p("wide_mm.glb"), "--input", p("wide.csv"), "--max-frames", "12", "--out",
     p("wide_mm_frames/take.obj"))
-r = subprocess.run([blender, "-b", "--factory-startup", "--python-exit-code", "1", "--python",
-                    os.path.join(here, "check_rig.py"), "--", p("wide_mm.glb"), p("wide_mm_take.glb"),
-                    p("wide_mm_frames"), str(wide_k)], capture_output=True, text=True, timeout=600)
+r = blender("check_rig.py", p("wide_mm.glb"), p("wide_mm_take.glb"), p("wide_mm_frames"), str(wide_k))
 clamped = [line for line in r.stdout.splitlines() if "largest difference" in line]
 assert r.returncode != 0 and "BLENDER_RIG_OK" not in r.stdout and clamped, r.stdout[-2000:] + r.stderr[-2000:]
 print("wide face in mm, in Blender (clamped, as expected):", clamped[0])

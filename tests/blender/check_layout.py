@@ -113,6 +113,7 @@ scene = bpy.context.scene
 action = face.data.shape_keys.animation_data.action
 times = sorted({p.co[0] for c in action.fcurves for p in c.keyframe_points})
 worst, moved = 0.0, 0.0
+best, best_t = -1.0, times[0]  # the picture's frame: where the face moves most
 for t in times:
     scene.frame_set(int(t), subframe=t - int(t))
     depsgraph = bpy.context.evaluated_depsgraph_get()
@@ -123,6 +124,9 @@ for t in times:
         v = ev.matrix_world @ mesh.vertices[e["optimark_vertex"]].co
         worst = max(worst, (at - v).length)
         moved = max(moved, (v - face.matrix_world @ face.data.vertices[e["optimark_vertex"]].co).length)
+    motion = sum((mesh.vertices[i].co - face.data.vertices[i].co).length for i in range(len(co)))
+    if motion > best:
+        best, best_t = motion, t
     ev.to_mesh_clear()
 say(f"riding: largest distance from its vertex {worst:.3g} m over {len(times)} keyframes "
       f"(the vertices moved up to {moved * 1000:.2f} mm)")
@@ -130,16 +134,6 @@ assert worst < 1e-6, worst
 assert moved > 1e-4, moved  # the face did move, so the check is not of a still face
 
 # The picture: the frame where the face moves most, from the front, Cycles on the CPU.
-best, best_t = -1.0, times[0]
-for t in times:
-    scene.frame_set(int(t), subframe=t - int(t))
-    depsgraph = bpy.context.evaluated_depsgraph_get()
-    ev = face.evaluated_get(depsgraph)
-    mesh = ev.to_mesh()
-    m = sum((mesh.vertices[i].co - face.data.vertices[i].co).length for i in range(len(co)))
-    ev.to_mesh_clear()
-    if m > best:
-        best, best_t = m, t
 scene.frame_set(int(best_t), subframe=best_t - int(best_t))
 skin = bpy.data.materials.new("optimark face")
 skin.use_nodes = True
