@@ -216,6 +216,26 @@ inline void gltf_sparse_substitute(const tinygltf::Model& m, int accessor, int c
   }
 }
 
+/// An accessor's elements from its buffer view (`components` floats each, every one finite);
+/// `base_of_sparse`: the accessor may be sparse (these are then its base values).
+inline Eigen::MatrixXd gltf_float_elements(const tinygltf::Model& m, int accessor, int components,
+                                           const std::string& name, bool base_of_sparse) {
+  std::size_t stride = 0, count = 0;
+  const unsigned char* p =
+      gltf_data(m, accessor, components, TINYGLTF_COMPONENT_TYPE_FLOAT, stride, count, name, base_of_sparse);
+  Eigen::MatrixXd out(Index(count), components);
+  for (std::size_t i = 0; i < count; ++i)
+    for (int c = 0; c < components; ++c) {
+      float f;
+      std::memcpy(&f, p + i * stride + std::size_t(c) * 4, 4);
+      if (!std::isfinite(f))
+        throw parse_error("gltf.not_finite", name, "", "accessor " + std::to_string(accessor) + ", element " +
+                                                           std::to_string(i) + ": a non-finite float");
+      out(Index(i), c) = f;
+    }
+  return out;
+}
+
 inline Eigen::MatrixXd gltf_floats(const tinygltf::Model& m, int accessor, int components, const std::string& name) {
   // Without a buffer view an accessor is zeros (glTF 2.0, "Accessors"), sparse data or not.
   const bool no_view = accessor >= 0 && accessor < int(m.accessors.size()) && m.accessors[std::size_t(accessor)].bufferView < 0;
@@ -237,35 +257,12 @@ inline Eigen::MatrixXd gltf_floats(const tinygltf::Model& m, int accessor, int c
                                                          " elements without a buffer view, more than the file holds");
       out = Eigen::MatrixXd::Zero(Index(a.count), components);
     } else {
-      std::size_t stride = 0, count = 0;
-      const unsigned char* p = gltf_data(m, accessor, components, TINYGLTF_COMPONENT_TYPE_FLOAT, stride, count, name, true);
-      out.resize(Index(count), components);
-      for (std::size_t i = 0; i < count; ++i)
-        for (int c = 0; c < components; ++c) {
-          float f;
-          std::memcpy(&f, p + i * stride + std::size_t(c) * 4, 4);
-          if (!std::isfinite(f))
-            throw parse_error("gltf.not_finite", name, "", "accessor " + std::to_string(accessor) + ", element " +
-                                                               std::to_string(i) + ": a non-finite float");
-          out(Index(i), c) = f;
-        }
+      out = gltf_float_elements(m, accessor, components, name, true);
     }
     if (a.sparse.isSparse) gltf_sparse_substitute(m, accessor, components, out, name);
     return out;
   }
-  std::size_t stride = 0, count = 0;
-  const unsigned char* p = gltf_data(m, accessor, components, TINYGLTF_COMPONENT_TYPE_FLOAT, stride, count, name);
-  Eigen::MatrixXd out(Index(count), components);
-  for (std::size_t i = 0; i < count; ++i)
-    for (int c = 0; c < components; ++c) {
-      float f;
-      std::memcpy(&f, p + i * stride + std::size_t(c) * 4, 4);
-      if (!std::isfinite(f))
-        throw parse_error("gltf.not_finite", name, "", "accessor " + std::to_string(accessor) + ", element " +
-                                                           std::to_string(i) + ": a non-finite float");
-      out(Index(i), c) = f;
-    }
-  return out;
+  return gltf_float_elements(m, accessor, components, name, false);
 }
 
 inline std::vector<Index> gltf_indices(const tinygltf::Model& m, int accessor, const std::string& name) {
