@@ -359,8 +359,9 @@ py::object correlation_of(const py::array& positions, const std::string& metric,
   // The SIMD kernel reads the three axes in place, whatever the array's (positive) strides:
   // frame t of marker j on axis a at base + t * frame_step + j * ld + a * axis_step. Frames
   // contiguous (the library's views, F order: frame_step 1) are packed directly; a frame-major
-  // array (C order, numpy's default: frame_step 3M) is gathered panel by panel as it is packed
-  // (fast/detail/simd_engine.hpp), the same results bit for bit. Other strides take one
+  // array (C order, numpy's default: frame_step 3M) is packed from each frame's row (AVX-512) or
+  // gathered panel by panel as it is packed (fast/detail/simd_engine.hpp), the same results bit
+  // for bit. Other strides take one
   // blocked copy into the library's layout. A NaN (a gap) shows in the result; the call then
   // goes the listwise way (frames with a gap dropped), as the library's layout does.
   const py::ssize_t sz = py::ssize_t(sizeof(Scalar));

@@ -151,34 +151,41 @@ TEST_SUITE("simd_covariance") {
 
   TEST_CASE_TEMPLATE("a frame-major (C-order) layout read in place gives the column-major results bit for bit", Scalar,
                      double, float) {
-    // numpy's default (T, M, 3) layout: element (t, j, a) at t * 3M + 3j + a. The strided read
-    // gathers each panel's frames before packing, so every instruction set, accumulation and
-    // team must give exactly what the column-major read of the same values gives.
-    for (Index m : {1, 7, 141, 600})
-      for (Index n : {2, 601}) {
-        const auto s = random_sample<Scalar>(n, m, 500.0, std::uint64_t(7 * m + n));
-        std::vector<Scalar> c_order(std::size_t(n * m * 3));
-        for (Index t = 0; t < n; ++t)
-          for (Index j = 0; j < m; ++j)
-            for (int a = 0; a < 3; ++a) c_order[std::size_t(t * 3 * m + 3 * j + a)] = s.axis[std::size_t(a)](t, j);
-        const Scalar* strided[3] = {c_order.data(), c_order.data() + 1, c_order.data() + 2};
-        const Index ld_strided[3] = {3, 3, 3};
-        const Scalar* columns[3] = {s.axis[0].data(), s.axis[1].data(), s.axis[2].data()};
-        const Index ld_columns[3] = {n, n, n};
-        for (Isa isa : isas())
-          for (auto acc : {optimark::Accumulation::native, optimark::Accumulation::double_precision})
-            for (int threads : {1, 2}) {
-              if (std::is_same<Scalar, double>::value && acc != optimark::Accumulation::native) continue;
-              CAPTURE(optimark::simd::isa_name(isa));
-              CAPTURE(m);
-              CAPTURE(n);
-              CAPTURE(threads);
-              optimark::SimdCovariance kernel(threads, acc, isa);
-              const auto want = kernel.fused_correlation(columns, ld_columns, n, m);
-              const auto got = kernel.fused_correlation(strided, ld_strided, n, m, 3 * m);
-              for (std::size_t k = 0; k < 3; ++k) CHECK(got[k] == want[k]);
-            }
-      }
+    // numpy's default (T, M, 3) layout: element (t, j, a) at t * 3M + 3j + a, packed straight
+    // from each frame's row on AVX-512 (masked loads: the last panel's and the last frame's
+    // values end the array) and gathered first elsewhere; and a (T, M, 4) layout (ld 4, e.g.
+    // homogeneous coordinates), always gathered. Every instruction set, accumulation and team
+    // must give exactly what the column-major read of the same values gives: panel widths of
+    // 1 .. 17 columns, frame counts with and without a tail past a multiple of 8, a constant
+    // column (the exact zero-variance flag).
+    for (Index m : {1, 7, 8, 9, 17, 141, 600})
+      for (Index n : {2, 9, 601})
+        for (Index lw : {3, 4}) {
+          auto s = random_sample<Scalar>(n, m, 500.0, std::uint64_t(7 * m + n));
+          if (m > 2) s.axis[1].col(m - 2).setConstant(Scalar(12.5));
+          CAPTURE(lw);
+          std::vector<Scalar> c_order(std::size_t(n * m * lw), Scalar(-1));
+          for (Index t = 0; t < n; ++t)
+            for (Index j = 0; j < m; ++j)
+              for (int a = 0; a < 3; ++a) c_order[std::size_t(t * lw * m + lw * j + a)] = s.axis[std::size_t(a)](t, j);
+          const Scalar* strided[3] = {c_order.data(), c_order.data() + 1, c_order.data() + 2};
+          const Index ld_strided[3] = {lw, lw, lw};
+          const Scalar* columns[3] = {s.axis[0].data(), s.axis[1].data(), s.axis[2].data()};
+          const Index ld_columns[3] = {n, n, n};
+          for (Isa isa : isas())
+            for (auto acc : {optimark::Accumulation::native, optimark::Accumulation::double_precision})
+              for (int threads : {1, 2}) {
+                if (std::is_same<Scalar, double>::value && acc != optimark::Accumulation::native) continue;
+                CAPTURE(optimark::simd::isa_name(isa));
+                CAPTURE(m);
+                CAPTURE(n);
+                CAPTURE(threads);
+                optimark::SimdCovariance kernel(threads, acc, isa);
+                const auto want = kernel.fused_correlation(columns, ld_columns, n, m);
+                const auto got = kernel.fused_correlation(strided, ld_strided, n, m, lw * m);
+                for (std::size_t k = 0; k < 3; ++k) CHECK(got[k] == want[k]);
+              }
+        }
     const Scalar x[6] = {};
     const Scalar* d[3] = {x, x + 1, x + 2};
     const Index ld[3] = {3, 3, 3};

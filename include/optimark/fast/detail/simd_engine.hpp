@@ -139,10 +139,12 @@ class Engine {
   /// C-order numpy (T, M, 3) array has frame_step 3M, ld 3. Results stay in the workspace until
   /// the next call.
   ///
-  /// Why the strided case gathers: the packers read each column's kc frames contiguously. With
-  /// frame_step > 1 each panel's W columns are first gathered, frame by frame (the W values of
-  /// one frame lie close together in the source), into a per-thread block of W x kc, and packed
-  /// from there: the same values in the same order as from a contiguous copy, so the same
+  /// The strided case reads in place too. A C-order (T, M, 3) source (ld 3) on AVX-512 is packed
+  /// straight from each frame's row: the 8 (16) values of one axis of a panel lie within 24 (48)
+  /// consecutive values, picked out by two permutes (pack_interleaved3; 1.07x the in-place
+  /// F-order call at 141 x 6000 double, against 2.1x when it was gathered). Any other stride
+  /// gathers each panel's W columns, frame by frame, into a per-thread block of W x kc and packs
+  /// from there. Both give the same values in the same order as a contiguous copy, so the same
   /// results, bit for bit, without copying the whole input first.
   template <typename Src>
   void sweep(const Src* const* data, const Index* ld, int axes, Index n, Index m, Isa isa, int threads,
@@ -196,6 +198,19 @@ class Engine {
               const Index j = p * W + c;
               col[c] = j < m ? data[a] + j * ld[a] + t0 * frame_step : nullptr;
             }
+            T* dst = packed + std::size_t(p) * ps;
+            const T* sh = shift_[a].data() + p * W;
+            double* su = sums_[a].data() + p * W;
+            unsigned char* nz = nonzero_[a].data() + p * W;
+            if constexpr (std::is_same<Src, T>::value) {
+              if (frame_step != 1 && ld[a] == 3 && ks_.pack_interleaved3) {
+                // A C-order (T, M, 3) array: the axis is picked out of each frame's row as it
+                // is packed, no gathered copy (a panel of padding alone packs zeros).
+                const int width = int(std::clamp<Index>(m - p * W, 0, W));
+                ks_.pack_interleaved3(data[a] + p * W * 3 + t0 * frame_step, frame_step, width, sh, kc, dst, su, nz);
+                continue;
+              }
+            }
             if (frame_step != 1 && p * W < m) {  // a panel of padding alone reads nothing
               const Index width = std::min<Index>(W, m - p * W);
               Src* g = gathered.data();
@@ -205,10 +220,6 @@ class Engine {
               }
               for (Index c = 0; c < width; ++c) col[c] = g + c * kc_max;
             }
-            T* dst = packed + std::size_t(p) * ps;
-            const T* sh = shift_[a].data() + p * W;
-            double* su = sums_[a].data() + p * W;
-            unsigned char* nz = nonzero_[a].data() + p * W;
             if constexpr (std::is_same<Src, T>::value) {
               if (ks_.pack_same) {
                 // Padding columns of the last panel read a block of zeros (shift 0: they pack

@@ -296,6 +296,121 @@ OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_d(const double* const* col,
   }
 }
 
+/// Load masks of the three vectors that hold one axis of `width` (0..L) interleaved markers:
+/// the axis's values lie at offsets 0, 3, .., 3 (width - 1) of 3 L consecutive values, and a
+/// lane past the last one is not read (no fault past the end of the source, no padding read).
+template <int L>
+inline std::uint32_t interleaved3_mask(int width, int v) {
+  const int last = 3 * (width - 1) - L * v;  // the last offset wanted, relative to vector v
+  if (width <= 0 || last < 0) return 0;
+  return last >= L - 1 ? std::uint32_t((std::uint64_t(1) << L) - 1) : std::uint32_t((std::uint64_t(1) << (last + 1)) - 1);
+}
+
+/// Frame t of pack_interleaved3_avx512_d: picked, shifted, stored, returned.
+OPTIMARK_TARGET_AVX512 inline __m512d interleaved3_frame_d(Index t, const double* row, Index frame_step, __mmask8 m0,
+                                                           __mmask8 m1, __mmask8 m2, __m512i pick01, __m512i pick2,
+                                                           __m512d sh, double* dst) {
+  const double* r = row + t * frame_step;
+  const __m512d v0 = _mm512_maskz_loadu_pd(m0, r), v1 = _mm512_maskz_loadu_pd(m1, r + 8);
+  const __m512d v2 = _mm512_maskz_loadu_pd(m2, r + 16);
+  const __m512d f = _mm512_mask_permutexvar_pd(_mm512_permutex2var_pd(v0, pick01, v1), 0xC0, pick2, v2);
+  const __m512d d = _mm512_sub_pd(f, sh);
+  _mm512_store_pd(dst + t * 8, d);
+  return d;
+}
+
+/// Packs one axis of a panel of 8 double columns straight from a frame-major source whose
+/// columns lie 3 apart (a C-order (T, M, 3) array: one axis of 8 markers spans 24 consecutive
+/// values of a frame): frame t of column c at row[t * frame_step + 3 c], for c < width;
+/// columns past `width` pack to zeros (their shift is 0). Per frame, three masked loads and
+/// two permutes pick the axis out, so the source is read once, row by row, with no gathered
+/// copy. Why: the gather-then-transpose it replaces wrote and re-read a W x kc block and made
+/// the C-order call 2.1x the in-place F-order one (141 x 6000). The values, the shifted sums
+/// (the same pairwise tree per 8 frames as pack_panel_avx512_d) and the flags are those of
+/// pack_panel_avx512_d on the gathered columns, bit for bit.
+OPTIMARK_TARGET_AVX512 inline void pack_interleaved3_avx512_d(const double* row, Index frame_step, int width,
+                                                              const double* shift, Index kc, double* dst,
+                                                              double* sums, unsigned char* nonzero) {
+  const __mmask8 m0 = __mmask8(interleaved3_mask<8>(width, 0)), m1 = __mmask8(interleaved3_mask<8>(width, 1)),
+                 m2 = __mmask8(interleaved3_mask<8>(width, 2));
+  // lanes 0..5: offsets 0, 3, .., 15 of (v0, v1); lanes 6, 7: offsets 18, 21 = v2's lanes 2, 5.
+  const __m512i pick01 = _mm512_set_epi64(0, 0, 15, 12, 9, 6, 3, 0), pick2 = _mm512_set_epi64(5, 2, 0, 0, 0, 0, 0, 0);
+  const __m512d sh = _mm512_loadu_pd(shift);
+  __m512d sum = _mm512_setzero_pd();
+  __mmask8 nz = 0;
+  const Index k8 = kc - kc % 8;
+  for (Index t = 0; t < k8; t += 8) {
+    __m512d d[8];
+    for (int q = 0; q < 8; ++q) d[q] = interleaved3_frame_d(t + q, row, frame_step, m0, m1, m2, pick01, pick2, sh, dst);
+    const __m512d s01 = _mm512_add_pd(d[0], d[1]), s23 = _mm512_add_pd(d[2], d[3]);
+    const __m512d s45 = _mm512_add_pd(d[4], d[5]), s67 = _mm512_add_pd(d[6], d[7]);
+    sum = _mm512_add_pd(sum, _mm512_add_pd(_mm512_add_pd(s01, s23), _mm512_add_pd(s45, s67)));
+    const __m512d n01 = _mm512_or_pd(d[0], d[1]), n23 = _mm512_or_pd(d[2], d[3]);
+    const __m512d n45 = _mm512_or_pd(d[4], d[5]), n67 = _mm512_or_pd(d[6], d[7]);
+    const __m512d any = _mm512_or_pd(_mm512_or_pd(n01, n23), _mm512_or_pd(n45, n67));
+    const __m512i mag = _mm512_andnot_si512(_mm512_set1_epi64(INT64_MIN), _mm512_castpd_si512(any));
+    nz = static_cast<__mmask8>(nz | _mm512_test_epi64_mask(mag, mag));
+  }
+  alignas(64) double s[8];
+  _mm512_store_pd(s, sum);
+  for (int c = 0; c < 8; ++c) {
+    sums[c] += s[c];
+    if (nz & (1u << c)) nonzero[c] = 1;
+  }
+  // The last kc % 8 frames as pack_panel_generic adds them: column by column, frame by frame.
+  for (Index t = k8; t < kc; ++t) (void)interleaved3_frame_d(t, row, frame_step, m0, m1, m2, pick01, pick2, sh, dst);
+  for (int c = 0; c < 8 && k8 < kc; ++c) {
+    double tail = 0;
+    bool any = false;
+    for (Index t = k8; t < kc; ++t) {
+      tail += dst[t * 8 + c];
+      any = any || dst[t * 8 + c] != 0.0;
+    }
+    sums[c] += tail;
+    if (any) nonzero[c] = 1;
+  }
+}
+
+/// The same for 16 float columns (48 consecutive values a frame): sums in double, frame by
+/// frame, the last kc % 8 frames added to `sums` one by one, as pack8_avx_f adds them.
+OPTIMARK_TARGET_AVX512 inline void pack_interleaved3_avx512_f(const float* row, Index frame_step, int width,
+                                                              const float* shift, Index kc, float* dst,
+                                                              double* sums, unsigned char* nonzero) {
+  const __mmask16 m0 = __mmask16(interleaved3_mask<16>(width, 0)), m1 = __mmask16(interleaved3_mask<16>(width, 1)),
+                  m2 = __mmask16(interleaved3_mask<16>(width, 2));
+  // lanes 0..10: offsets 0, 3, .., 30 of (v0, v1); lanes 11..15: offsets 33, .., 45 = v2's 1, 4, .., 13.
+  const __m512i pick01 = _mm512_set_epi32(0, 0, 0, 0, 0, 30, 27, 24, 21, 18, 15, 12, 9, 6, 3, 0);
+  const __m512i pick2 = _mm512_set_epi32(13, 10, 7, 4, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0);
+  const __m512 sh = _mm512_loadu_ps(shift);
+  __m512d sum_lo = _mm512_setzero_pd(), sum_hi = sum_lo;
+  __mmask16 nz = 0;
+  const Index k8 = kc - kc % 8;
+  for (Index t = 0; t < kc; ++t) {
+    const float* r = row + t * frame_step;
+    const __m512 v0 = _mm512_maskz_loadu_ps(m0, r), v1 = _mm512_maskz_loadu_ps(m1, r + 16);
+    const __m512 v2 = _mm512_maskz_loadu_ps(m2, r + 32);
+    const __m512 f = _mm512_mask_permutexvar_ps(_mm512_permutex2var_ps(v0, pick01, v1), 0xF800, pick2, v2);
+    const __m512 d = _mm512_sub_ps(f, sh);
+    _mm512_store_ps(dst + t * 16, d);
+    if (t >= k8) continue;  // the tail is added below, as pack8_avx_f adds it
+    sum_lo = _mm512_add_pd(sum_lo, _mm512_cvtps_pd(_mm512_castps512_ps256(d)));
+    sum_hi = _mm512_add_pd(sum_hi, _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(d), 1))));
+    nz = static_cast<__mmask16>(nz | _mm512_cmp_ps_mask(d, _mm512_setzero_ps(), _CMP_NEQ_UQ));
+  }
+  alignas(64) double s[16];
+  _mm512_store_pd(s, sum_lo);
+  _mm512_store_pd(s + 8, sum_hi);
+  for (int c = 0; c < 16; ++c) {
+    sums[c] += s[c];
+    if (nz & (1u << c)) nonzero[c] = 1;
+  }
+  for (Index t = k8; t < kc; ++t)
+    for (int c = 0; c < 16; ++c) {
+      sums[c] += double(dst[t * 16 + c]);
+      if (dst[t * 16 + c] != 0.0f) nonzero[c] = 1;
+    }
+}
+
 /// Packs 8 float columns x kc frames into lanes [0, 8) of rows of width W (8 or 16), 8x8
 /// blocks transposed in registers; sums in double, non-zero flags as masks.
 template <int W>
@@ -428,6 +543,9 @@ struct KernelSet {
   void (*kernel_tail)(const T*, const T*, std::size_t, Index, double*) = nullptr;
   /// Full-panel packer from a T source; null = the portable loop.
   void (*pack_same)(const T* const*, const T*, Index, T*, double*, unsigned char*, const T* const*) = nullptr;
+  /// Full-panel packer of one axis of a frame-major source with columns 3 apart, i.e. a C-order
+  /// (T, M, 3) array (row, frame_step, width, shift, kc, dst, sums, nonzero); null = gather first.
+  void (*pack_interleaved3)(const T*, Index, int, const T*, Index, T*, double*, unsigned char*) = nullptr;
 };
 
 template <typename T>
@@ -437,9 +555,11 @@ inline KernelSet<T> kernel_set(Isa isa) {
   if (isa == Isa::avx512) {
     if constexpr (std::is_same<T, double>::value) {
       k.W = 8, k.MR = 8, k.NC = 16, k.kernel = &micro_kernel_avx512<Avx512Double>, k.pack_same = &pack_panel_avx512_d;
+      k.pack_interleaved3 = &pack_interleaved3_avx512_d;
       k.kernel_tail = &micro_kernel_avx512_tail<Avx512Double>;
     } else {
       k.W = 16, k.MR = 8, k.NC = 32, k.kernel = &micro_kernel_avx512<Avx512Float>, k.pack_same = &pack_panel_avx512_f;
+      k.pack_interleaved3 = &pack_interleaved3_avx512_f;
       k.kernel_tail = &micro_kernel_avx512_tail<Avx512Float>;
     }
     return k;
