@@ -6,7 +6,7 @@ numpy's OpenBLAS at its best core.
 
 Prints the median (and best) of N wall times per call (double) of
   optimark.correlation(F-ordered (T, M, 3) array, metric="per-axis")  (read in place)
-  optimark.correlation(C-ordered array, numpy's default)               (read in place, gathered as packed)
+  optimark.correlation(C-ordered array, numpy's default)               (read in place, picked out of each row as packed)
   numpy.corrcoef per axis                                              (Debian's numpy, OpenBLAS)
 twice: every call on one thread (optimark threads=1, numpy's OpenBLAS with
 OPENBLAS_NUM_THREADS=1), then every call on its default threads (optimark: all cores; numpy's
