@@ -285,7 +285,9 @@ class Engine {
     }
     const double* inv = inv_.data();
     finalise(a, R, [inv](Index i, Index j, double cov) {
-      return i == j ? Scalar(1) : Scalar(std::clamp(cov * inv[i] * inv[j], -1.0, 1.0));
+      // std::clamp's test order, on values (its reference result kept the loop scalar).
+      const double r = cov * inv[i] * inv[j];
+      return i == j ? Scalar(1) : Scalar(r < -1.0 ? -1.0 : 1.0 < r ? 1.0 : r);
     });
   }
 
@@ -338,9 +340,16 @@ class Engine {
         for (Index i0 = 0; i0 < j1; i0 += 8) {
           const Index i1 = std::min(i0 + 8, j1);
           for (Index i = i0; i < i1; ++i) {
+            // One row of the block, in a loop the compiler vectorises (written with the
+            // column tile's own pointers: indexed as block[i - i0][j - j0] against u[j], it
+            // could not bound the arrays and stayed scalar, 24 % of the call at 512 x 600
+            // float). The same expression per entry, so the same values.
             const double* row = tile + std::size_t(i) * std::size_t(NC);
-            for (Index j = std::max(i, j0); j < j1; ++j)
-              block[i - i0][j - j0] = value(i, j, (row[j - j0] - u[i] * u[j] / n) / n);
+            const double* uj = u + j0;
+            const double ui = u[i];
+            Scalar* b = block[i - i0];
+            for (Index q = std::max(i, j0) - j0, qe = j1 - j0; q < qe; ++q)
+              b[q] = value(i, j0 + q, (row[q] - ui * uj[q] / n) / n);
           }
           for (Index j = std::max(i0, j0); j < j1; ++j) {  // upper: out(i0 .. min(i1, j + 1), j)
             Scalar* col = o + std::size_t(j) * std::size_t(m);
