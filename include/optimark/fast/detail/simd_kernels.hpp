@@ -231,6 +231,31 @@ OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_tail(const typename L::T*
   for (int r = 0; r < 8; ++r) L::add_to(tile + r * 2 * w + w, acc[r]);
 }
 
+/// Adds 8 shifted frames d[0..8) of a panel of 8 double columns to its running sums and
+/// non-zero flags. Pairwise trees: one add and one compare on the loop-carried chains per 8
+/// frames (a running add per frame made the packing latency-bound).
+OPTIMARK_TARGET_AVX512 inline void add_eight_frames_d(const __m512d* d, __m512d& sum, __mmask8& nz) {
+  const __m512d s01 = _mm512_add_pd(d[0], d[1]), s23 = _mm512_add_pd(d[2], d[3]);
+  const __m512d s45 = _mm512_add_pd(d[4], d[5]), s67 = _mm512_add_pd(d[6], d[7]);
+  sum = _mm512_add_pd(sum, _mm512_add_pd(_mm512_add_pd(s01, s23), _mm512_add_pd(s45, s67)));
+  const __m512d n01 = _mm512_or_pd(d[0], d[1]), n23 = _mm512_or_pd(d[2], d[3]);
+  const __m512d n45 = _mm512_or_pd(d[4], d[5]), n67 = _mm512_or_pd(d[6], d[7]);
+  const __m512d any = _mm512_or_pd(_mm512_or_pd(n01, n23), _mm512_or_pd(n45, n67));
+  // Some bit besides the sign set in some frame <=> some shifted value != 0 (or NaN).
+  const __m512i mag = _mm512_andnot_si512(_mm512_set1_epi64(INT64_MIN), _mm512_castpd_si512(any));
+  nz = static_cast<__mmask8>(nz | _mm512_test_epi64_mask(mag, mag));
+}
+
+/// Adds a panel's running sums and flags to its 8 columns' totals.
+OPTIMARK_TARGET_AVX512 inline void add_panel_sums_d(__m512d sum, __mmask8 nz, double* sums, unsigned char* nonzero) {
+  alignas(64) double s[8];
+  _mm512_store_pd(s, sum);
+  for (int c = 0; c < 8; ++c) {
+    sums[c] += s[c];
+    if (nz & (1u << c)) nonzero[c] = 1;
+  }
+}
+
 /// Packs a full panel of 8 double columns: 8x8 blocks transposed in registers (24 shuffles
 /// per 64 values), shifted, summed, non-zero flags as masks. Frames past the last multiple of
 /// 8 go through the portable loop. `ahead` (or null): the next panel's 8 columns at the same
@@ -271,24 +296,9 @@ OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_d(const double* const* col,
       d[q] = _mm512_sub_pd(f[q], sh);
       _mm512_store_pd(dst + (t + q) * 8, d[q]);
     }
-    // Pairwise trees: one add and one compare on the loop-carried chains per 8 frames (a
-    // running add per frame made the packing latency-bound).
-    const __m512d s01 = _mm512_add_pd(d[0], d[1]), s23 = _mm512_add_pd(d[2], d[3]);
-    const __m512d s45 = _mm512_add_pd(d[4], d[5]), s67 = _mm512_add_pd(d[6], d[7]);
-    sum = _mm512_add_pd(sum, _mm512_add_pd(_mm512_add_pd(s01, s23), _mm512_add_pd(s45, s67)));
-    const __m512d n01 = _mm512_or_pd(d[0], d[1]), n23 = _mm512_or_pd(d[2], d[3]);
-    const __m512d n45 = _mm512_or_pd(d[4], d[5]), n67 = _mm512_or_pd(d[6], d[7]);
-    const __m512d any = _mm512_or_pd(_mm512_or_pd(n01, n23), _mm512_or_pd(n45, n67));
-    // Some bit besides the sign set in some frame <=> some shifted value != 0 (or NaN).
-    const __m512i mag = _mm512_andnot_si512(_mm512_set1_epi64(INT64_MIN), _mm512_castpd_si512(any));
-    nz = static_cast<__mmask8>(nz | _mm512_test_epi64_mask(mag, mag));
+    add_eight_frames_d(d, sum, nz);
   }
-  alignas(64) double s[8];
-  _mm512_store_pd(s, sum);
-  for (int c = 0; c < 8; ++c) {
-    sums[c] += s[c];
-    if (nz & (1u << c)) nonzero[c] = 1;
-  }
+  add_panel_sums_d(sum, nz, sums, nonzero);
   if (k8 < kc) {
     const double* tail[8];
     for (int c = 0; c < 8; ++c) tail[c] = col[c] + k8;
@@ -325,7 +335,10 @@ OPTIMARK_TARGET_AVX512 inline __m512d interleaved3_frame_d(Index t, const double
 /// columns past `width` pack to zeros (their shift is 0). Per frame, three masked loads and
 /// two permutes pick the axis out, so the source is read once, row by row, with no gathered
 /// copy. Why: the gather-then-transpose it replaces wrote and re-read a W x kc block and made
-/// the C-order call 2.1x the in-place F-order one (141 x 6000). The values, the shifted sums
+/// the C-order call 2.1x the in-place F-order one (141 x 6000; 1.07-1.30x with this packer).
+/// Packing all three axes in one pass over the rows was slower (three packed blocks no longer
+/// sat in L2 beside the micro-kernels), and so was packing 8 frames of every panel before the
+/// next 8. The values, the shifted sums
 /// (the same pairwise tree per 8 frames as pack_panel_avx512_d) and the flags are those of
 /// pack_panel_avx512_d on the gathered columns, bit for bit.
 OPTIMARK_TARGET_AVX512 inline void pack_interleaved3_avx512_d(const double* row, Index frame_step, int width,
@@ -342,21 +355,9 @@ OPTIMARK_TARGET_AVX512 inline void pack_interleaved3_avx512_d(const double* row,
   for (Index t = 0; t < k8; t += 8) {
     __m512d d[8];
     for (int q = 0; q < 8; ++q) d[q] = interleaved3_frame_d(t + q, row, frame_step, m0, m1, m2, pick01, pick2, sh, dst);
-    const __m512d s01 = _mm512_add_pd(d[0], d[1]), s23 = _mm512_add_pd(d[2], d[3]);
-    const __m512d s45 = _mm512_add_pd(d[4], d[5]), s67 = _mm512_add_pd(d[6], d[7]);
-    sum = _mm512_add_pd(sum, _mm512_add_pd(_mm512_add_pd(s01, s23), _mm512_add_pd(s45, s67)));
-    const __m512d n01 = _mm512_or_pd(d[0], d[1]), n23 = _mm512_or_pd(d[2], d[3]);
-    const __m512d n45 = _mm512_or_pd(d[4], d[5]), n67 = _mm512_or_pd(d[6], d[7]);
-    const __m512d any = _mm512_or_pd(_mm512_or_pd(n01, n23), _mm512_or_pd(n45, n67));
-    const __m512i mag = _mm512_andnot_si512(_mm512_set1_epi64(INT64_MIN), _mm512_castpd_si512(any));
-    nz = static_cast<__mmask8>(nz | _mm512_test_epi64_mask(mag, mag));
+    add_eight_frames_d(d, sum, nz);
   }
-  alignas(64) double s[8];
-  _mm512_store_pd(s, sum);
-  for (int c = 0; c < 8; ++c) {
-    sums[c] += s[c];
-    if (nz & (1u << c)) nonzero[c] = 1;
-  }
+  add_panel_sums_d(sum, nz, sums, nonzero);
   // The last kc % 8 frames as pack_panel_generic adds them: column by column, frame by frame.
   for (Index t = k8; t < kc; ++t) (void)interleaved3_frame_d(t, row, frame_step, m0, m1, m2, pick01, pick2, sh, dst);
   for (int c = 0; c < 8 && k8 < kc; ++c) {
