@@ -192,6 +192,37 @@ TEST_SUITE("simd_covariance") {
     CHECK_THROWS_WITH(optimark::SimdCovariance().fused_correlation(d, ld, 2, 1, 0), doctest::Contains("simd_covariance.size"));
   }
 
+  TEST_CASE("float products take blocks of 512 frames from 1024 markers, and keep their accuracy") {
+    // The default block (Engine::block_frames_for): 256 frames below 1024 markers, 512 from
+    // there for float products; double products, and float data accumulated in double, keep 256.
+    for (Index m : {1000, 1030}) {
+      CAPTURE(m);
+      const auto s = random_sample<float>(700, m, 1000.0, 3);
+      optimark::Matrix<float> by_default, fixed;
+      optimark::SimdCovariance kernel(1);
+      kernel.compute(s.axis[0], by_default);
+      optimark::SimdCovariance set(1);
+      set.set_block_frames(m >= 1024 ? 512 : 256);
+      set.compute(s.axis[0], fixed);
+      CHECK(by_default == fixed);
+      optimark::SimdCovariance other(1);
+      other.set_block_frames(m >= 1024 ? 256 : 512);
+      other.compute(s.axis[0], fixed);
+      CHECK_FALSE(by_default == fixed);  // the block is what the rule says, not either
+      // Accuracy against the naive definition, as for 256-frame blocks.
+      optimark::NaiveCovariance naive;
+      const optimark::Matrix<float> r = optimark::pearson(s.axis[0], kernel), rr = optimark::pearson(s.axis[0], naive);
+      CHECK(double((r - rr).cwiseAbs().maxCoeff()) <= 2e-4);
+    }
+    const auto d = random_sample<double>(700, 1030, 1000.0, 3);
+    optimark::Matrix<double> by_default, fixed;
+    optimark::SimdCovariance kernel(1), set(1);
+    set.set_block_frames(256);
+    kernel.compute(d.axis[0], by_default);
+    set.compute(d.axis[0], fixed);
+    CHECK(by_default == fixed);
+  }
+
   TEST_CASE("the fused path is detected") {
     CHECK(optimark::has_fused_correlation<optimark::SimdCovariance, double>::value);
     CHECK(optimark::has_fused_correlation<optimark::SimdCovariance, float>::value);

@@ -131,8 +131,16 @@ class AlignedBuffer {
 template <typename T>
 class Engine {
  public:
-  /// Frames per block (the cache blocking of the frame dimension). default = 256.
-  Index block_frames = 256;
+  /// Frames per block (the cache blocking of the frame dimension); 0 = block_frames_for(m).
+  Index block_frames = 0;
+
+  /// The default block: 256 frames, 512 for float products from 1024 markers. Why: each block
+  /// adds into the whole double tile store (m^2 / 2 doubles an axis, 16 MiB at 2048 markers),
+  /// read and written once per block; float products finish a block in half the time of
+  /// double ones, so there that traffic weighs twice as much, and halving the blocks measured
+  /// 7-11 % off the call at 1024 and 2048 markers (600 and 6000 frames; 3 % at 512, not taken).
+  /// Float block sums then hold up to 512 products.
+  static Index block_frames_for(Index m) { return std::is_same<T, float>::value && m >= 1024 ? 512 : 256; }
 
   /// Sweeps n frames of `axes` (1..3) axis matrices: frame t of column j of axis a at
   /// data[a][j * ld[a] + t * frame_step]. frame_step 1 is a column-major [n, m] matrix; a
@@ -153,7 +161,7 @@ class Engine {
     n_ = n, m_ = m, axes_ = axes, threads_ = std::max(1, threads);
     const int W = ks_.W, MR = ks_.MR, NC = ks_.NC;
     const Index mp = (m + NC - 1) / NC * NC, panels = mp / W, nct = mp / NC;
-    const Index kc_max = std::max<Index>(8, block_frames);
+    const Index kc_max = block_frames > 0 ? std::max<Index>(8, block_frames) : block_frames_for(m);
     const std::size_t ps = std::size_t(kc_max) * std::size_t(W);
     T* packed = packed_.get(std::size_t(panels) * ps);
     const T* zeros = zeros_.get(std::size_t(kc_max));  // AlignedBuffer zero-fills
