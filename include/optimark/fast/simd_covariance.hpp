@@ -17,8 +17,8 @@
 // d = X(0, j) - mean_j.
 //
 // How. Frames are processed in blocks of 256 (block_frames; 512 for float products from 1024
-// markers, Engine::block_frames_for): each block of each axis is
-// packed, shifted, into panels of W columns stored frame-major (a transpose, done in
+// markers, Engine::block_frames_for): each block of each axis is packed, shifted, into
+// panels of W columns stored frame-major (a transpose, done in
 // registers for double AVX-512); the upper triangle of S is covered by MR x NC register tiles
 // (AVX-512: 8 x 16 doubles / 8 x 32 floats; AVX2: 4 x 12 / 4 x 24), each a rank-kc update of
 // accumulators held in registers, added once per block to a double tile store; on AVX-512 a
@@ -28,8 +28,9 @@
 // O(m^2) pass at the end, fused with the centring correction.
 //
 // Precision. Scalar = double: double throughout. Scalar = float: products and block sums
-// (<= 256 terms, <= 512 from 1024 markers) in float, the running sums in double (Accumulation::native), or everything
-// in double (Accumulation::double_precision: float input, double accumulate).
+// (<= 256 terms, <= 512 from 1024 markers) in float, the running sums in double
+// (Accumulation::native), or everything in double (Accumulation::double_precision: float
+// input, double accumulate).
 // Tolerances against NaiveCovariance (tests/fast/simd_covariance.cpp): correlation within
 // 1e-10 (double), 2e-4 (float native), 1e-6 (float, double accumulation) on mm data.
 //

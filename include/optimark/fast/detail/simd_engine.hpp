@@ -152,8 +152,8 @@ class Engine {
   /// consecutive values, picked out by two permutes (pack_interleaved3; 1.07-1.30x the in-place
   /// F-order call at 141 x 6000 double on a loaded host, against 2.1x when it was gathered).
   /// Any other stride gathers each panel's W columns, frame by frame, into a per-thread block of
-  /// W x kc and packs from there. Both give the same values in the same order as a contiguous copy, so the same
-  /// results, bit for bit, without copying the whole input first.
+  /// W x kc and packs from there. Both give the same values in the same order as a contiguous
+  /// copy, so the same results, bit for bit, without copying the whole input first.
   template <typename Src>
   void sweep(const Src* const* data, const Index* ld, int axes, Index n, Index m, Isa isa, int threads,
              Index frame_step = 1) {

@@ -339,8 +339,7 @@ OPTIMARK_TARGET_AVX512 inline __m512d interleaved3_frame_d(Index t, const double
 /// Packing all three axes in one pass over the rows measured slower (probably because three
 /// packed blocks no longer fit in L2 beside the micro-kernels), and so did packing 8 frames of
 /// every panel before the next 8. The values, the shifted sums (the same pairwise tree per 8
-/// frames as pack_panel_avx512_d) and the flags are those of
-/// pack_panel_avx512_d on the gathered columns, bit for bit.
+/// frames) and the flags are those of pack_panel_avx512_d on the gathered columns, bit for bit.
 OPTIMARK_TARGET_AVX512 inline void pack_interleaved3_avx512_d(const double* row, Index frame_step, int width,
                                                               const double* shift, Index kc, double* dst,
                                                               double* sums, unsigned char* nonzero) {
