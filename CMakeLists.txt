@@ -58,6 +58,9 @@ if(OPTIMARK_BUILD_TESTS OR OPTIMARK_BUILD_FUZZERS)
   enable_testing()  # before the examples and fuzzers, which add their own tests
 endif()
 
+if(OPTIMARK_BUILD_APPS OR OPTIMARK_BUILD_TESTS OR OPTIMARK_BUILD_PYTHON OR OPTIMARK_BUILD_BENCHMARKS)
+  add_subdirectory(instances)  # the QR method's SVD, compiled once (support/svd_instance.hpp)
+endif()
 if(OPTIMARK_BUILD_APPS OR OPTIMARK_BUILD_TESTS OR OPTIMARK_BUILD_PYTHON)
   add_subdirectory(viewer_assets)  # three.js and viewer.js, embedded for --html and to_html()
 endif()

@@ -4,6 +4,7 @@
 // optimiser and `optimized`, the inner cross-validated choice among candidates), compared by
 // compare/comparison.hpp; a table on stdout, JSON {"protocol", "results", "recommended"} and the
 // RMSE-versus-K plot (SVG). This file parses arguments and prints; the library does the work.
+#include <optimark/support/svd_instance.hpp>  // first: the SVD is compiled in instances/
 #include <optimark/clean/stabilize.hpp>
 #include <optimark/compare/comparison.hpp>
 #include <optimark/compare/evaluation.hpp>
@@ -27,7 +28,6 @@
 #include <sstream>
 
 #include "cli.hpp"
-#include "svd_instances.hpp"
 #include "viewer_assets.hpp"
 
 namespace optimark_cli {

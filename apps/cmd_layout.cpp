@@ -2,6 +2,7 @@
 // (select/registry.hpp; its layout made a LayoutResult by select/method_layout.hpp), on a capture,
 // with optional pre-processing and mirroring; a summary on stdout, the report (JSON) and
 // picture (SVG).
+#include <optimark/support/svd_instance.hpp>  // first: the SVD is compiled in instances/
 #include <optimark/compare/comparison.hpp>
 #include <optimark/io/evaluation_json.hpp>
 #include <optimark/select/method_layout.hpp>
@@ -15,7 +16,6 @@
 #include <cmath>
 
 #include "cli.hpp"
-#include "svd_instances.hpp"
 #include "viewer_assets.hpp"
 #include "seed_layout.hpp"
 

@@ -22,7 +22,8 @@ endif()
 
 # Layout selection: the conditional-variance optimiser against greedy.
 add_executable(bench_select select.cpp)
-target_link_libraries(bench_select PRIVATE optimark::optimark optimark_dev_flags benchmark::benchmark)
+target_link_libraries(bench_select PRIVATE optimark::optimark optimark_dev_flags optimark_svd_instance
+                      benchmark::benchmark)
 target_compile_options(bench_select PRIVATE -O3)
 
 # The product's path end to end, beside its parts; automatic stabilisation on dense captures.
@@ -38,7 +39,7 @@ target_compile_options(bench_stabilize_rss PRIVATE -O3)
 
 # Peak-memory driver for the matrix-free layout: run it under /usr/bin/time -v.
 add_executable(bench_select_rss bench_select_rss.cpp)
-target_link_libraries(bench_select_rss PRIVATE optimark::optimark optimark_dev_flags)
+target_link_libraries(bench_select_rss PRIVATE optimark::optimark optimark_dev_flags optimark_svd_instance)
 target_compile_options(bench_select_rss PRIVATE -O3)
 
 add_executable(bench_matrix_free_rss bench_matrix_free_rss.cpp)

@@ -16,6 +16,7 @@
 // Prints the input size, the form, the preparation and selection times; compare "Maximum
 // resident set size" from time -v with the input bytes printed here (the dense form's [3M, 3M]
 // covariance alone would be 9 (3M)^2 bytes: 91.8 GB at 35,709 markers).
+#include <optimark/support/svd_instance.hpp>  // first: the SVD is compiled in instances/
 #include <optimark/support/allocator.hpp>
 #include <optimark/eval/protocol.hpp>
 #include <optimark/select/registry.hpp>

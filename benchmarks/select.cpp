@@ -18,6 +18,7 @@
 // Shapes: the built-in capture's size (141 markers; 600 frames) and a 468-point face tracker's
 // (468 markers, 232 frames); and dense meshes (5,023 x 200, 35,709 x 67: frame space, with
 // BM_SelectQr), whose peak memory bench_select_rss measures.
+#include <optimark/support/svd_instance.hpp>  // first: the SVD is compiled in instances/
 #include <benchmark/benchmark.h>
 
 #include <optimark/compare/comparison.hpp>

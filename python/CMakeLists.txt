@@ -10,7 +10,7 @@ pybind11_add_module(optimark_python MODULE NO_EXTRAS optimark_module.cpp archive
 set_target_properties(optimark_python PROPERTIES OUTPUT_NAME _optimark
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/optimark)
 target_link_libraries(optimark_python PRIVATE optimark::optimark optimark_dev_flags optimark_viewer_assets
-                      nlohmann_json::nlohmann_json)
+                      optimark_svd_instance nlohmann_json::nlohmann_json)
 # pybind11's own headers trip -Wpedantic in GCC 12; the module's code is ours, its warnings on.
 target_compile_options(optimark_python PRIVATE -Wno-pedantic)
 

@@ -10,6 +10,7 @@
 //   _pooled_layout(stats, method, k, ...)              one layout on the pooled captures
 // The composition is the CLI's (apps/cmd_evaluate.cpp: the same library calls in the same
 // order), so the document is `optimark evaluate --inputs ... --folds by-input --json`'s text.
+#include <optimark/support/svd_instance.hpp>  // first: the SVD is compiled in instances/
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 

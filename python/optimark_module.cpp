@@ -10,6 +10,7 @@
 // base is the Capture that owns the memory, and every call given one uses the capture in place:
 // no copy. Any other array is copied once into a capture (a transpose the kernels need).
 // correlation() reads F-order, C-order and the library's own arrays in place (any positive strides).
+#include <optimark/support/svd_instance.hpp>  // first: the SVD is compiled in instances/
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>

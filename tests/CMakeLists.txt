@@ -18,16 +18,17 @@ get_filename_component(OPTIMARK_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABS
 # sanitizers (scripts/test stage 2) its longest cases take several times their Release time.
 function(optimark_add_test_binary target name timeout)
   add_executable(${target} ${ARGN} $<TARGET_OBJECTS:optimark_doctest_main>)
-  target_link_libraries(${target} PRIVATE optimark::optimark optimark_dev_flags
+  target_link_libraries(${target} PRIVATE optimark::optimark optimark_dev_flags optimark_svd_instance
                         doctest::doctest nlohmann_json::nlohmann_json)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${target} PRIVATE
     OPTIMARK_SHARED_DIR="${OPTIMARK_SHARED_DIR}"
     OPTIMARK_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp_${name}"
     OPTIMARK_CLI="$<TARGET_FILE:optimark_cli>")
-  # Eigen, doctest and nlohmann/json parsed once per binary, not once per file.
-  target_precompile_headers(${target} PRIVATE <Eigen/Core> <doctest/doctest.h> <nlohmann/json.hpp>
-                            <string> <vector> <filesystem>)
+  # Eigen, doctest and nlohmann/json parsed once per binary, not once per file; the QR method's
+  # SVD declared extern in every file (compiled once, in instances/).
+  target_precompile_headers(${target} PRIVATE <optimark/support/svd_instance.hpp> <Eigen/Core>
+                            <doctest/doctest.h> <nlohmann/json.hpp> <string> <vector> <filesystem>)
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp_${name})
   doctest_discover_tests(${target} ADD_LABELS 1
     PROPERTIES TIMEOUT ${timeout} SKIP_REGULAR_EXPRESSION "SKIPPED: ")

@@ -5,7 +5,8 @@ The stages, in pipeline order (include/optimark/optimark.hpp says what each hold
   core steps 1-9 (the top-level headers but layout.hpp), fast/, clean/, layout.hpp, rig/,
   eval/, select/, compare/, io/, svg/, html/, synth/; version, errors, support/memory, types,
   support/parallel and support/allocator come first (support/ is machinery, not a step: each
-  of its headers keeps its place in that order). The umbrella headers (fast.hpp,
+  of its headers keeps its place in that order), and support/svd_instance (Eigen alone, opt-in)
+  before them. The umbrella headers (fast.hpp,
   ..., optimark.hpp) only gather their stage and are not checked.
 Usage: check_stages.py INCLUDE_DIR   (exit 1 and one line per violation)
 """
@@ -13,10 +14,10 @@ import os
 import re
 import sys
 
-CORE = ["version", "errors", "memory", "types", "parallel", "allocator", "regions", "sample", "covariance", "correlation",
+CORE = ["svd_instance", "version", "errors", "memory", "types", "parallel", "allocator", "regions", "sample", "covariance", "correlation",
         "displacement", "cluster"]
 FOLDERS = ["fast", "clean", None, "rig", "eval", "select", "compare", "io", "svg", "html", "synth"]  # None = layout.hpp
-SUPPORT = {"memory", "parallel", "allocator"}  # support/X.hpp ranks as X in CORE
+SUPPORT = {"svd_instance", "memory", "parallel", "allocator"}  # support/X.hpp ranks as X in CORE
 UMBRELLAS = {"optimark", "support", "fast", "clean", "rig", "eval", "select", "compare", "io", "svg", "html", "synth"}
 
 
