@@ -57,8 +57,23 @@ if(NOT OPTIMARK_HYGIENE_CXX)
 endif()
 file(GLOB_RECURSE _public_headers RELATIVE ${PROJECT_SOURCE_DIR}/include
      ${PROJECT_SOURCE_DIR}/include/optimark/*.hpp)
+# Not compiled alone again: the umbrella headers that optimark.hpp includes and that hold
+# nothing but #include lines (fast.hpp, clean.hpp, rig.hpp, eval.hpp, select.hpp, compare.hpp).
+# Each of their headers compiles alone here, and optimark.hpp, which includes them all, compiles
+# alone here too, so each such umbrella compiling alone only repeated that (about 50 s of the
+# suite's CPU). io.hpp, svg.hpp, html.hpp and synth.hpp are not in optimark.hpp: still compiled.
+set(_covered_umbrellas)
+file(STRINGS ${PROJECT_SOURCE_DIR}/include/optimark/optimark.hpp _top_includes REGEX "^#include \"[a-z_]+[.]hpp\"")
+foreach(line ${_top_includes})
+  string(REGEX REPLACE "^#include \"([a-z_]+[.]hpp)\".*" "\\1" _inc "${line}")
+  # Code-free: no line but comments, preprocessor lines and blanks.
+  file(STRINGS ${PROJECT_SOURCE_DIR}/include/optimark/${_inc} _code REGEX "^[ \t]*[^ \t/#]")
+  if(NOT _code)
+    list(APPEND _covered_umbrellas optimark/${_inc})
+  endif()
+endforeach()
 foreach(h ${_public_headers})
-  if(h MATCHES "/detail/")
+  if(h MATCHES "/detail/" OR h IN_LIST _covered_umbrellas)
     continue()
   endif()
   string(REGEX REPLACE "[/.]" "_" _name "${h}")
