@@ -173,7 +173,7 @@ TEST_SUITE("cli") {
     const auto csv = temp_path("alloc_2600.csv");
     optimark::io::write_csv(csv.string(), optimark::synthesize_dense(2600, 30, 5));
     const std::string cli = std::string("'") + OPTIMARK_CLI + "'";
-    for (const std::string input : {"--input " + q(csv) + " --stride 1", std::string("--stride 10")}) {
+    for (const std::string& input : {"--input " + q(csv) + " --stride 1", std::string("--stride 10")}) {
       CAPTURE(input);
       const auto tuned = temp_path("alloc_tuned.json"), plain = temp_path("alloc_plain.json");
       const std::string args = " evaluate --quiet " + input + " --counts 6,10 --methods qr,variance,optimized --nested --json ";
