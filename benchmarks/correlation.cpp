@@ -19,11 +19,14 @@
 // Counters: GFLOPs = 6 * M^2 * N per call (three axes, full M x M products, two flops per
 // multiply-add) as a rate; bytes = the input read once per call.
 //
-// The FMA peak: main() measures one core's fused multiply-add rate (16 independent chains of
-// the widest vectors this CPU has, AVX-512 or AVX2, double and float) before the benchmarks,
-// prints it and stores it in the context ("fma_peak_gflops_double", "_float"); every
-// correlation row then has "peak_fraction": its rate counting the triangle's flops (3 axes x
-// M (M + 1) / 2 entries x N x 2, what a symmetric product must do) over that peak.
+// The FMA peak: one core's fused multiply-add rate (16 independent chains of the widest
+// vectors this CPU has, AVX-512 or AVX2). main() measures it before the benchmarks, prints it
+// and stores it in the context ("fma_peak_gflops_double", "_float"); every correlation row
+// measures it again right after its own timing, in its own precision ("fma_peak_gflops"), and
+// its "peak_fraction" is its rate counting the triangle's flops (3 axes x M (M + 1) / 2 entries
+// x N x 2, what a symmetric product must do) over that adjacent peak. Why beside each row: on
+// a shared host the rate moves during a run (one run's start measured 73.2 GFLOP/s double, and
+// by it a later row read 107 %), and a row and its peak must be timed under the same load.
 //
 // OpenBLAS: it reads OPENBLAS_CORETYPE when the shared library is loaded, before main, and a
 // machine may set it to an older core than the CPU runs (this one: Haswell, AVX2, on an
@@ -151,15 +154,15 @@ __attribute__((target("avx2,fma"))) double fma_seconds_avx2(bool single, long re
   return thread_seconds() - t0;
 }
 
-/// One core's FMA rate in flop/s (the best of 5 runs of ~0.1 s), with the widest vectors this
+/// One core's FMA rate in flop/s (the best of `runs` runs of `reps` rounds; 5 x 4M, about
+/// 0.06 s each, before the benchmarks; 3 x 1M beside each row), with the widest vectors this
 /// CPU has; 0 without AVX2 + FMA.
-double fma_peak(bool single) {
+double fma_peak(bool single, int runs = 5, long reps = 4000000) {
   const bool avx512 = __builtin_cpu_supports("avx512f");
   if (!avx512 && !(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))) return 0;
   const int lanes = (avx512 ? 64 : 32) / (single ? 4 : 8);
-  const long reps = 4000000;
   double best = 1e300;
-  for (int k = 0; k < 5; ++k)
+  for (int k = 0; k < runs; ++k)
     best = std::min(best, avx512 ? fma_seconds_avx512(single, reps) : fma_seconds_avx2(single, reps));
   return double(reps) * 16.0 * lanes * 2.0 / best;
 }
@@ -218,12 +221,15 @@ struct OpenBlasCovariance {
 #endif
 
 /// GFLOPs (6 M^2 N per call: three axes, full products) and peak_fraction: the triangle's flops
-/// (3 M (M + 1) N, what a symmetric product must do) over one core's FMA peak times `threads`.
+/// (3 M (M + 1) N, what a symmetric product must do) over one core's FMA peak times `threads`,
+/// the peak measured here, just after the row's timing (fma_peak_gflops: one core's).
 template <typename Scalar>
 void rate_counters(benchmark::State& state, optimark::Index m, optimark::Index n, int threads) {
   state.counters["GFLOPs"] = benchmark::Counter(6.0 * double(m) * double(m) * double(n) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
-  const double peak = (std::is_same<Scalar, float>::value ? g_peak_float : g_peak_double) * double(threads);
+  const double core_peak = fma_peak(std::is_same<Scalar, float>::value, 3, 1000000);
+  state.counters["fma_peak_gflops"] = core_peak * 1e-9;
+  const double peak = core_peak * double(threads);
   if (peak > 0)
     state.counters["peak_fraction"] = benchmark::Counter(3.0 * double(m) * double(m + 1) * double(n) / peak,
                                                          benchmark::Counter::kIsIterationInvariantRate);
