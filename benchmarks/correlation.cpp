@@ -154,9 +154,10 @@ __attribute__((target("avx2,fma"))) double fma_seconds_avx2(bool single, long re
   return thread_seconds() - t0;
 }
 
-/// One core's FMA rate in flop/s (the best of `runs` runs of `reps` rounds; 5 x 4M, about
-/// 0.06 s each, before the benchmarks; 3 x 1M beside each row), with the widest vectors this
-/// CPU has; 0 without AVX2 + FMA.
+/// One core's FMA rate in flop/s (the best of `runs` runs of `reps` rounds: 5 x 4M before the
+/// benchmarks, 3 x 1M beside each row; a round is 16 FMAs, so 4M rounds of double AVX-512 are
+/// 1.02 GFLOP, about 12 ms at the 87 GFLOP/s measured here), with the widest vectors this CPU
+/// has; 0 without AVX2 + FMA.
 double fma_peak(bool single, int runs = 5, long reps = 4000000) {
   const bool avx512 = __builtin_cpu_supports("avx512f");
   if (!avx512 && !(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))) return 0;

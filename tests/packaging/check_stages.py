@@ -6,8 +6,8 @@ The stages, in pipeline order (include/optimark/optimark.hpp says what each hold
   eval/, select/, compare/, io/, svg/, html/, synth/; version, errors, support/memory, types,
   support/parallel and support/allocator come first (support/ is machinery, not a step: each
   of its headers keeps its place in that order), and support/svd_instance (Eigen alone, opt-in)
-  before them. The umbrella headers (fast.hpp,
-  ..., optimark.hpp) only gather their stage and are not checked.
+  before them. The umbrella headers (fast.hpp, ..., optimark.hpp) only gather their stage and
+  are not checked.
 Usage: check_stages.py INCLUDE_DIR   (exit 1 and one line per violation)
 """
 import os
