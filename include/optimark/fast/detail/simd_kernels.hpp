@@ -316,6 +316,26 @@ inline std::uint32_t interleaved3_mask(int width, int v) {
   return last >= L - 1 ? std::uint32_t((std::uint64_t(1) << L) - 1) : std::uint32_t((std::uint64_t(1) << (last + 1)) - 1);
 }
 
+/// Prefetches the lines that frame t + 32 of pack_interleaved3 will read: the 192 bytes of its
+/// row that hold a panel's three axes (24 doubles or 48 floats), four prefetches at fixed
+/// offsets. Why: each frame of a C-order source is a new row (3.4 KB on at 141 markers) and
+/// nearly every one a new 4 KiB page, where the hardware prefetchers stop. Prefetching 32 rows
+/// ahead took the C-order call from 1.11-1.16x to 1.05-1.06x the in-place F-order one at 141 x
+/// 6000 double, and from 1.19-1.20x to 1.01-1.02x in float (one thread, the two calls
+/// alternating in one process, medians of 100; 16 and 48 rows measured the same as 32, 64 a
+/// little worse). Near a block's end it prefetches rows past the block (and at the source's last
+/// frames, addresses past the source: a prefetch never faults, and the address is formed as an
+/// integer, not as a pointer past the array). Stopping at the block's end, or offsets fitted to
+/// a narrow panel's span, measured slower (1.12-1.24x: the variable offsets spilled registers).
+OPTIMARK_TARGET_AVX512 inline void prefetch_row_ahead(const void* row, Index t, Index step_bytes) {
+  constexpr Index ahead = 32;
+  const std::uintptr_t q = reinterpret_cast<std::uintptr_t>(row) + std::uintptr_t((t + ahead) * step_bytes);
+  __builtin_prefetch(reinterpret_cast<const void*>(q), 0, 3);
+  __builtin_prefetch(reinterpret_cast<const void*>(q + 64), 0, 3);
+  __builtin_prefetch(reinterpret_cast<const void*>(q + 128), 0, 3);
+  __builtin_prefetch(reinterpret_cast<const void*>(q + 191), 0, 3);
+}
+
 /// Frame t of pack_interleaved3_avx512_d: picked, shifted, stored, returned.
 OPTIMARK_TARGET_AVX512 inline __m512d interleaved3_frame_d(Index t, const double* row, Index frame_step, __mmask8 m0,
                                                            __mmask8 m1, __mmask8 m2, __m512i pick01, __m512i pick2,
@@ -335,7 +355,8 @@ OPTIMARK_TARGET_AVX512 inline __m512d interleaved3_frame_d(Index t, const double
 /// columns past `width` pack to zeros (their shift is 0). Per frame, three masked loads and
 /// two permutes pick the axis out, so the source is read once, row by row, with no gathered
 /// copy. Why: the gather-then-transpose it replaces wrote and re-read a W x kc block and made
-/// the C-order call 2.1x the in-place F-order one (141 x 6000; 1.07-1.30x with this packer).
+/// the C-order call 2.1x the in-place F-order one (141 x 6000; 1.07-1.30x with this packer, and
+/// 1.05-1.06x once it prefetched its rows: prefetch_row_ahead).
 /// Packing all three axes in one pass over the rows measured slower (probably because three
 /// packed blocks no longer fit in L2 beside the micro-kernels), and so did packing 8 frames of
 /// every panel before the next 8. The values, the shifted sums (the same pairwise tree per 8
@@ -353,7 +374,10 @@ OPTIMARK_TARGET_AVX512 inline void pack_interleaved3_avx512_d(const double* row,
   const Index k8 = kc - kc % 8;
   for (Index t = 0; t < k8; t += 8) {
     __m512d d[8];
-    for (int q = 0; q < 8; ++q) d[q] = interleaved3_frame_d(t + q, row, frame_step, m0, m1, m2, pick01, pick2, sh, dst);
+    for (int q = 0; q < 8; ++q) {
+      prefetch_row_ahead(row, t + q, frame_step * Index(sizeof(double)));
+      d[q] = interleaved3_frame_d(t + q, row, frame_step, m0, m1, m2, pick01, pick2, sh, dst);
+    }
     add_eight_frames_d(d, sum, nz);
   }
   add_panel_sums_d(sum, nz, sums, nonzero);
@@ -386,6 +410,7 @@ OPTIMARK_TARGET_AVX512 inline void pack_interleaved3_avx512_f(const float* row, 
   __mmask16 nz = 0;
   const Index k8 = kc - kc % 8;
   for (Index t = 0; t < kc; ++t) {
+    prefetch_row_ahead(row, t, frame_step * Index(sizeof(float)));
     const float* r = row + t * frame_step;
     const __m512 v0 = _mm512_maskz_loadu_ps(m0, r), v1 = _mm512_maskz_loadu_ps(m1, r + 16);
     const __m512 v2 = _mm512_maskz_loadu_ps(m2, r + 32);
