@@ -89,6 +89,19 @@ inline void advise_huge_pages(void* data, std::size_t bytes) {
 #endif
 }
 
+/// Prefetches, for writing, the `count` doubles of the tile store that the next micro-kernel
+/// call adds its block into, while the current call runs. Why: from 512 markers an axis's tile
+/// store (m^2 / 2 doubles, 16 MiB at 2048) and the three axes' together outgrow the caches, so
+/// each block of frames found its tiles in memory and every micro-kernel call stalled on its
+/// final load-add-store. Prefetched one call ahead, alternating in one process (one thread,
+/// double, medians): 2048 x 6000 1112-1381 -> 972-1015 ms, 512 x 6000 64-70 -> 58-62 ms,
+/// 2048 x 600 157-186 -> 121-157 ms, float 2048 x 6000 702 -> 633 ms; 141 x 6000 (80 KiB a
+/// tile store, in L2) unchanged. Two calls ahead, or into L2 only, measured the same or slower.
+inline void prefetch_tile(const double* tile, int count) {
+  const char* p = reinterpret_cast<const char*>(tile);
+  for (int b = 0; b < count * int(sizeof(double)); b += 64) __builtin_prefetch(p + b, 1, 3);
+}
+
 /// Runs body(thread_index) on `threads` threads (the caller is thread 0) and joins them.
 template <typename Body>
 void run_team(int threads, Body&& body) {
@@ -149,8 +162,8 @@ class Engine {
   ///
   /// The strided case reads in place too. A C-order (T, M, 3) source (ld 3) on AVX-512 is packed
   /// straight from each frame's row: the 8 (16) values of one axis of a panel lie within 24 (48)
-  /// consecutive values, picked out by two permutes (pack_interleaved3; 1.07-1.30x the in-place
-  /// F-order call at 141 x 6000 double on a loaded host, against 2.1x when it was gathered).
+  /// consecutive values, picked out by two permutes (pack_interleaved3; 1.05-1.06x the in-place
+  /// F-order call at 141 x 6000 double with its rows prefetched, against 2.1x when it was gathered).
   /// Any other stride gathers each panel's W columns, frame by frame, into a per-thread block of
   /// W x kc and packs from there. Both give the same values in the same order as a contiguous
   /// copy, so the same results, bit for bit, without copying the whole input first.
@@ -260,10 +273,12 @@ class Engine {
               // Rows at or past j0 + NC - W see only the tile's last W columns on or above the
               // diagonal (a tenth of the work at m = 141 lies in such half tiles).
               const Index tail_from = ks_.kernel_tail ? c * NC + NC - W : rows;
-              for (Index i0 = r0; i0 < r1; i0 += MR)
+              for (Index i0 = r0; i0 < r1; i0 += MR) {
+                if (i0 + MR < r1) prefetch_tile(tile + std::size_t(i0 + MR) * std::size_t(NC), MR * NC);
                 (i0 >= tail_from ? ks_.kernel_tail : ks_.kernel)(
                     packed + std::size_t(i0 / W) * ps + std::size_t(i0 % W), cp, ps, kc,
                     tile + std::size_t(i0) * std::size_t(NC));
+              }
             }
           barrier.wait();
         }
