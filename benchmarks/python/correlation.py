@@ -4,7 +4,8 @@ numpy's OpenBLAS at its best core.
 
     PYTHONPATH=build/python python3 benchmarks/python/correlation.py [--markers 141] [--frames 6000]
 
-Prints the median (and best) of N wall times per call (double) of
+Prints the median (and best) of N wall times per call (double; the two optimark calls timed
+round robin, one of each a round, so that their ratio is back to back) of
   optimark.correlation(F-ordered (T, M, 3) array, metric="per-axis")  (read in place)
   optimark.correlation(C-ordered array, numpy's default)               (read in place, picked out of each row as packed)
   numpy.corrcoef per axis                                              (Debian's numpy, OpenBLAS)
@@ -69,20 +70,27 @@ def measure(a, threads):
     f_order = np.asfortranarray(pos)
     kw = {"threads": 1} if threads == 1 else {}
 
-    def timed(f):
-        f()  # warm: the kernel's workspace, numpy's caches
-        times = []
+    def timed(named):
+        """Median and best wall time of each call, the calls timed round robin (one of each a
+        round), so that a change in the host's load between rounds moves them alike."""
+        times = {k: [] for k in named}
+        for f in named.values():
+            f()  # warm: the kernel's workspace, numpy's caches
         for _ in range(a.repeats):
-            t0 = time.perf_counter()
-            f()
-            times.append(time.perf_counter() - t0)
-        times.sort()
-        return [times[len(times) // 2], times[0]]
+            for k, f in named.items():
+                t0 = time.perf_counter()
+                f()
+                times[k].append(time.perf_counter() - t0)
+        return {k: [sorted(ts)[len(ts) // 2], min(ts)] for k, ts in times.items()}
 
-    return {"core": openblas_core(), "kernel": optimark.kernel_description(),
-            "in_place": timed(lambda: optimark.correlation(f_order, metric="per-axis", **kw)),
-            "c_order": timed(lambda: optimark.correlation(c_order, metric="per-axis", **kw)),
-            "numpy": timed(lambda: [np.corrcoef(c_order[:, :, k], rowvar=False) for k in range(3)])}
+    # numpy is timed in a loop of its own: its OpenBLAS threads spin for a while after each call,
+    # and on the default threads they then took the cores from the next optimark call (75 ms
+    # against 3 ms measured round robin on the 2-core VM).
+    out = {"core": openblas_core(), "kernel": optimark.kernel_description()}
+    out.update(timed({"in_place": lambda: optimark.correlation(f_order, metric="per-axis", **kw),
+                      "c_order": lambda: optimark.correlation(c_order, metric="per-axis", **kw)}))
+    out.update(timed({"numpy": lambda: [np.corrcoef(c_order[:, :, k], rowvar=False) for k in range(3)]}))
+    return out
 
 
 def child(a, threads, core):
