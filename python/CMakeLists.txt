@@ -25,7 +25,7 @@ if(OPTIMARK_BUILD_TESTS)
   add_test(NAME python.pytest
     COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set(_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OPTIMARK_SHARED_DIR=${_shared}")
-  set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 900
+  set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 900 COST 60
     ENVIRONMENT "${_env};OPTIMARK_CLI=$<TARGET_FILE:optimark_cli>")
   # The example script, quick: RMSE against K on a real take (skips without the data).
   add_test(NAME python.example_rmse_vs_k
@@ -47,7 +47,8 @@ if(OPTIMARK_BUILD_TESTS)
   add_test(NAME packaging.pip_install
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/packaging/pip_install.py ${PROJECT_SOURCE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/pip_venv)
-  set_tests_properties(packaging.pip_install PROPERTIES LABELS "packaging;python" TIMEOUT 1200
+  # COST: the longest test starts first on a fresh clone (tests/packaging/CMakeLists.txt).
+  set_tests_properties(packaging.pip_install PROPERTIES LABELS "packaging;python" TIMEOUT 1200 COST 200
     SKIP_REGULAR_EXPRESSION "SKIPPED: " ENVIRONMENT "OPTIMARK_CLI=$<TARGET_FILE:optimark_cli>")
   # The viewer benchmark's smoke run (page size and load time in headless Chromium; skipped
   # with the reason printed where Chromium or Selenium is missing).

@@ -1,5 +1,7 @@
 # Packaging tests: a consumer built against the installed package (find_package), and one
-# that pulls the source tree in with add_subdirectory. Both use the build's own compiler: left
+# that pulls the source tree in with add_subdirectory. Their COSTs (about their seconds here)
+# start the longest tests first where ctest has no timings of its own yet, as on a fresh clone:
+# started where their numbers put them, pip_install ran alone for the last 127 s of stage 1. Both use the build's own compiler: left
 # to CMake's default (c++, GCC) each took about 380 s of the suite's 2 cores compiling the
 # umbrella header; GCC's compile of it is packaging.find_package_gcc's job alone. The build
 # folders are named by compiler: a consumer's cache from another compiler would be discarded
@@ -16,7 +18,7 @@ add_test(NAME packaging.find_package
     --build-options -DCMAKE_PREFIX_PATH=${_pkg}/prefix -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     --test-command consumer)
 set_tests_properties(packaging.find_package PROPERTIES FIXTURES_REQUIRED optimark_installed
-  LABELS packaging)
+  LABELS packaging COST 25)
 
 # The build uses clang when it is installed (scripts/setup: it compiles this library in about
 # 60 % of GCC's time); downstream projects also build with GCC, so the same consumer, which
@@ -32,7 +34,7 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
                         -DCMAKE_CXX_FLAGS=-Wall\ -Wextra\ -Werror
         --test-command consumer)
     set_tests_properties(packaging.find_package_gcc PROPERTIES FIXTURES_REQUIRED optimark_installed
-      LABELS packaging)
+      LABELS packaging COST 150)
   endif()
 endif()
 
@@ -42,7 +44,7 @@ add_test(NAME packaging.add_subdirectory
     --build-generator ${CMAKE_GENERATOR}
     --build-options -DOPTIMARK_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     --test-command consumer)
-set_tests_properties(packaging.add_subdirectory PROPERTIES LABELS packaging)
+set_tests_properties(packaging.add_subdirectory PROPERTIES LABELS packaging COST 30)
 
 # Header hygiene: every public header compiles on its own (it includes what it uses), and no
 # header includes a later stage's (check_stages.py; the stage order is optimark.hpp's).
