@@ -91,8 +91,6 @@ optimark::RegionSample<Scalar> make_sample(optimark::Index m, optimark::Index n)
 
 // ---- the FMA peak of one core ----------------------------------------------------------------
 
-double g_peak_double = 0, g_peak_float = 0;  // flop/s, one thread, widest vectors
-
 /// Seconds for `reps` rounds of 16 independent FMA chains (2 flops per lane each): long enough
 /// chains that the FMA latency is hidden, short enough that everything stays in registers.
 /// This thread's CPU time (s): what Google Benchmark's rates are measured in, so that the peak
@@ -517,12 +515,11 @@ int main(int argc, char** argv) {
         }
   }
 #endif
-  g_peak_double = fma_peak(false);
-  g_peak_float = fma_peak(true);
-  std::fprintf(stderr, "FMA peak of one core: %.1f GFLOP/s double, %.1f float (%s)\n", g_peak_double * 1e-9,
-               g_peak_float * 1e-9, __builtin_cpu_supports("avx512f") ? "AVX-512" : "AVX2");
-  benchmark::AddCustomContext("fma_peak_gflops_double", std::to_string(g_peak_double * 1e-9));
-  benchmark::AddCustomContext("fma_peak_gflops_float", std::to_string(g_peak_float * 1e-9));
+  const double peak_double = fma_peak(false), peak_float = fma_peak(true);  // flop/s, one core
+  std::fprintf(stderr, "FMA peak of one core: %.1f GFLOP/s double, %.1f float (%s)\n", peak_double * 1e-9,
+               peak_float * 1e-9, __builtin_cpu_supports("avx512f") ? "AVX-512" : "AVX2");
+  benchmark::AddCustomContext("fma_peak_gflops_double", std::to_string(peak_double * 1e-9));
+  benchmark::AddCustomContext("fma_peak_gflops_float", std::to_string(peak_float * 1e-9));
   benchmark::AddCustomContext("simd_isa", optimark::simd::isa_name(optimark::SimdCovariance().isa()));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

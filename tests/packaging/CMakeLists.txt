@@ -1,11 +1,11 @@
 # Packaging tests: a consumer built against the installed package (find_package), and one
 # that pulls the source tree in with add_subdirectory. Their COSTs (about their seconds here)
-# start the longest tests first where ctest has no timings of its own yet, as on a fresh clone:
-# started where their numbers put them, pip_install ran alone for the last 127 s of stage 1. Both use the build's own compiler: left
-# to CMake's default (c++, GCC) each took about 380 s of the suite's 2 cores compiling the
-# umbrella header; GCC's compile of it is packaging.find_package_gcc's job alone. The build
-# folders are named by compiler: a consumer's cache from another compiler would be discarded
-# with the options given here.
+# start the longest tests first where ctest has no timings of its own yet, as on a fresh clone
+# (started where their numbers put them, pip_install ran alone for the last 127 s of stage 1).
+# Both use the build's own compiler: left to CMake's default (c++, GCC) each took about 380 s
+# of the suite's 2 cores compiling the umbrella header; GCC's compile of it is
+# packaging.find_package_gcc's job alone. The build folders are named by compiler: a
+# consumer's cache from another compiler would be discarded with the options given here.
 set(_pkg ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME packaging.install
   COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${_pkg}/prefix)
