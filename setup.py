@@ -37,6 +37,11 @@ class CMakeBuild(build_ext):
                      f"-DPython3_EXECUTABLE={sys.executable}"]
         if cxx:
             configure.append(f"-DCMAKE_CXX_COMPILER={cxx}")
+        # In a clone that scripts/setup built (it keeps a ccache cache in build-ccache/), the same
+        # files with the same flags are taken from there instead of being compiled again.
+        cache, ccache = ROOT / "build-ccache", shutil.which("ccache")
+        if cache.is_dir() and ccache:
+            configure.append(f"-DCMAKE_CXX_COMPILER_LAUNCHER=/usr/bin/env;CCACHE_DIR={cache};CCACHE_DEPEND=1;{ccache}")
         subprocess.run(configure, check=True)
         jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL", str(os.cpu_count() or 2))
         subprocess.run(["cmake", "--build", str(build), "--target", "optimark_python", "-j", jobs], check=True)
