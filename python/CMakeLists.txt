@@ -47,7 +47,9 @@ if(OPTIMARK_BUILD_TESTS)
   add_test(NAME packaging.pip_install
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/packaging/pip_install.py ${PROJECT_SOURCE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/pip_venv)
-  # COST: the longest test starts first on a fresh clone (tests/packaging/CMakeLists.txt).
+  # COST: it starts first on a fresh clone (tests/packaging/CMakeLists.txt). In a build that
+  # scripts/setup configured, ccache gives it build/'s objects (about 9 s); without them it
+  # compiles the module again and is the longest test (206-260 s).
   set_tests_properties(packaging.pip_install PROPERTIES LABELS "packaging;python" TIMEOUT 1200 COST 200
     SKIP_REGULAR_EXPRESSION "SKIPPED: " ENVIRONMENT "OPTIMARK_CLI=$<TARGET_FILE:optimark_cli>")
   # The viewer benchmark's smoke run (page size and load time in headless Chromium; skipped
