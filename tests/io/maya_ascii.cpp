@@ -3,7 +3,9 @@
 
 #include <optimark/io/maya_ascii.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <string>
 
 #include "test_support.hpp"
@@ -186,6 +188,15 @@ TEST_CASE("maya: units and refusals") {
   t.insert(t.find("// End of"), "connectAttr \"curve_bx.o\" \"B.tx\";\n");
   fails_with(t, "maya.duplicate", "line 28");
   fails_with("createNode transform -n \"A\";\n", "maya.truncated", "line 1");
+  // A transform without a name (found by the fuzzer: with `connectAttr "c.o" ".ty"` it
+  // became a marker with an empty name), and a curve without one.
+  for (const std::string node : {"createNode transform -p \"Face\";\n", "createNode animCurveTL -n \"\";\n"}) {
+    t = kScene;
+    const std::size_t at = t.find("select -ne");
+    t.insert(at, node);
+    const auto line = 1 + std::count(t.begin(), t.begin() + std::ptrdiff_t(at), '\n');
+    fails_with(t, "maya.unnamed_node", "line " + std::to_string(line));
+  }
 }
 
 TEST_CASE("maya: a real take cut anywhere is refused") {

@@ -18,6 +18,7 @@
 //     "double3" x y z` / `".tx"` / `".ty"` / `".tz"`. A parent with a non-identity rotation,
 //     scale, shear or joint orient (`.r`, `.s`, `.sh`, `.jo`; pivots do not matter without
 //     them) is refused: only the translations of the parent chain are applied.
+//     A transform, joint or curve without a name (`-n`) is refused (maya.unnamed_node).
 //   * `createNode animCurveTL -n "<curve>"` with `setAttr -s N ".ktv"` and
 //     `setAttr ".ktv[a:b]" t_a v_a ... t_b v_b` chunks (a single `.ktv[a]` too).
 //   * `connectAttr "<curve>.o" "<transform>.tx"` (also `.output`, `.translateX`, `.t.tx`,
@@ -268,6 +269,11 @@ inline MayaAsciiTake parse_maya_ascii_take(const std::string& text, const std::s
         else if (st[k].text == "-p" || st[k].text == "-parent") parent = st[++k].text;
       }
       current = Current::none;
+      // A node read here must have a name: markers are named by their transforms, and
+      // curves and transforms are matched by name (an empty one would match `connectAttr
+      // "c.o" ".tx"`, and give a marker without a name).
+      if ((type == "transform" || type == "joint" || type == "animCurveTL") && node.empty())
+        fail(line, "maya.unnamed_node", "expected createNode " + type + " -n \"<name>\", got no name");
       if (type == "transform" || type == "joint") {
         Transform tr;
         tr.name = node;
