@@ -25,6 +25,19 @@ def version():
     return ".".join(parts)
 
 
+def build_launcher():
+    """The compiler launcher that build/ was configured with (scripts/setup: ccache, its cache in
+    build-ccache/), read from build/'s CMake cache, or None. With it, the module's files, which
+    build/ compiles with the same flags, come from that cache instead of being compiled again."""
+    cache = ROOT / "build" / "CMakeCache.txt"
+    if not cache.is_file():
+        return None
+    found = re.search(r"^CMAKE_CXX_COMPILER_LAUNCHER:[A-Z]*=(.+)$", cache.read_text(), re.M)
+    if not found or not shutil.which(found.group(1).split(";")[-1]):
+        return None
+    return found.group(1)
+
+
 class CMakeBuild(build_ext):
     def build_extension(self, ext):
         build = Path(self.build_temp).resolve() / "cmake"
@@ -37,11 +50,9 @@ class CMakeBuild(build_ext):
                      f"-DPython3_EXECUTABLE={sys.executable}"]
         if cxx:
             configure.append(f"-DCMAKE_CXX_COMPILER={cxx}")
-        # In a clone that scripts/setup built (it keeps a ccache cache in build-ccache/), the same
-        # files with the same flags are taken from there instead of being compiled again.
-        cache, ccache = ROOT / "build-ccache", shutil.which("ccache")
-        if cache.is_dir() and ccache:
-            configure.append(f"-DCMAKE_CXX_COMPILER_LAUNCHER=/usr/bin/env;CCACHE_DIR={cache};CCACHE_DEPEND=1;{ccache}")
+        launcher = build_launcher()
+        if launcher:
+            configure.append(f"-DCMAKE_CXX_COMPILER_LAUNCHER={launcher}")
         subprocess.run(configure, check=True)
         jobs = os.environ.get("CMAKE_BUILD_PARALLEL_LEVEL", str(os.cpu_count() or 2))
         subprocess.run(["cmake", "--build", str(build), "--target", "optimark_python", "-j", jobs], check=True)
