@@ -1,5 +1,5 @@
 // optimark drive: deform a mesh by the layout markers' motion over a capture,
-// v(t) = v_rest + sum_k w_k(v) (p_k(t) - p_k(t_0)) (include/optimark/drive.hpp); out as glTF
+// v(t) = v_rest + sum_k w_k(v) (p_k(t) - p_k(t_0)) (include/optimark/rig/drive.hpp); out as glTF
 // (one morph target per exported frame plus an animation of the weights) or an OBJ sequence.
 // With --rig (a rig from `optimark rig`, include/optimark/io/rig_gltf.hpp) it drives that rig
 // by a capture of its markers instead: out the rig plus an animation of its morph weights (the

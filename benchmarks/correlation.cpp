@@ -8,7 +8,7 @@
 //   ./bench_correlation --benchmark_filter=BM_LayoutMatrixFree
 //
 // Families: BM_CorrelationNaive (NaiveFullCovariance: the textbook loop, every entry its own
-// dot product, as measured in docs/perf-notes.md), BM_CorrelationNaiveTriangle
+// dot product, as measured in ../shared/docs/perf-notes.md), BM_CorrelationNaiveTriangle
 // (NaiveCovariance, the test reference: one triangle, half the work), BM_CorrelationEigenGemm (Xc^T Xc), BM_CorrelationEigenSyrk
 // (RankUpdateCovariance), BM_CorrelationOpenBLAS (cblas_?syrk, one thread, when OpenBLAS was
 // found), BM_CorrelationOptimized (SimdCovariance, fused three-axis path), each <double> and
@@ -256,7 +256,7 @@ void run(benchmark::State& state, Kernel kernel = Kernel()) {
   state.SetItemsProcessed(int64_t(state.iterations()));
 }
 
-/// The textbook loop (docs/perf-notes.md's "naive scalar loop": both triangles, no symmetry).
+/// The textbook loop (../shared/docs/perf-notes.md's "naive scalar loop": both triangles, no symmetry).
 template <typename Scalar>
 void BM_CorrelationNaive(benchmark::State& state) {
   run<Scalar, optimark::NaiveFullCovariance>(state);

@@ -12,7 +12,7 @@
 // speed baseline. RankUpdateCovariance centres once and forms the symmetric rank-N product with
 // Eigen's selfadjointView().rankUpdate (one triangle, then mirrored); it keeps its centred
 // copy as a workspace between calls, because allocation dominated at face-region sizes
-// (docs/perf-notes.md "Allocate once").
+// (the workplace's ../shared/docs/perf-notes.md, "Allocate once").
 #pragma once
 
 #include <Eigen/Core>
@@ -67,9 +67,9 @@ struct NaiveCovariance {
   }
 };
 
-/// The textbook loop -- the "naive scalar loop" that docs/perf-notes.md measured (267 ms at
-/// 141 x 6000 x 3 axes): centre a copy, then every entry of C its own dot product, both
-/// triangles, no symmetry used. It is the speed baseline of bench_correlation's
+/// The textbook loop -- the "naive scalar loop" that the workplace's performance notes
+/// (../shared/docs/perf-notes.md) measured (267 ms at 141 x 6000 x 3 axes): centre a copy,
+/// then every entry of C its own dot product, both triangles, no symmetry used. It is the speed baseline of bench_correlation's
 /// BM_CorrelationNaive, kept beside NaiveCovariance (which already halves the work by
 /// symmetry, so would understate what a plain implementation costs). Tested against the
 /// definition like every kernel.

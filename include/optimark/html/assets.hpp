@@ -2,7 +2,7 @@
 // libjs-three, r111: /usr/share/javascript/three) and the page's own script (viewer.js, next to
 // this header). Rendering is three.js's; optimark writes no WebGL of its own.
 //
-// The optimark tool and the Python module embed all three at build time (cmake/EmbedViewer.cmake
+// The optimark tool and the Python module embed all three at build time (viewer_assets/embed.cmake
 // makes embedded_viewer_assets()), so that they need no file at run time. A program that
 // includes the library alone reads them with read_viewer_assets().
 #pragma once
