@@ -3,8 +3,10 @@
 // io/json.hpp and io/weights.hpp (nlohmann/json), io/gltf.hpp and io/mesh_file.hpp (tinygltf),
 // io/rig_gltf.hpp (a driving rig as glTF: tinygltf and nlohmann/json).
 //
-// One set of verbs for every format X (c3d, trc, csv, maya_ascii, obj, gltf, regions_json,
-// layout_json, weights, rig_gltf, and the by-extension capture and mesh):
+// One set of verbs for every format X (c3d, trc, csv, obj, regions_json, layout_json, weights,
+// rig_gltf, and the by-extension capture; the read-only inputs maya_ascii, gltf and the
+// by-extension mesh have read_X and parse_X, and glTF is written as an animation,
+// format_gltf_animation and write_gltf_animation):
 //   read_X(path, ...)          the file at `path`                      -> a value
 //   parse_X(bytes, name, ...)  the same from memory; `name` in messages -> the same value
 //   format_X(value, ...)       the bytes (std::string) a writer writes

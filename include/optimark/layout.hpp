@@ -63,7 +63,7 @@ struct LayoutParameters {
   /// (least recently used rows go first; a clustering
   /// keeps the rows it reads while it runs, one per cluster it forms). Nearby factors share
   /// most representatives, so kept rows are not computed again. 0 = keep none between
-  /// clusterings. default = 256 MiB (320 rows at 100,000 markers in double).
+  /// clusterings. default = 256 MiB (335 rows at 100,000 markers in double).
   std::size_t row_cache_bytes = std::size_t(256) << 20;
 };
 
