@@ -84,3 +84,12 @@ if(Python3_EXECUTABLE)
             ${CMAKE_CURRENT_BINARY_DIR}/blender)
   set_tests_properties(blender.rig PROPERTIES LABELS blender TIMEOUT 600 SKIP_REGULAR_EXPRESSION "SKIPPED: ")
 endif()
+
+# The README's usage block names every option of every command, and only the tool's
+# (tests/packaging/check_usage.py reads `optimark <command> --help`).
+if(Python3_EXECUTABLE)
+  add_test(NAME hygiene.readme_usage
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/packaging/check_usage.py ${PROJECT_SOURCE_DIR}/README.md
+            $<TARGET_FILE:optimark_cli>)
+  set_tests_properties(hygiene.readme_usage PROPERTIES LABELS "hygiene;cli")
+endif()
