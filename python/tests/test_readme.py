@@ -1,0 +1,43 @@
+"""The README's Python example (the first ```python block under "From Python") runs as printed,
+on the built-in capture written as the face.c3d it reads, and what it says of its files holds:
+face.json is `optimark layout --json`'s, byte for byte; face.html is a viewer page."""
+import os
+import re
+import subprocess
+import sys
+
+import pytest
+
+import optimark
+from conftest import SOURCE
+
+
+def readme_example():
+    text = (SOURCE / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("### From Python"):]
+    block = re.search(r"```python\n(.*?)```", section, re.S)
+    assert block, "README.md: no ```python block under '### From Python'"
+    return block.group(1)
+
+
+def test_readme_python_example(tmp_path):
+    tool = os.environ.get("OPTIMARK_CLI")
+    if not tool or not os.path.exists(tool):
+        pytest.skip("SKIPPED: the optimark tool is not built (OPTIMARK_CLI)")
+    code = readme_example()
+    assert 'read_capture("face.c3d")' in code, "the example no longer reads face.c3d: update this test"
+    positions, names, rate = optimark.builtin_capture()
+    optimark.write_capture(str(tmp_path / "face.c3d"), positions, names, rate)
+
+    run = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True)
+    assert run.returncode == 0, f"the README's example failed:\n{run.stderr}"
+    # print(result.markers, ...) and print(sel.selected_, sel.score(...)): 12 names each.
+    printed = run.stdout.splitlines()
+    assert len(printed) == 2, run.stdout
+    assert all(len(re.findall(r"'[^']+'", line.split("]")[0])) == 12 for line in printed), run.stdout
+
+    subprocess.run([tool, "layout", "--input", "face.c3d", "--target-count", "12", "--json", "cli.json", "-q"],
+                   cwd=tmp_path, check=True, capture_output=True)
+    assert (tmp_path / "face.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
+    page = (tmp_path / "face.html").read_text(encoding="utf-8")
+    assert page.lstrip().lower().startswith("<!doctype html") and "my capture" in page
