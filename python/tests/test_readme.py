@@ -1,6 +1,7 @@
-"""The README's Python example (the first ```python block under "From Python") runs as printed,
-on the built-in capture written as the face.c3d it reads, and what it says of its files holds:
-face.json is `optimark layout --json`'s, byte for byte; face.html is a viewer page."""
+"""The README's examples. The Python one (the first ```python block under "From Python") runs
+as printed, on the built-in capture written as the face.c3d it reads, and what it says of its
+files holds: face.json is `optimark layout --json`'s, byte for byte; face.html is a viewer page.
+The C++ one is examples/minimal.cpp, which the tests build and run."""
 import os
 import re
 import subprocess
@@ -41,3 +42,16 @@ def test_readme_python_example(tmp_path):
     assert (tmp_path / "face.json").read_bytes() == (tmp_path / "cli.json").read_bytes()
     page = (tmp_path / "face.html").read_text(encoding="utf-8")
     assert page.lstrip().lower().startswith("<!doctype html") and "my capture" in page
+
+
+def test_readme_cpp_example_is_examples_minimal():
+    """"The library in 20 lines" is examples/minimal.cpp (which the tests build and run), but for
+    its first comment line, which names the file."""
+    text = (SOURCE / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("## The library in 20 lines"):]
+    block = re.search(r"```cpp\n(.*?)```", section, re.S)
+    assert block, "README.md: no ```cpp block under '## The library in 20 lines'"
+    shown = block.group(1).strip().splitlines()
+    source = (SOURCE / "examples" / "minimal.cpp").read_text(encoding="utf-8").strip().splitlines()
+    assert shown[0].startswith("// examples/minimal.cpp")
+    assert shown[1:] == source[1:], "README.md's C++ example and examples/minimal.cpp differ"
