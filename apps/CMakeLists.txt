@@ -1,7 +1,9 @@
 # The optimark tool: one file per command (cmd_*.cpp) plus shared helpers (cli.cpp) and the
 # seed method's layout at each precision and metric (seed_layout.cpp).
 file(GLOB _commands CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_executable(optimark_cli optimark.cpp cli.cpp seed_layout.cpp ${_commands})
+# seed_layout.cpp first: its unity file ("methods", below) is the longest compile, and Ninja
+# starts a target's objects in the order they are listed.
+add_executable(optimark_cli seed_layout.cpp optimark.cpp cli.cpp ${_commands})
 set_target_properties(optimark_cli PROPERTIES OUTPUT_NAME optimark)
 target_link_libraries(optimark_cli PRIVATE optimark::optimark optimark_dev_flags optimark_viewer_assets
                       optimark_svd_instance nlohmann_json::nlohmann_json CLI11::CLI11)
