@@ -69,9 +69,10 @@ struct NaiveCovariance {
 
 /// The textbook loop -- the "naive scalar loop" that the workplace's performance notes
 /// (../shared/docs/perf-notes.md) measured (267 ms at 141 x 6000 x 3 axes): centre a copy,
-/// then every entry of C its own dot product, both triangles, no symmetry used. It is the speed baseline of bench_correlation's
-/// BM_CorrelationNaive, kept beside NaiveCovariance (which already halves the work by
-/// symmetry, so would understate what a plain implementation costs). Tested against the
+/// then every entry of C its own dot product, both triangles, no symmetry used. It is the
+/// speed baseline of bench_correlation's BM_CorrelationNaive, kept beside NaiveCovariance
+/// (which already halves the work by symmetry, so would understate what a plain
+/// implementation costs). Tested against the
 /// definition like every kernel.
 struct NaiveFullCovariance {
   static constexpr const char* name = "naive-full";
