@@ -7,8 +7,9 @@ usage: check_usage.py README.md path/to/optimark
 Each command's options are read from `optimark <command> --help` (CLI11's own listing, so the
 check follows the code, not a copy of it); the README's are the `--option` tokens of that
 command's lines in the block: the line that starts `optimark <command>` and the indented lines
-after it, plus the `INPUT = ...` lines for a command that takes INPUT. Why: the block is what a
-user reads first, and it had fallen behind the tool by a dozen options without any test failing.
+after it, plus the `INPUT = ...` lines for a command that takes INPUT; every command that
+`optimark --help` lists needs such a line. Why: the block is what a user reads first, and it had
+fallen behind the tool by 25 options without any test failing.
 """
 import re
 import subprocess
@@ -55,12 +56,24 @@ def tool_options(tool, command):
     return names - {"--help"}
 
 
+def tool_commands(tool):
+    """The subcommands `optimark --help` lists."""
+    out = subprocess.run([tool, "--help"], check=True, capture_output=True, text=True).stdout
+    listing = out[out.index("Subcommands:"):].splitlines()[1:]
+    return {m.group(1) for m in (re.match(r"\s+([a-z]+)\s", line) for line in listing) if m}
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     sections = readme_options(usage_block(sys.argv[1]))
     input_options = sections.pop("INPUT", (set(), False))[0]
-    problems = []
+    commands = tool_commands(sys.argv[2])
+    problems = [f"optimark {c}: a command of the tool, with no line in the README's usage block"
+                for c in sorted(commands - set(sections))]
+    problems += [f"optimark {c}: in the README's usage block, not a command of the tool"
+                 for c in sorted(set(sections) - commands)]
+    sections = {c: v for c, v in sections.items() if c in commands}
     for command, (options, takes_input) in sorted(sections.items()):
         documented = options | (input_options if takes_input else set())
         actual = tool_options(sys.argv[2], command)
