@@ -72,8 +72,7 @@ struct NaiveCovariance {
 /// then every entry of C its own dot product, both triangles, no symmetry used. It is the
 /// speed baseline of bench_correlation's BM_CorrelationNaive, kept beside NaiveCovariance
 /// (which already halves the work by symmetry, so would understate what a plain
-/// implementation costs). Tested against the
-/// definition like every kernel.
+/// implementation costs). Tested against the definition like every kernel.
 struct NaiveFullCovariance {
   static constexpr const char* name = "naive-full";
 

@@ -35,13 +35,14 @@ def c3d_sample():
 
 @pytest.fixture
 def cli():
-    """Runs the optimark tool; returns its CompletedProcess (check=True)."""
+    """Runs the optimark tool (in `cwd`, default the current folder); returns its
+    CompletedProcess (check=True)."""
     tool = os.environ.get("OPTIMARK_CLI")
     if not tool or not os.path.exists(tool):
         pytest.skip("SKIPPED: the optimark tool is not built (OPTIMARK_CLI)")
 
-    def run(*args):
-        return subprocess.run([tool, *map(str, args)], check=True, capture_output=True, text=True)
+    def run(*args, cwd=None):
+        return subprocess.run([tool, *map(str, args)], check=True, capture_output=True, text=True, cwd=cwd)
     return run
 
 

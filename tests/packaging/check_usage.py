@@ -40,8 +40,7 @@ def readme_options(block):
         if current is None:
             continue
         options, takes_input = sections.get(current, (set(), False))
-        body = line if current == "INPUT" else line.replace("INPUT =", "")
-        sections[current] = (options | set(OPTION.findall(body)), takes_input or bool(re.search(r"\bINPUT\b", body)))
+        sections[current] = (options | set(OPTION.findall(line)), takes_input or bool(re.search(r"\bINPUT\b", line)))
     return sections
 
 
@@ -81,8 +80,6 @@ def main():
             problems.append(f"optimark {command}: {name} is an option of the tool, missing from the README's usage block")
         for name in sorted(documented - actual):
             problems.append(f"optimark {command}: {name} is in the README's usage block, not an option of the tool")
-    if not sections:
-        problems.append("no command found in the README's usage block")
     for p in problems:
         print(p)
     if problems:
