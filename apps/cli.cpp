@@ -1,4 +1,11 @@
 // Shared command-line helpers (see cli.hpp).
+//
+// This translation unit holds tinygltf's implementation for the whole tool: it reads the
+// --mesh files (read_mesh), and in the "commands" unity file it comes before every other
+// file that includes io/gltf.hpp.
+#define OPTIMARK_TINYGLTF_IMPLEMENTATION
+#include <optimark/io/gltf.hpp>
+
 #include "cli.hpp"
 
 #include <filesystem>
@@ -10,6 +17,7 @@
 #include <optimark/io/capture_file.hpp>
 #include <optimark/io/files.hpp>
 #include <optimark/io/json.hpp>
+#include <optimark/io/mesh_file.hpp>
 #include <optimark/synth/face.hpp>
 
 namespace optimark_cli {
@@ -68,6 +76,14 @@ double mesh_mm_per_unit(const std::string& units) {
   if (units == "cm") return 10.0;
   if (units == "m") return 1000.0;
   return 0.0;
+}
+
+optimark::Mesh read_mesh(const std::string& path, const std::string& units) {
+  return optimark::io::read_mesh(path, mesh_mm_per_unit(units));
+}
+
+optimark::io::CaptureReadResult read_takes(const std::vector<std::string>& files) {
+  return optimark::io::read_takes(files);
 }
 
 void add_up_option(CLI::App* cmd, std::string& up) {

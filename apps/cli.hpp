@@ -16,6 +16,7 @@
 
 #include <optimark/errors.hpp>
 #include <optimark/io/preprocess.hpp>
+#include <optimark/rig/mesh.hpp>
 #include <optimark/types.hpp>
 
 namespace optimark_cli {
@@ -62,6 +63,15 @@ void add_mesh_units_option(CLI::App* cmd, std::string& units);
 /// Millimetres per mesh unit for a --mesh-units value: auto = 0 (the format's own: glTF
 /// metres, OBJ mm), mm 1, cm 10, m 1000.
 double mesh_mm_per_unit(const std::string& units);
+
+// The file readers, compiled once, in cli.cpp (the "commands" unity file): called from
+// cmd_layout.cpp and cmd_evaluate.cpp directly, the C3D, TRC, CSV, Maya, OBJ and glTF
+// parsers were compiled a second time in the "methods" unity file, the tool's longest
+// compile (apps/CMakeLists.txt).
+/// The --mesh file (io::read_mesh) in the unit of a --mesh-units value.
+optimark::Mesh read_mesh(const std::string& path, const std::string& units);
+/// Several takes of the same markers back to back (io::read_takes).
+optimark::io::CaptureReadResult read_takes(const std::vector<std::string>& files);
 
 /// Adds --up auto|+x|-x|+y|-y|+z|-z (the viewer page's up axis; auto: chosen from the data,
 /// html/up_axis.hpp) to `cmd`, stored in `up`.

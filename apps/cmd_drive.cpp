@@ -4,11 +4,7 @@
 // With --rig (a rig from `optimark rig`, include/optimark/io/rig_gltf.hpp) it drives that rig
 // by a capture of its markers instead: out the rig plus an animation of its morph weights (the
 // markers' displacements in mm), or with --bake one morph target per frame as above.
-//
-// This translation unit holds tinygltf's implementation for the whole tool.
-#define OPTIMARK_TINYGLTF_IMPLEMENTATION
 #include <optimark/io/gltf.hpp>
-
 #include <optimark/rig/drive.hpp>
 #include <optimark/rig/driving_model.hpp>
 #include <optimark/io/rig_gltf.hpp>
@@ -47,7 +43,7 @@ int run_rig(const DriveArgs& a) {
   if (!a.mesh.empty()) {
     // A render mesh of the rig's vertices: its polygons, texture coordinates and normals, the
     // rig's positions.
-    optimark::Mesh given = optimark::io::read_mesh(a.mesh, mesh_mm_per_unit(a.mesh_units));
+    optimark::Mesh given = read_mesh(a.mesh, a.mesh_units);
     if (given.vertex_count() != rig.model.vertices())
       throw optimark::invalid_input("drive.rig_size", "mesh '" + a.mesh + "' has " + std::to_string(given.vertex_count()) +
                                                           " vertices, rig '" + a.rig + "' " +
@@ -136,7 +132,7 @@ int run(const DriveArgs& a) {
   Preprocess pre = a.pre;
   Input in = pre.load(log);
   const LayoutInput layout = read_layout_for(a.layout, in.capture);
-  const optimark::Mesh mesh = optimark::io::read_mesh(a.mesh, mesh_mm_per_unit(a.mesh_units));
+  const optimark::Mesh mesh = read_mesh(a.mesh, a.mesh_units);
   const optimark::InfluenceWeights w = optimark::io::read_weights(a.weights);
   if (w.vertices() != mesh.vertex_count())
     throw optimark::invalid_input("drive.size", "weights '" + a.weights + "' are for " + std::to_string(w.vertices()) +

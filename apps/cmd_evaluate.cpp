@@ -51,7 +51,7 @@ struct EvalArgs {
 /// pre-processing of Preprocess (gap filling, stabilisation onto the first take's rest frame, regions).
 Input load_takes(Preprocess& pre, const std::vector<std::string>& files, const Log& log) {
   for (const auto& f : files) log("reading %s", f.c_str());
-  optimark::io::CaptureReadResult r = optimark::io::read_takes(files);
+  optimark::io::CaptureReadResult r = read_takes(files);
   for (const auto& w : r.warnings) log("warning: %s", w.c_str());
   Input in;
   in.capture = std::move(r.capture);

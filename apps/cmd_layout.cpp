@@ -11,7 +11,6 @@
 #include <optimark/rig/mirror.hpp>
 #include <optimark/svg/layout_svg.hpp>
 #include <optimark/html/layout_page.hpp>
-#include <optimark/io/mesh_file.hpp>
 
 #include <cmath>
 
@@ -239,7 +238,7 @@ int run(const LayoutArgs& a) {
     if (a.method != "seed") o.method_line = "method " + a.method + ", stride " + std::to_string(a.stride);
     optimark::Mesh mesh;
     if (!a.mesh.empty()) {
-      mesh = optimark::io::read_mesh(a.mesh, mesh_mm_per_unit(a.mesh_units));
+      mesh = read_mesh(a.mesh, a.mesh_units);
       log("mesh %s: %lld vertices, %zu faces", a.mesh.c_str(), static_cast<long long>(mesh.vertex_count()),
           mesh.faces.size());
       o.mesh = &mesh;

@@ -41,7 +41,7 @@ int run(const RigArgs& a) {
   const LayoutInput layout = read_layout_for(a.layout, in.capture);
   optimark::Mesh mesh;
   if (!a.mesh.empty()) {
-    mesh = optimark::io::read_mesh(a.mesh, mesh_mm_per_unit(a.mesh_units));
+    mesh = read_mesh(a.mesh, a.mesh_units);
     log("mesh %s: %lld vertices, %zu faces", a.mesh.c_str(), static_cast<long long>(mesh.vertex_count()),
         mesh.faces.size());
   }
