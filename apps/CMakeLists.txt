@@ -21,7 +21,7 @@ target_precompile_headers(optimark_cli PRIVATE <optimark/support/svd_instance.hp
 # - "commands": every other command and the shared helpers, among them the file readers
 #   (cli.cpp's read_mesh and read_takes, which layout and evaluate call instead of the
 #   library's: called there directly, the six readers were compiled in both files, and
-#   "methods" took 8 % more CPU, 143.9 against 132.3 s compiled side by side).
+#   "methods" took 9 % more CPU, 143.9 against 132.3 s compiled side by side).
 # The QR method's SVD, the largest piece of template code "methods" compiled, is compiled
 # apart (instances/, shared with the tests and the Python module), a third file beside them.
 # On the 2-core workplace machine with clang 14 the two unity files took the tool's build
