@@ -280,6 +280,13 @@ TEST_SUITE("simd_covariance") {
       const auto a = optimark::pearson_per_axis(s, reused);
       const auto b = optimark::pearson_per_axis(s, fresh);
       for (std::size_t k = 0; k < 3; ++k) CHECK(a[k] == b[k]);
+      // A copy of a used kernel (its workspace, the tile store among it, copied) and one
+      // assigned over a fresh kernel's compute the same.
+      optimark::SimdCovariance copied(reused), assigned;
+      assigned = reused;
+      const auto c = optimark::pearson_per_axis(s, copied);
+      const auto d = optimark::pearson_per_axis(s, assigned);
+      for (std::size_t k = 0; k < 3; ++k) CHECK((c[k] == b[k] && d[k] == b[k]));
     }
   }
 

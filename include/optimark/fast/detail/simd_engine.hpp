@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <type_traits>
@@ -131,6 +132,51 @@ class AlignedBuffer {
   std::vector<T> raw_;
 };
 
+/// The tile store of up to three axes, one allocation: zeroed(axes, per_axis) returns
+/// axes x per_axis zeros, axis a's from a * per_axis (grows, never shrinks; copies copy it).
+///
+/// Why not a std::vector per axis: a vector writes its zeros as it allocates, so a fresh one
+/// is first touched in 4 KiB pages, and at 2048 markers the three axes' stores are 50 MB,
+/// 12,288 page faults (see advise_huge_pages for what one costs on the README's VM), paid by a
+/// kernel's first call. Here the storage is allocated untouched, advised into huge pages (one
+/// allocation, so that 1024 markers' 12.6 MB qualify too), and then zeroed. Measured
+/// 2026-12-25 (a new SimdCovariance a round, one thread, 2048 x 6000 double, the process's
+/// first round left out): its first call took 806-850 ms before and 752-774 ms after, its
+/// second 742-750 and 742-773 ms.
+class TileStore {
+ public:
+  TileStore() = default;
+  TileStore(const TileStore& o) { *this = o; }
+  TileStore& operator=(const TileStore& o) {
+    if (this != &o) {
+      grow(o.used_);
+      std::copy(o.data_.get(), o.data_.get() + o.used_, data_.get());
+      used_ = o.used_, per_axis_ = o.per_axis_;
+    }
+    return *this;
+  }
+  TileStore(TileStore&&) = default;
+  TileStore& operator=(TileStore&&) = default;
+
+  void zeroed(int axes, std::size_t per_axis) {
+    used_ = std::size_t(axes) * per_axis, per_axis_ = per_axis;
+    grow(used_);
+    std::fill(data_.get(), data_.get() + used_, 0.0);
+  }
+  double* axis(int a) { return data_.get() + std::size_t(a) * per_axis_; }
+  const double* axis(int a) const { return data_.get() + std::size_t(a) * per_axis_; }
+
+ private:
+  void grow(std::size_t count) {
+    if (count <= capacity_) return;
+    data_.reset(new double[count]);  // default-initialised: no page touched yet
+    capacity_ = count;
+    advise_huge_pages(data_.get(), count * sizeof(double));
+  }
+  std::unique_ptr<double[]> data_;
+  std::size_t capacity_ = 0, used_ = 0, per_axis_ = 0;
+};
+
 /// Shifted co-moments of up to three axes in one sweep over the frames.
 ///
 /// For every axis a and columns i <= j it forms, with the shift s_j = X(0, j) (the first
@@ -186,8 +232,8 @@ class Engine {
       rows_[std::size_t(c)] = rows;
       offsets_[std::size_t(c) + 1] = offsets_[std::size_t(c)] + std::size_t(rows) * std::size_t(NC);
     }
+    tiles_.zeroed(axes, offsets_.back());
     for (int a = 0; a < axes; ++a) {
-      tiles_[a].assign(offsets_.back(), 0.0);
       sums_[a].assign(std::size_t(mp), 0.0);
       nonzero_[a].assign(std::size_t(mp), 0);
       shift_[a].assign(std::size_t(mp), T(0));
@@ -262,7 +308,7 @@ class Engine {
             pack_panel<Src, T>(W, col, sh, kc, dst, su, nz);
           }
           barrier.wait();
-          double* tiles = tiles_[a].data();
+          double* tiles = tiles_.axis(a);
           for (Index r0 = 0; r0 < mp; r0 += chunk)
             for (Index c = c0; c < c1; ++c) {
               const Index rows = rows_[std::size_t(c)];
@@ -350,7 +396,7 @@ class Engine {
     const Index NC = ks_.NC, m = m_, nct = (m + NC - 1) / NC;
     const double n = double(n_);
     const double* u = sums_[a].data();
-    const double* tiles = tiles_[a].data();
+    const double* tiles = tiles_.axis(a);
     Scalar* o = out.data();
     constexpr Index max_nc = 32;
     const int team = m >= 512 ? int(std::max<Index>(1, std::min<Index>(threads_, nct))) : 1;
@@ -389,7 +435,7 @@ class Engine {
 
   double cov(int a, Index i, Index j, double n) const {  // i <= j
     const Index c = j / ks_.NC;
-    const double s = tiles_[a][offsets_[std::size_t(c)] + std::size_t(i) * std::size_t(ks_.NC) + std::size_t(j % ks_.NC)];
+    const double s = tiles_.axis(a)[offsets_[std::size_t(c)] + std::size_t(i) * std::size_t(ks_.NC) + std::size_t(j % ks_.NC)];
     return (s - sums_[a][std::size_t(i)] * sums_[a][std::size_t(j)] / n) / n;
   }
 
@@ -399,7 +445,7 @@ class Engine {
   int threads_ = 1;                       // the sweep's thread count, reused by finalise
   AlignedBuffer<T> packed_;               // panels x KC x W, one axis at a time
   AlignedBuffer<T> zeros_;                // KC zeros, the source of padding columns
-  std::vector<double> tiles_[3];          // per axis, upper-triangle tiles of S
+  TileStore tiles_;                       // per axis, upper-triangle tiles of S
   std::vector<double> sums_[3];           // u, size = [mp]
   std::vector<unsigned char> nonzero_[3]; // size = [mp]
   std::vector<T> shift_[3];               // s, size = [mp]
