@@ -39,12 +39,25 @@
 // Each core's correlation matrices are first checked against SimdCovariance's (141 x 600,
 // double: 1e-12 relative to the largest entry); a core that computes wrong results is
 // excluded, its rows skipped with the error, and main() says so.
+//
+// Memory: the rows time the kernels, not the page faults of their first touches. A row whose
+// call outlasts the benchmark's minimum time runs one iteration a repetition, and that
+// iteration was a first call: the kernel's workspace (our tile store, OpenBLAS's centred copy)
+// still to be faulted in. And every call returns three new m x m matrices (100 MB at 2048
+// markers), which glibc maps anew and the kernel zeroes page by page: SimdCovariance advises
+// them into huge pages, the generic path that wraps OpenBLAS and Eigen does not. So run()
+// makes one untimed call first, and main() sets the allocator as the tool does
+// (tune_allocator, support/allocator.hpp: large blocks reused from the heap). Measured
+// 2026-12-25, one thread, double, medians of 3: at 2048 x 6000 ours took 827-851 ms before,
+// 756-761 ms with the untimed call and 730 ms with both; OpenBLAS (SkylakeX) 1333 ms, 1146-1149
+// and 920-926 ms. At 141 x 6000 neither changed (4.1-4.2 and 7.9-8.0 ms).
 #include <benchmark/benchmark.h>
 
 #include <optimark/correlation.hpp>
 #include <optimark/covariance.hpp>
 #include <optimark/layout.hpp>
 #include <optimark/sample.hpp>
+#include <optimark/support/allocator.hpp>
 #include <optimark/fast/simd_covariance.hpp>
 #include <optimark/synth/dense.hpp>
 
@@ -245,6 +258,8 @@ template <typename Scalar, typename Kernel>
 void run(benchmark::State& state, Kernel kernel = Kernel()) {
   const optimark::Index m = state.range(0), n = state.range(1);
   const auto sample = make_sample<Scalar>(m, n);
+  // One untimed call first, for every kernel (see "Memory" at the top).
+  benchmark::DoNotOptimize(optimark::pearson_per_axis(sample, kernel)[0].data());
   for (auto _ : state) {
     auto r = optimark::pearson_per_axis(sample, kernel);
     benchmark::DoNotOptimize(r[0].data());
@@ -305,7 +320,7 @@ double openblas_relative_error() {
 
 /// The child of BM_CorrelationOpenBLASEnvCore: `--openblas-child float|double M N` times the
 /// OpenBLAS correlation under the core this process loaded and prints
-/// "core NAME relerr X seconds S" (S per call, the mean CPU time over at least 0.5 s and 3 calls).
+/// "core NAME relerr X seconds S" (S per call, the mean CPU time over at least 0.5 s and 3 calls, after one untimed call).
 int openblas_child(const std::string& scalar, optimark::Index m, optimark::Index n) {
   openblas_set_num_threads(1);
   const double err = openblas_relative_error();
@@ -313,6 +328,7 @@ int openblas_child(const std::string& scalar, optimark::Index m, optimark::Index
     using Scalar = decltype(tag);
     const auto sample = make_sample<Scalar>(m, n);
     OpenBlasCovariance blas;
+    benchmark::DoNotOptimize(optimark::pearson_per_axis(sample, blas)[0].data());  // untimed, as in run()
     long calls = 0;
     const double t0 = thread_seconds();  // CPU time, as the rows of the parent
     double seconds = 0;
@@ -472,6 +488,7 @@ BENCHMARK(BM_LayoutMatrixFree)
     ->Unit(benchmark::kSecond);
 
 int main(int argc, char** argv) {
+  optimark::tune_allocator();  // before any thread; see "Memory" at the top
 #ifdef OPTIMARK_HAVE_OPENBLAS
   if (argc == 5 && std::string(argv[1]) == "--openblas-child")
     return openblas_child(argv[2], std::atol(argv[3]), std::atol(argv[4]));
