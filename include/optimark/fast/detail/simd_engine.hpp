@@ -132,8 +132,9 @@ class AlignedBuffer {
   std::vector<T> raw_;
 };
 
-/// The tile store of up to three axes, one allocation: zeroed(axes, per_axis) returns
-/// axes x per_axis zeros, axis a's from a * per_axis (grows, never shrinks; copies copy it).
+/// The tile store of up to three axes, one allocation: zeroed(axes, per_axis) sets it to
+/// axes x per_axis zeros, axis(a) being a's from a * per_axis (grows, never shrinks; a copy
+/// copies what is in use).
 ///
 /// Why not a std::vector per axis: a vector writes its zeros as it allocates, so a fresh one
 /// is first touched in 4 KiB pages, and at 2048 markers the three axes' stores are 50 MB,
