@@ -392,6 +392,16 @@ void BM_CorrelationOptimized(benchmark::State& state) {
   run<Scalar, optimark::SimdCovariance>(state);
 }
 
+/// The optimised kernel with each block packed before its products, not inside the previous
+/// block's micro-kernels (SimdCovariance::set_overlap_packing(false)): the baseline of that
+/// overlap, which applies to AVX-512 double up to 192 markers (Engine::overlaps_packing).
+template <typename Scalar>
+void BM_CorrelationOptimizedPackBetween(benchmark::State& state) {
+  optimark::SimdCovariance kernel;
+  kernel.set_overlap_packing(false);
+  run<Scalar>(state, kernel);
+}
+
 /// The optimised kernel with a team of state.range(2) threads (`--threads` of the tool), timed
 /// on the wall clock: the team's threads are not the caller's CPU time. The row with 1 thread
 /// is the baseline of the same binary (goal: 2 threads >= 1.8x one at 2048 x 6000).
@@ -463,6 +473,10 @@ BENCHMARK_TEMPLATE(BM_CorrelationOpenBLAS, float)->Apply(shapes);
 #endif
 BENCHMARK_TEMPLATE(BM_CorrelationOptimized, double)->Apply(shapes);
 BENCHMARK_TEMPLATE(BM_CorrelationOptimized, float)->Apply(shapes);
+BENCHMARK_TEMPLATE(BM_CorrelationOptimizedPackBetween, double)
+    ->ArgNames({"markers", "frames"})
+    ->ArgsProduct({{25, 56, 141}, {600, 6000}})
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_TEMPLATE(BM_CorrelationOptimizedThreads, double)
     ->ArgNames({"markers", "frames", "threads"})
     ->Args({25, 600, 2})  // smoke size

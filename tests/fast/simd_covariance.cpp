@@ -244,6 +244,53 @@ TEST_SUITE("simd_covariance") {
     }
   }
 
+  TEST_CASE("packing inside the micro-kernels gives the bits of packing between them") {
+    // Engine::overlaps_packing: the rule. Only the AVX-512 double kernels have the packing
+    // kernels; 384 KiB of panels a phase is 192 markers at 256 frames.
+    optimark::detail::simd::Engine<double> engine;
+    const double* none[3] = {nullptr, nullptr, nullptr};
+    const Index ld[3] = {0, 0, 0};
+    engine.sweep(none, ld, 3, 0, 1, Isa::portable, 1);
+    CHECK_FALSE(engine.overlaps_packing(true, 1));
+    if (optimark::simd::resolve_isa(Isa::avx512) != Isa::avx512) return;
+    engine.sweep(none, ld, 3, 0, 1, Isa::avx512, 1);
+    CHECK(engine.overlaps_packing(true, 24 * 256 * 8));
+    CHECK_FALSE(engine.overlaps_packing(true, 24 * 256 * 8 + 1));
+    CHECK_FALSE(engine.overlaps_packing(false, 1));
+    engine.overlap_packing = false;
+    CHECK_FALSE(engine.overlaps_packing(true, 1));
+    optimark::detail::simd::Engine<float> single;
+    single.sweep(static_cast<const float* const*>(nullptr), ld, 3, 0, 1, Isa::avx512, 1);
+    CHECK_FALSE(single.overlaps_packing(true, 1));
+
+    // The results, bit for bit, and against the naive definition: frames that are not a
+    // multiple of 8 or of the block (the steps' tails), a first and last panel of padding
+    // (m = 1, 9, 141), blocks of 8 and 24 frames (a phase with no step to run beside it, and
+    // many phases), and teams that split the panels unevenly.
+    for (Index m : {1, 9, 141, 192})
+      for (Index n : {3, 8, 255, 601}) {
+        const auto s = random_sample<double>(n, m, 1e3, std::uint64_t(m * 7 + n));
+        const auto ref = optimark::pearson_per_axis(s, optimark::NaiveCovariance());
+        for (Index block : {Index(0), Index(8), Index(24)})
+          for (int threads : {1, 2, 3}) {
+            CAPTURE(m);
+            CAPTURE(n);
+            CAPTURE(block);
+            CAPTURE(threads);
+            optimark::SimdCovariance inside(threads, optimark::Accumulation::native, Isa::avx512), between(inside);
+            between.set_overlap_packing(false);
+            REQUIRE(inside.overlap_packing());
+            REQUIRE_FALSE(between.overlap_packing());
+            if (block > 0) inside.set_block_frames(block), between.set_block_frames(block);
+            const auto a = optimark::pearson_per_axis(s, inside);
+            const auto b = optimark::pearson_per_axis(s, between);
+            for (std::size_t k = 0; k < 3; ++k) CHECK(a[k] == b[k]);
+            CHECK(max_error(a, ref) <= 1e-10);
+            check_constant_columns(a, m);
+          }
+      }
+  }
+
   TEST_CASE_TEMPLATE("the blocked finalisation on a team: covariance and correlation above 512 markers", Scalar, double, float) {
     // From 512 markers the results are written by the sweep's team in blocks of 8 rows (and
     // advised into huge pages): both triangles, every entry, equal to one thread's bitwise and

@@ -25,7 +25,10 @@
 // tile whose left half lies below the diagonal computes its right half only. Packed rows
 // are processed in L2-sized chunks. The three axes of a sample are handled block by block in
 // one sweep, so the data is read from memory once; normalisation to correlation is one
-// O(m^2) pass at the end, fused with the centring correction.
+// O(m^2) pass at the end, fused with the centring correction. Up to 192 markers (AVX-512
+// double, a column-major source) each block-axis is packed 8 frames at a time inside the
+// previous one's micro-kernels, so that reading the input overlaps the multiply-adds
+// (Engine::overlaps_packing; set_overlap_packing(false) packs between them, the same bits).
 //
 // Precision. Scalar = double: double throughout. Scalar = float: products and block sums
 // (<= 256 terms, <= 512 from 1024 markers) in float, the running sums in double
@@ -155,6 +158,12 @@ class SimdCovariance {
                           "SimdCovariance: block_frames must be at least 8, got " + std::to_string(frames));
     f_.block_frames = d_.block_frames = frames;
   }
+
+  /// Whether the next block's packing may run inside this block's micro-kernels (tuning, see
+  /// Engine::overlaps_packing for where it applies; the results are the same, bit for bit).
+  /// default: true.
+  void set_overlap_packing(bool on) { f_.overlap_packing = d_.overlap_packing = on; }
+  bool overlap_packing() const { return d_.overlap_packing; }
 
  private:
   template <typename Scalar>

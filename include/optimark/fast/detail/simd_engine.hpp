@@ -202,6 +202,29 @@ class Engine {
   /// Float block sums then hold up to 512 products.
   static Index block_frames_for(Index m) { return std::is_same<T, float>::value && m >= 1024 ? 512 : 256; }
 
+  /// Pack the next phase inside this phase's micro-kernels where overlaps_packing allows
+  /// (tuning: the results are the same, bit for bit, either way). default: true.
+  bool overlap_packing = true;
+
+  /// Whether a sweep packs each phase (a block of frames of one axis) inside the previous
+  /// phase's micro-kernels (PanelPackJob) rather than before its own: with the AVX-512 double
+  /// kernels, a column-major source of the products' type, and one phase's panels of at most
+  /// 384 KiB (192 markers at 256 frames), so that both phases' panels stay in L2 beside the
+  /// kernels' operands. Why that bound, measured 2026-12-25 (one thread, x 6000 frames, this
+  /// sweep against the one before it in one process, both compiled in under different
+  /// namespaces, medians of 21, the same results bit for bit): the call took 0.83x the time at
+  /// 48 markers, 0.91 at 96, 0.92-0.97 at 141, 0.95-0.97 at 160, 0.96-0.99 at 192, but
+  /// 0.98-1.02 at 224, 1.05 at 256 and 1.02 at 384.
+  bool overlaps_packing(bool contiguous_same_type, std::size_t phase_elements) const {
+#if OPTIMARK_SIMD_X86
+    return overlap_packing && contiguous_same_type && ks_.kernel_packing != nullptr &&
+           phase_elements * sizeof(T) <= 384 * 1024;
+#else
+    (void)contiguous_same_type, (void)phase_elements;
+    return false;
+#endif
+  }
+
   /// Sweeps n frames of `axes` (1..3) axis matrices: frame t of column j of axis a at
   /// data[a][j * ld[a] + t * frame_step]. frame_step 1 is a column-major [n, m] matrix; a
   /// C-order numpy (T, M, 3) array has frame_step 3M, ld 3. Results stay in the workspace until
@@ -223,7 +246,6 @@ class Engine {
     const Index mp = (m + NC - 1) / NC * NC, panels = mp / W, nct = mp / NC;
     const Index kc_max = block_frames > 0 ? std::max<Index>(8, block_frames) : block_frames_for(m);
     const std::size_t ps = std::size_t(kc_max) * std::size_t(W);
-    T* packed = packed_.get(std::size_t(panels) * ps);
     const T* zeros = zeros_.get(std::size_t(kc_max));  // AlignedBuffer zero-fills
 
     offsets_.assign(std::size_t(nct) + 1, 0);
@@ -252,10 +274,72 @@ class Engine {
     // Row chunks of about 512 KiB of packed data stay in L2 while column tiles stream.
     const Index chunk = std::max<Index>(NC, Index(512 * 1024 / (sizeof(T) * std::size_t(kc_max))) / NC * NC);
 
+    // The next phase's packing runs inside this phase's micro-kernels (PanelPackJob) where
+    // both phases' panels fit in L2 beside the tile store; else each phase is packed first.
+    const bool overlap = overlaps_packing(std::is_same<Src, T>::value && frame_step == 1, std::size_t(panels) * ps);
+    T* packed = packed_.get((overlap ? 2 : 1) * std::size_t(panels) * ps);
+    const std::size_t phase_size = std::size_t(panels) * ps;  // the second buffer's offset
+
     Barrier barrier(team);
     run_team(team, [&](int th) {
       const Index p0 = panel_begin[std::size_t(th)], p1 = panel_begin[std::size_t(th) + 1];
       const Index c0 = col_begin[std::size_t(th)], c1 = col_begin[std::size_t(th) + 1];
+      // The products of one phase (a block of one axis) from the packed panels `pk`, this
+      // thread's column tiles; call(tail, rp, cp, tile) runs one micro-kernel.
+      const auto products = [&](const T* pk, int a, auto&& call) {
+        double* tiles = tiles_.axis(a);
+        for (Index r0 = 0; r0 < mp; r0 += chunk)
+          for (Index c = c0; c < c1; ++c) {
+            const Index rows = rows_[std::size_t(c)];
+            if (r0 >= rows) continue;
+            const Index r1 = std::min(rows, r0 + chunk);
+            const T* cp = pk + std::size_t(c * NC / W) * ps;
+            double* tile = tiles + offsets_[std::size_t(c)];
+            // Rows at or past j0 + NC - W see only the tile's last W columns on or above the
+            // diagonal (a tenth of the work at m = 141 lies in such half tiles).
+            const Index tail_from = ks_.kernel_tail ? c * NC + NC - W : rows;
+            for (Index i0 = r0; i0 < r1; i0 += MR) {
+              if (i0 + MR < r1) prefetch_tile(tile + std::size_t(i0 + MR) * std::size_t(NC), MR * NC);
+              call(i0 >= tail_from, pk + std::size_t(i0 / W) * ps + std::size_t(i0 % W), cp,
+                   tile + std::size_t(i0) * std::size_t(NC));
+            }
+          }
+      };
+#if OPTIMARK_SIMD_X86
+      if constexpr (std::is_same<Src, double>::value && std::is_same<T, double>::value) {
+        if (overlap) {
+          // Phase q = block q / axes, axis q % axes, packed into buffer q % 2 while the
+          // kernels of phase q - 1 read the other; one barrier a phase (all of q + 1 packed,
+          // all of q's products done before q + 2 overwrites q's buffer).
+          Index units = 0;  // this thread's kernel work per 8 frames of a phase: 2 a tile, 1 a half tile
+          for (Index c = c0; c < c1; ++c)
+            for (Index i0 = 0; i0 < rows_[std::size_t(c)]; i0 += MR) units += i0 >= c * NC + NC - W ? 1 : 2;
+          // A step every `every` units, so that the packing ends at about 90 % of the phase.
+          const int every = p1 > p0 ? int(std::max<Index>(1, units * 9 / 10 / (p1 - p0))) : 1;
+          const Index blocks = (n + kc_max - 1) / kc_max, phases = blocks * axes;
+          PanelPackJob job;
+          const auto begin = [&](Index q) {
+            const Index t0 = q / axes * kc_max;
+            const int a = int(q % axes);
+            job.begin(data[a], ld[a], m, t0, std::min(kc_max, n - t0), zeros, shift_[a].data(),
+                      packed + std::size_t(q % 2) * phase_size, ps, sums_[a].data(), nonzero_[a].data(), p0, p1, every);
+          };
+          begin(0);
+          job.finish();
+          barrier.wait();
+          for (Index q = 0; q < phases; ++q) {
+            if (q + 1 < phases) begin(q + 1);
+            const Index kc = std::min(kc_max, n - q / axes * kc_max);
+            products(packed + std::size_t(q % 2) * phase_size, int(q % axes), [&](bool tail, const T* rp, const T* cp, double* tile) {
+              (tail ? ks_.kernel_tail_packing : ks_.kernel_packing)(rp, cp, ps, kc, tile, job);
+            });
+            job.finish();
+            barrier.wait();
+          }
+          return;
+        }
+      }
+#endif
       std::vector<Src> gathered(frame_step == 1 ? 0 : std::size_t(W) * std::size_t(kc_max));
       for (Index t0 = 0; t0 < n; t0 += kc_max) {
         const Index kc = std::min(kc_max, n - t0);
@@ -309,24 +393,9 @@ class Engine {
             pack_panel<Src, T>(W, col, sh, kc, dst, su, nz);
           }
           barrier.wait();
-          double* tiles = tiles_.axis(a);
-          for (Index r0 = 0; r0 < mp; r0 += chunk)
-            for (Index c = c0; c < c1; ++c) {
-              const Index rows = rows_[std::size_t(c)];
-              if (r0 >= rows) continue;
-              const Index r1 = std::min(rows, r0 + chunk);
-              const T* cp = packed + std::size_t(c * NC / W) * ps;
-              double* tile = tiles + offsets_[std::size_t(c)];
-              // Rows at or past j0 + NC - W see only the tile's last W columns on or above the
-              // diagonal (a tenth of the work at m = 141 lies in such half tiles).
-              const Index tail_from = ks_.kernel_tail ? c * NC + NC - W : rows;
-              for (Index i0 = r0; i0 < r1; i0 += MR) {
-                if (i0 + MR < r1) prefetch_tile(tile + std::size_t(i0 + MR) * std::size_t(NC), MR * NC);
-                (i0 >= tail_from ? ks_.kernel_tail : ks_.kernel)(
-                    packed + std::size_t(i0 / W) * ps + std::size_t(i0 % W), cp, ps, kc,
-                    tile + std::size_t(i0) * std::size_t(NC));
-              }
-            }
+          products(packed, a, [&](bool tail, const T* rp, const T* cp, double* tile) {
+            (tail ? ks_.kernel_tail : ks_.kernel)(rp, cp, ps, kc, tile);
+          });
           barrier.wait();
         }
       }

@@ -12,9 +12,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <vector>
 
 #if (defined(__GNUC__) || defined(__clang__)) && (defined(__x86_64__) || defined(__i386__))
 #define OPTIMARK_SIMD_X86 1
@@ -22,6 +24,8 @@
 /// Per-function instruction sets: the library needs no -march flag, callers are dispatched at
 /// run time (simd::detect_isa).
 #define OPTIMARK_TARGET_AVX512 __attribute__((target("avx512f,avx512dq,avx2,fma")))
+/// The same for a lambda inside such a function (a lambda does not inherit its target).
+#define OPTIMARK_TARGET_AVX512_INLINE __attribute__((target("avx512f,avx512dq,avx2,fma"), always_inline))
 #define OPTIMARK_TARGET_AVX2 __attribute__((target("avx2,fma")))
 #else
 #define OPTIMARK_SIMD_X86 0
@@ -184,18 +188,24 @@ struct Avx512Float : LaneTypes<float, 512> {
   }
 };
 
+/// Nothing to do between a micro-kernel's frames (the plain kernels).
+struct NoInterleave {
+  static constexpr bool active = false;
+  void tick(int) {}
+};
+
 /// 8 rows x 2 vectors of columns (double: 16 columns, float: 32, panels of W = lanes): 16
-/// accumulators, per frame 2 loads + 8 broadcasts for 16 FMAs.
-template <typename L>
-OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512(const typename L::T* rp, const typename L::T* cp,
-                                                       std::size_t ps, Index kc, double* tile) {
+/// accumulators, per frame 2 loads + 8 broadcasts for 16 FMAs. With an active `Between` (a
+/// PanelPackJob), between.tick(2) after every 8 frames: other work interleaved with the FMAs.
+template <typename L, typename Between>
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_with(const typename L::T* rp, const typename L::T* cp,
+                                                            std::size_t ps, Index kc, double* tile, Between& between) {
   using V = typename L::V;
   constexpr int w = L::lanes;
   V a0 = L::zero(), a1 = a0, a2 = a0, a3 = a0, a4 = a0, a5 = a0, a6 = a0, a7 = a0;
   V b0 = a0, b1 = a0, b2 = a0, b3 = a0, b4 = a0, b5 = a0, b6 = a0, b7 = a0;
   const typename L::T* c1 = cp + ps;
-#pragma GCC unroll 4  // a quarter of the loop overhead: 6.5 -> 6.1 ms at 141 x 6000 x 3 axes
-  for (Index t = 0; t < kc; ++t) {
+  const auto frame = [&](Index t) OPTIMARK_TARGET_AVX512_INLINE {
     const V x0 = L::load(cp + t * w), x1 = L::load(c1 + t * w);
     const typename L::T* r = rp + t * w;
     V s;
@@ -207,7 +217,16 @@ OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512(const typename L::T* rp, 
     s = L::set1(r[5]); a5 = L::fmadd(s, x0, a5); b5 = L::fmadd(s, x1, b5);
     s = L::set1(r[6]); a6 = L::fmadd(s, x0, a6); b6 = L::fmadd(s, x1, b6);
     s = L::set1(r[7]); a7 = L::fmadd(s, x0, a7); b7 = L::fmadd(s, x1, b7);
-  }
+  };
+  Index t = 0;
+  if constexpr (Between::active)
+    for (; t + 8 <= kc; t += 8) {
+#pragma GCC unroll 4  // not 8: fully unrolled, clang hoisted the 64 broadcasts and spilled
+      for (Index f = t; f < t + 8; ++f) frame(f);
+      between.tick(2);
+    }
+#pragma GCC unroll 4  // a quarter of the loop overhead: 6.5 -> 6.1 ms at 141 x 6000 x 3 axes
+  for (; t < kc; ++t) frame(t);
   const V A[8] = {a0, a1, a2, a3, a4, a5, a6, a7}, B[8] = {b0, b1, b2, b3, b4, b5, b6, b7};
   for (int r = 0; r < 8; ++r) {
     L::add_to(tile + r * 2 * w, A[r]);
@@ -215,20 +234,44 @@ OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512(const typename L::T* rp, 
   }
 }
 
-/// The right half of that tile only (8 rows x the second vector of columns), for the tile of
-/// a diagonal block whose left half lies below the diagonal: 8 FMAs per frame instead of 16.
 template <typename L>
-OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_tail(const typename L::T* rp, const typename L::T* cp,
-                                                            std::size_t ps, Index kc, double* tile) {
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512(const typename L::T* rp, const typename L::T* cp,
+                                                       std::size_t ps, Index kc, double* tile) {
+  NoInterleave none;
+  micro_kernel_avx512_with<L>(rp, cp, ps, kc, tile, none);
+}
+
+/// The right half of that tile only (8 rows x the second vector of columns), for the tile of
+/// a diagonal block whose left half lies below the diagonal: 8 FMAs per frame instead of 16
+/// (so between.tick(1) after every 8 frames).
+template <typename L, typename Between>
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_tail_with(const typename L::T* rp, const typename L::T* cp,
+                                                                 std::size_t ps, Index kc, double* tile,
+                                                                 Between& between) {
   constexpr int w = L::lanes;
   typename L::V acc[8];
   for (int r = 0; r < 8; ++r) acc[r] = L::zero();
   const typename L::T* c1 = cp + ps;
-  for (Index t = 0; t < kc; ++t) {
+  const auto frame = [&](Index t) OPTIMARK_TARGET_AVX512_INLINE {
     const typename L::V x1 = L::load(c1 + t * w);
     for (int r = 0; r < 8; ++r) acc[r] = L::fmadd(L::set1(rp[t * w + r]), x1, acc[r]);
-  }
+  };
+  Index t = 0;
+  if constexpr (Between::active)
+    for (; t + 8 <= kc; t += 8) {
+#pragma GCC unroll 4
+      for (Index f = t; f < t + 8; ++f) frame(f);
+      between.tick(1);
+    }
+  for (; t < kc; ++t) frame(t);
   for (int r = 0; r < 8; ++r) L::add_to(tile + r * 2 * w + w, acc[r]);
+}
+
+template <typename L>
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_tail(const typename L::T* rp, const typename L::T* cp,
+                                                            std::size_t ps, Index kc, double* tile) {
+  NoInterleave none;
+  micro_kernel_avx512_tail_with<L>(rp, cp, ps, kc, tile, none);
 }
 
 /// Adds 8 shifted frames d[0..8) of a panel of 8 double columns to its running sums and
@@ -256,10 +299,46 @@ OPTIMARK_TARGET_AVX512 inline void add_panel_sums_d(__m512d sum, __mmask8 nz, do
   }
 }
 
-/// Packs a full panel of 8 double columns: 8x8 blocks transposed in registers (24 shuffles
-/// per 64 values), shifted, summed, non-zero flags as masks. Frames past the last multiple of
-/// 8 go through the portable loop. `ahead` (or null): the next panel's 8 columns at the same
-/// frames, prefetched one line per column per 8 frames (see prefetch_ahead).
+/// Packs frames t .. t + 8 of a full panel of 8 double columns: the 8x8 block transposed in
+/// registers (24 shuffles per 64 values), shifted, stored, and added to the panel's running
+/// sum and non-zero flags (add_eight_frames_d).
+OPTIMARK_TARGET_AVX512 inline __attribute__((always_inline)) void pack_eight_frames_d(const double* const* col, __m512d sh,
+                                                                                   Index t, double* dst, __m512d& sum,
+                                                                                   __mmask8& nz) {
+  const __m512d r0 = _mm512_loadu_pd(col[0] + t), r1 = _mm512_loadu_pd(col[1] + t);
+  const __m512d r2 = _mm512_loadu_pd(col[2] + t), r3 = _mm512_loadu_pd(col[3] + t);
+  const __m512d r4 = _mm512_loadu_pd(col[4] + t), r5 = _mm512_loadu_pd(col[5] + t);
+  const __m512d r6 = _mm512_loadu_pd(col[6] + t), r7 = _mm512_loadu_pd(col[7] + t);
+  // lane q of tE = frame 2q, of tO = frame 2q+1, each as (row 2k, row 2k+1)
+  const __m512d e01 = _mm512_unpacklo_pd(r0, r1), o01 = _mm512_unpackhi_pd(r0, r1);
+  const __m512d e23 = _mm512_unpacklo_pd(r2, r3), o23 = _mm512_unpackhi_pd(r2, r3);
+  const __m512d e45 = _mm512_unpacklo_pd(r4, r5), o45 = _mm512_unpackhi_pd(r4, r5);
+  const __m512d e67 = _mm512_unpacklo_pd(r6, r7), o67 = _mm512_unpackhi_pd(r6, r7);
+  const __m512d ae04 = _mm512_shuffle_f64x2(e01, e23, 0x88), ae26 = _mm512_shuffle_f64x2(e01, e23, 0xDD);
+  const __m512d ao15 = _mm512_shuffle_f64x2(o01, o23, 0x88), ao37 = _mm512_shuffle_f64x2(o01, o23, 0xDD);
+  const __m512d be04 = _mm512_shuffle_f64x2(e45, e67, 0x88), be26 = _mm512_shuffle_f64x2(e45, e67, 0xDD);
+  const __m512d bo15 = _mm512_shuffle_f64x2(o45, o67, 0x88), bo37 = _mm512_shuffle_f64x2(o45, o67, 0xDD);
+  __m512d f[8];
+  f[0] = _mm512_shuffle_f64x2(ae04, be04, 0x88);
+  f[4] = _mm512_shuffle_f64x2(ae04, be04, 0xDD);
+  f[2] = _mm512_shuffle_f64x2(ae26, be26, 0x88);
+  f[6] = _mm512_shuffle_f64x2(ae26, be26, 0xDD);
+  f[1] = _mm512_shuffle_f64x2(ao15, bo15, 0x88);
+  f[5] = _mm512_shuffle_f64x2(ao15, bo15, 0xDD);
+  f[3] = _mm512_shuffle_f64x2(ao37, bo37, 0x88);
+  f[7] = _mm512_shuffle_f64x2(ao37, bo37, 0xDD);
+  __m512d d[8];
+  for (int q = 0; q < 8; ++q) {
+    d[q] = _mm512_sub_pd(f[q], sh);
+    _mm512_store_pd(dst + (t + q) * 8, d[q]);
+  }
+  add_eight_frames_d(d, sum, nz);
+}
+
+/// Packs a full panel of 8 double columns, 8 frames at a time (pack_eight_frames_d). Frames
+/// past the last multiple of 8 go through the portable loop. `ahead` (or null): the next
+/// panel's 8 columns at the same frames, prefetched one line per column per 8 frames (see
+/// prefetch_ahead).
 OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_d(const double* const* col, const double* shift,
                                                        Index kc, double* dst, double* sums,
                                                        unsigned char* nonzero, const double* const* ahead) {
@@ -269,34 +348,7 @@ OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_d(const double* const* col,
   const Index k8 = kc - kc % 8;
   for (Index t = 0; t < k8; t += 8) {
     if (ahead) prefetch_ahead<8>(ahead, t);
-    const __m512d r0 = _mm512_loadu_pd(col[0] + t), r1 = _mm512_loadu_pd(col[1] + t);
-    const __m512d r2 = _mm512_loadu_pd(col[2] + t), r3 = _mm512_loadu_pd(col[3] + t);
-    const __m512d r4 = _mm512_loadu_pd(col[4] + t), r5 = _mm512_loadu_pd(col[5] + t);
-    const __m512d r6 = _mm512_loadu_pd(col[6] + t), r7 = _mm512_loadu_pd(col[7] + t);
-    // lane q of tE = frame 2q, of tO = frame 2q+1, each as (row 2k, row 2k+1)
-    const __m512d e01 = _mm512_unpacklo_pd(r0, r1), o01 = _mm512_unpackhi_pd(r0, r1);
-    const __m512d e23 = _mm512_unpacklo_pd(r2, r3), o23 = _mm512_unpackhi_pd(r2, r3);
-    const __m512d e45 = _mm512_unpacklo_pd(r4, r5), o45 = _mm512_unpackhi_pd(r4, r5);
-    const __m512d e67 = _mm512_unpacklo_pd(r6, r7), o67 = _mm512_unpackhi_pd(r6, r7);
-    const __m512d ae04 = _mm512_shuffle_f64x2(e01, e23, 0x88), ae26 = _mm512_shuffle_f64x2(e01, e23, 0xDD);
-    const __m512d ao15 = _mm512_shuffle_f64x2(o01, o23, 0x88), ao37 = _mm512_shuffle_f64x2(o01, o23, 0xDD);
-    const __m512d be04 = _mm512_shuffle_f64x2(e45, e67, 0x88), be26 = _mm512_shuffle_f64x2(e45, e67, 0xDD);
-    const __m512d bo15 = _mm512_shuffle_f64x2(o45, o67, 0x88), bo37 = _mm512_shuffle_f64x2(o45, o67, 0xDD);
-    __m512d f[8];
-    f[0] = _mm512_shuffle_f64x2(ae04, be04, 0x88);
-    f[4] = _mm512_shuffle_f64x2(ae04, be04, 0xDD);
-    f[2] = _mm512_shuffle_f64x2(ae26, be26, 0x88);
-    f[6] = _mm512_shuffle_f64x2(ae26, be26, 0xDD);
-    f[1] = _mm512_shuffle_f64x2(ao15, bo15, 0x88);
-    f[5] = _mm512_shuffle_f64x2(ao15, bo15, 0xDD);
-    f[3] = _mm512_shuffle_f64x2(ao37, bo37, 0x88);
-    f[7] = _mm512_shuffle_f64x2(ao37, bo37, 0xDD);
-    __m512d d[8];
-    for (int q = 0; q < 8; ++q) {
-      d[q] = _mm512_sub_pd(f[q], sh);
-      _mm512_store_pd(dst + (t + q) * 8, d[q]);
-    }
-    add_eight_frames_d(d, sum, nz);
+    pack_eight_frames_d(col, sh, t, dst, sum, nz);
   }
   add_panel_sums_d(sum, nz, sums, nonzero);
   if (k8 < kc) {
@@ -304,6 +356,112 @@ OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_d(const double* const* col,
     for (int c = 0; c < 8; ++c) tail[c] = col[c] + k8;
     pack_panel_generic<8>(tail, shift, kc - k8, dst + k8 * 8, sums, nonzero);
   }
+}
+
+/// The packing of one phase's panels (one block of frames of one axis of a column-major
+/// double source; panels [p0, p1), a thread's share), cut into steps of 8 frames that the
+/// micro-kernels of the phase before run between their own frames (micro_kernel_avx512_with):
+/// tick(units) counts the kernels' work, 2 units per 8 frames of a full tile, and every
+/// `every` units one step packs the next 8 frames. finish() (once a begin) packs what is left, then adds the
+/// panels' sums and packs their frames past the last multiple of 8 (in this order, as
+/// pack_panel_avx512_d does: the same values, bit for bit).
+///
+/// Why: at 141 x 6000 packing read the 20 MB input between the products, 15 % of the call.
+/// Run beside the multiply-adds it is mostly hidden, as long as the two packed phases stay in
+/// L2 (Engine::overlap_packing says where). Steps spread evenly over the phase measured faster
+/// than packing as early as possible (3.80 against 3.94 ms for the sweep at 141 x 6000).
+struct PanelPackJob {
+  static constexpr bool active = true;  // a Between of the micro-kernels
+  /// Starts the job: frames [t0, t0 + kc) of columns j = p * 8 + c of `src` (leading
+  /// dimension ld, m columns; columns past m read `zeros`, kc of them), panel p into
+  /// dst + (p * ps), shifts `shift`, sums and flags `sums` / `nonzero` (indexed by column).
+  OPTIMARK_TARGET_AVX512 void begin(const double* src_, Index ld_, Index m_, Index t0_, Index kc_, const double* zeros_,
+                                    const double* shift_, double* dst_, std::size_t ps_, double* sums_,
+                                    unsigned char* nonzero_, Index p0_, Index p1_, int every_) {
+    src = src_, ld = ld_, m = m_, t0 = t0_, kc = kc_, k8 = kc_ - kc_ % 8, zeros = zeros_, shift = shift_, dst = dst_;
+    ps = ps_, sums = sums_, nonzero = nonzero_, p0 = p0_, p1 = p1_, every = std::max(1, every_), countdown = every;
+    panel_sum.resize(std::size_t(std::max<Index>(0, p1 - p0)) * 8);
+    panel_nz.resize(std::size_t(std::max<Index>(0, p1 - p0)));
+    p = p0, t = 0;
+    open = true;
+    pending = p < p1 && k8 > 0;
+    if (pending) start_panel();
+  }
+  /// The kernels' work since the last call: a step when `every` units have passed.
+  OPTIMARK_TARGET_AVX512 inline __attribute__((always_inline)) void tick(int units) {
+    if ((countdown -= units) > 0 || !pending) return;
+    countdown += every;
+    step();
+  }
+  OPTIMARK_TARGET_AVX512 void finish() {
+    if (!open) return;  // finished already
+    open = false;
+    while (pending) step();
+    for (Index q = p0; q < p1; ++q) {
+      const std::size_t i = std::size_t(q - p0);
+      add_panel_sums_d(k8 > 0 ? _mm512_loadu_pd(panel_sum.data() + i * 8) : _mm512_setzero_pd(), k8 > 0 ? panel_nz[i] : 0,
+                       sums + q * 8, nonzero + q * 8);
+      if (k8 < kc) {
+        const double* tail[8];
+        columns(q, tail);
+        for (int c = 0; c < 8; ++c) tail[c] += k8;
+        pack_panel_generic<8>(tail, shift + q * 8, kc - k8, dst + std::size_t(q) * ps + std::size_t(k8) * 8, sums + q * 8,
+                              nonzero + q * 8);
+      }
+    }
+  }
+
+ private:
+  void columns(Index q, const double** col) const {
+    for (int c = 0; c < 8; ++c) {
+      const Index j = q * 8 + c;
+      col[c] = j < m ? src + j * ld + t0 : zeros;
+    }
+  }
+  OPTIMARK_TARGET_AVX512 void start_panel() {
+    columns(p, col);
+    sh = _mm512_loadu_pd(shift + p * 8);
+    sum = _mm512_setzero_pd();
+    nz = 0;
+  }
+  OPTIMARK_TARGET_AVX512 inline __attribute__((always_inline)) void step() {
+    pack_eight_frames_d(col, sh, t, dst + std::size_t(p) * ps, sum, nz);
+    if ((t += 8) < k8) return;
+    const std::size_t i = std::size_t(p - p0);
+    _mm512_storeu_pd(panel_sum.data() + i * 8, sum);
+    panel_nz[i] = nz;
+    t = 0;
+    if (++p < p1) start_panel();
+    else pending = false;
+  }
+
+  const double* src = nullptr;
+  Index ld = 0, m = 0, t0 = 0, kc = 0, k8 = 0;
+  const double* zeros = nullptr;
+  const double* shift = nullptr;
+  double* dst = nullptr;
+  std::size_t ps = 0;
+  double* sums = nullptr;
+  unsigned char* nonzero = nullptr;
+  Index p0 = 0, p1 = 0, p = 0, t = 0;
+  int every = 1, countdown = 1;
+  bool open = false;     // begun, not yet finished
+  bool pending = false;  // steps left
+  const double* col[8] = {};
+  __m512d sh, sum;
+  __mmask8 nz = 0;
+  std::vector<double> panel_sum;       // each finished panel's running sums (8 a panel)
+  std::vector<__mmask8> panel_nz;      // and its non-zero flags
+};
+
+/// The AVX-512 double micro-kernels with a PanelPackJob between their frames.
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d_packing(const double* rp, const double* cp, std::size_t ps,
+                                                                 Index kc, double* tile, PanelPackJob& job) {
+  micro_kernel_avx512_with<Avx512Double>(rp, cp, ps, kc, tile, job);
+}
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d_tail_packing(const double* rp, const double* cp, std::size_t ps,
+                                                                      Index kc, double* tile, PanelPackJob& job) {
+  micro_kernel_avx512_tail_with<Avx512Double>(rp, cp, ps, kc, tile, job);
 }
 
 /// Load masks of the three vectors that hold one axis of `width` (0..L) interleaved markers:
@@ -571,6 +729,12 @@ struct KernelSet {
   /// Full-panel packer of one axis of a frame-major source with columns 3 apart, i.e. a C-order
   /// (T, M, 3) array (row, frame_step, width, shift, kc, dst, sums, nonzero); null = gather first.
   void (*pack_interleaved3)(const T*, Index, int, const T*, Index, T*, double*, unsigned char*) = nullptr;
+#if OPTIMARK_SIMD_X86
+  /// kernel and kernel_tail with the next phase's packing between their frames (PanelPackJob);
+  /// null = pack between the phases. AVX-512 double only.
+  void (*kernel_packing)(const T*, const T*, std::size_t, Index, double*, PanelPackJob&) = nullptr;
+  void (*kernel_tail_packing)(const T*, const T*, std::size_t, Index, double*, PanelPackJob&) = nullptr;
+#endif
 };
 
 template <typename T>
@@ -582,6 +746,7 @@ inline KernelSet<T> kernel_set(Isa isa) {
       k.W = 8, k.MR = 8, k.NC = 16, k.kernel = &micro_kernel_avx512<Avx512Double>, k.pack_same = &pack_panel_avx512_d;
       k.pack_interleaved3 = &pack_interleaved3_avx512_d;
       k.kernel_tail = &micro_kernel_avx512_tail<Avx512Double>;
+      k.kernel_packing = &micro_kernel_avx512_d_packing, k.kernel_tail_packing = &micro_kernel_avx512_d_tail_packing;
     } else {
       k.W = 16, k.MR = 8, k.NC = 32, k.kernel = &micro_kernel_avx512<Avx512Float>, k.pack_same = &pack_panel_avx512_f;
       k.pack_interleaved3 = &pack_interleaved3_avx512_f;
