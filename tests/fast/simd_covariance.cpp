@@ -254,7 +254,7 @@ TEST_SUITE("simd_covariance") {
     CHECK_FALSE(engine.overlaps_packing(true, 1));
     if (optimark::simd::resolve_isa(Isa::avx512) != Isa::avx512) return;
     engine.sweep(none, ld, 3, 0, 1, Isa::avx512, 1);
-    CHECK(engine.overlaps_packing(true, 24 * 256 * 8));
+    CHECK(engine.overlaps_packing(true, 24 * 256 * 8));  // in place: column-major or C-order
     CHECK_FALSE(engine.overlaps_packing(true, 24 * 256 * 8 + 1));
     CHECK_FALSE(engine.overlaps_packing(false, 1));
     engine.overlap_packing = false;
@@ -271,6 +271,10 @@ TEST_SUITE("simd_covariance") {
       for (Index n : {3, 8, 255, 601}) {
         const auto s = random_sample<double>(n, m, 1e3, std::uint64_t(m * 7 + n));
         const auto ref = optimark::pearson_per_axis(s, optimark::NaiveCovariance());
+        std::vector<double> c_order(std::size_t(n * m * 3));
+        for (Index t = 0; t < n; ++t)
+          for (Index j = 0; j < m; ++j)
+            for (int a = 0; a < 3; ++a) c_order[std::size_t(t * 3 * m + 3 * j + a)] = s.axis[std::size_t(a)](t, j);
         for (Index block : {Index(0), Index(8), Index(24)})
           for (int threads : {1, 2, 3}) {
             CAPTURE(m);
@@ -287,6 +291,12 @@ TEST_SUITE("simd_covariance") {
             for (std::size_t k = 0; k < 3; ++k) CHECK(a[k] == b[k]);
             CHECK(max_error(a, ref) <= 1e-10);
             check_constant_columns(a, m);
+            // The same values as a C-order (T, M, 3) array, read in place (pack_eight_rows3_d).
+            const Index ld3[3] = {3, 3, 3};
+            const double* rows[3] = {c_order.data(), c_order.data() + 1, c_order.data() + 2};
+            const auto c = inside.fused_correlation(rows, ld3, n, m, 3 * m);
+            const auto d = between.fused_correlation(rows, ld3, n, m, 3 * m);
+            for (std::size_t k = 0; k < 3; ++k) CHECK((c[k] == a[k] && d[k] == a[k]));
           }
       }
   }

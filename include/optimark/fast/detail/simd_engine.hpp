@@ -208,19 +208,20 @@ class Engine {
 
   /// Whether a sweep packs each phase (a block of frames of one axis) inside the previous
   /// phase's micro-kernels (PanelPackJob) rather than before its own: with the AVX-512 double
-  /// kernels, a column-major source of the products' type, and one phase's panels of at most
+  /// kernels, a source they read in place (column-major, or C-order (T, M, 3): `in_place`)
+  /// of the products' type, and one phase's panels of at most
   /// 384 KiB (192 markers at 256 frames), so that both phases' panels stay in L2 beside the
   /// kernels' operands. Why that bound, measured 2026-12-25 (one thread, x 6000 frames, this
   /// sweep against the one before it in one process, both compiled in under different
   /// namespaces, medians of 21, the same results bit for bit): the call took 0.83x the time at
   /// 48 markers, 0.91 at 96, 0.92-0.97 at 141, 0.95-0.97 at 160, 0.96-0.99 at 192, but
   /// 0.98-1.02 at 224, 1.05 at 256 and 1.02 at 384.
-  bool overlaps_packing(bool contiguous_same_type, std::size_t phase_elements) const {
+  bool overlaps_packing(bool in_place, std::size_t phase_elements) const {
 #if OPTIMARK_SIMD_X86
-    return overlap_packing && contiguous_same_type && ks_.kernel_packing != nullptr &&
+    return overlap_packing && in_place && ks_.kernel_packing != nullptr &&
            phase_elements * sizeof(T) <= 384 * 1024;
 #else
-    (void)contiguous_same_type, (void)phase_elements;
+    (void)in_place, (void)phase_elements;
     return false;
 #endif
   }
@@ -276,7 +277,10 @@ class Engine {
 
     // The next phase's packing runs inside this phase's micro-kernels (PanelPackJob) where
     // both phases' panels fit in L2 beside the tile store; else each phase is packed first.
-    const bool overlap = overlaps_packing(std::is_same<Src, T>::value && frame_step == 1, std::size_t(panels) * ps);
+    // (A C-order (T, M, 3) source too, where the AVX-512 packer reads it in place.)
+    bool in_place = std::is_same<Src, T>::value && (frame_step == 1 || ks_.pack_interleaved3);
+    for (int a = 0; a < axes && frame_step != 1; ++a) in_place = in_place && ld[a] == 3;
+    const bool overlap = overlaps_packing(in_place, std::size_t(panels) * ps);
     T* packed = packed_.get((overlap ? 2 : 1) * std::size_t(panels) * ps);
     const std::size_t phase_size = std::size_t(panels) * ps;  // the second buffer's offset
 
@@ -321,7 +325,7 @@ class Engine {
           const auto begin = [&](Index q) {
             const Index t0 = q / axes * kc_max;
             const int a = int(q % axes);
-            job.begin(data[a], ld[a], m, t0, std::min(kc_max, n - t0), zeros, shift_[a].data(),
+            job.begin(data[a], ld[a], frame_step, m, t0, std::min(kc_max, n - t0), zeros, shift_[a].data(),
                       packed + std::size_t(q % 2) * phase_size, ps, sums_[a].data(), nonzero_[a].data(), p0, p1, every);
           };
           begin(0);

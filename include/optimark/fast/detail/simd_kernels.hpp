@@ -125,7 +125,8 @@ inline void micro_kernel_generic(const T* rp, const T* cp, std::size_t ps, Index
 /// the packing's samples sat on its loads; the packing was 21 % of the call). Prefetching the
 /// next panel's columns while packing this one hides that latency behind this panel's work;
 /// prefetching the next phase's columns during the micro-kernels instead was slower (5.9 against
-/// 5.4 ms: the lines landed in L1, beside the kernels' operands).
+/// 5.4 ms: the lines landed in L1, beside the kernels' operands). Packing them there, up to 192
+/// markers, is faster (PanelPackJob).
 template <int N, typename T>
 inline void prefetch_ahead(const T* const* ahead, Index t) {
 #if defined(__GNUC__)
@@ -358,112 +359,6 @@ OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_d(const double* const* col,
   }
 }
 
-/// The packing of one phase's panels (one block of frames of one axis of a column-major
-/// double source; panels [p0, p1), a thread's share), cut into steps of 8 frames that the
-/// micro-kernels of the phase before run between their own frames (micro_kernel_avx512_with):
-/// tick(units) counts the kernels' work, 2 units per 8 frames of a full tile, and every
-/// `every` units one step packs the next 8 frames. finish() (once a begin) packs what is left, then adds the
-/// panels' sums and packs their frames past the last multiple of 8 (in this order, as
-/// pack_panel_avx512_d does: the same values, bit for bit).
-///
-/// Why: at 141 x 6000 packing read the 20 MB input between the products, 15 % of the call.
-/// Run beside the multiply-adds it is mostly hidden, as long as the two packed phases stay in
-/// L2 (Engine::overlap_packing says where). Steps spread evenly over the phase measured faster
-/// than packing as early as possible (3.80 against 3.94 ms for the sweep at 141 x 6000).
-struct PanelPackJob {
-  static constexpr bool active = true;  // a Between of the micro-kernels
-  /// Starts the job: frames [t0, t0 + kc) of columns j = p * 8 + c of `src` (leading
-  /// dimension ld, m columns; columns past m read `zeros`, kc of them), panel p into
-  /// dst + (p * ps), shifts `shift`, sums and flags `sums` / `nonzero` (indexed by column).
-  OPTIMARK_TARGET_AVX512 void begin(const double* src_, Index ld_, Index m_, Index t0_, Index kc_, const double* zeros_,
-                                    const double* shift_, double* dst_, std::size_t ps_, double* sums_,
-                                    unsigned char* nonzero_, Index p0_, Index p1_, int every_) {
-    src = src_, ld = ld_, m = m_, t0 = t0_, kc = kc_, k8 = kc_ - kc_ % 8, zeros = zeros_, shift = shift_, dst = dst_;
-    ps = ps_, sums = sums_, nonzero = nonzero_, p0 = p0_, p1 = p1_, every = std::max(1, every_), countdown = every;
-    panel_sum.resize(std::size_t(std::max<Index>(0, p1 - p0)) * 8);
-    panel_nz.resize(std::size_t(std::max<Index>(0, p1 - p0)));
-    p = p0, t = 0;
-    open = true;
-    pending = p < p1 && k8 > 0;
-    if (pending) start_panel();
-  }
-  /// The kernels' work since the last call: a step when `every` units have passed.
-  OPTIMARK_TARGET_AVX512 inline __attribute__((always_inline)) void tick(int units) {
-    if ((countdown -= units) > 0 || !pending) return;
-    countdown += every;
-    step();
-  }
-  OPTIMARK_TARGET_AVX512 void finish() {
-    if (!open) return;  // finished already
-    open = false;
-    while (pending) step();
-    for (Index q = p0; q < p1; ++q) {
-      const std::size_t i = std::size_t(q - p0);
-      add_panel_sums_d(k8 > 0 ? _mm512_loadu_pd(panel_sum.data() + i * 8) : _mm512_setzero_pd(), k8 > 0 ? panel_nz[i] : 0,
-                       sums + q * 8, nonzero + q * 8);
-      if (k8 < kc) {
-        const double* tail[8];
-        columns(q, tail);
-        for (int c = 0; c < 8; ++c) tail[c] += k8;
-        pack_panel_generic<8>(tail, shift + q * 8, kc - k8, dst + std::size_t(q) * ps + std::size_t(k8) * 8, sums + q * 8,
-                              nonzero + q * 8);
-      }
-    }
-  }
-
- private:
-  void columns(Index q, const double** col) const {
-    for (int c = 0; c < 8; ++c) {
-      const Index j = q * 8 + c;
-      col[c] = j < m ? src + j * ld + t0 : zeros;
-    }
-  }
-  OPTIMARK_TARGET_AVX512 void start_panel() {
-    columns(p, col);
-    sh = _mm512_loadu_pd(shift + p * 8);
-    sum = _mm512_setzero_pd();
-    nz = 0;
-  }
-  OPTIMARK_TARGET_AVX512 inline __attribute__((always_inline)) void step() {
-    pack_eight_frames_d(col, sh, t, dst + std::size_t(p) * ps, sum, nz);
-    if ((t += 8) < k8) return;
-    const std::size_t i = std::size_t(p - p0);
-    _mm512_storeu_pd(panel_sum.data() + i * 8, sum);
-    panel_nz[i] = nz;
-    t = 0;
-    if (++p < p1) start_panel();
-    else pending = false;
-  }
-
-  const double* src = nullptr;
-  Index ld = 0, m = 0, t0 = 0, kc = 0, k8 = 0;
-  const double* zeros = nullptr;
-  const double* shift = nullptr;
-  double* dst = nullptr;
-  std::size_t ps = 0;
-  double* sums = nullptr;
-  unsigned char* nonzero = nullptr;
-  Index p0 = 0, p1 = 0, p = 0, t = 0;
-  int every = 1, countdown = 1;
-  bool open = false;     // begun, not yet finished
-  bool pending = false;  // steps left
-  const double* col[8] = {};
-  __m512d sh, sum;
-  __mmask8 nz = 0;
-  std::vector<double> panel_sum;       // each finished panel's running sums (8 a panel)
-  std::vector<__mmask8> panel_nz;      // and its non-zero flags
-};
-
-/// The AVX-512 double micro-kernels with a PanelPackJob between their frames.
-OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d_packing(const double* rp, const double* cp, std::size_t ps,
-                                                                 Index kc, double* tile, PanelPackJob& job) {
-  micro_kernel_avx512_with<Avx512Double>(rp, cp, ps, kc, tile, job);
-}
-OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d_tail_packing(const double* rp, const double* cp, std::size_t ps,
-                                                                      Index kc, double* tile, PanelPackJob& job) {
-  micro_kernel_avx512_tail_with<Avx512Double>(rp, cp, ps, kc, tile, job);
-}
-
 /// Load masks of the three vectors that hold one axis of `width` (0..L) interleaved markers:
 /// the axis's values lie at offsets 0, 3, .., 3 (width - 1) of 3 L consecutive values, and a
 /// lane past the last one is not read (no fault past the end of the source, no padding read).
@@ -507,6 +402,53 @@ OPTIMARK_TARGET_AVX512 inline __m512d interleaved3_frame_d(Index t, const double
   return d;
 }
 
+/// The three loads' masks and the two permutes' indices that pick one axis of `width` (0..8)
+/// double columns out of a frame's 24 consecutive values (pack_interleaved3_avx512_d).
+struct Interleaved3D {
+  __mmask8 m0, m1, m2;
+  __m512i pick01, pick2;
+};
+OPTIMARK_TARGET_AVX512 inline Interleaved3D interleaved3_setup_d(int width) {
+  Interleaved3D g;
+  g.m0 = __mmask8(interleaved3_mask<8>(width, 0)), g.m1 = __mmask8(interleaved3_mask<8>(width, 1));
+  g.m2 = __mmask8(interleaved3_mask<8>(width, 2));
+  // lanes 0..5: offsets 0, 3, .., 15 of (v0, v1); lanes 6, 7: offsets 18, 21 = v2's lanes 2, 5.
+  g.pick01 = _mm512_set_epi64(0, 0, 15, 12, 9, 6, 3, 0), g.pick2 = _mm512_set_epi64(5, 2, 0, 0, 0, 0, 0, 0);
+  return g;
+}
+
+/// Frames t .. t + 8 of pack_interleaved3_avx512_d: picked, shifted, stored, and added to the
+/// panel's running sum and flags (add_eight_frames_d), each frame's row prefetched 32 ahead.
+OPTIMARK_TARGET_AVX512 inline __attribute__((always_inline)) void pack_eight_rows3_d(const double* row, Index frame_step,
+                                                                                  const Interleaved3D& g, __m512d sh,
+                                                                                  Index t, double* dst, __m512d& sum,
+                                                                                  __mmask8& nz) {
+  __m512d d[8];
+  for (int q = 0; q < 8; ++q) {
+    prefetch_row_ahead(row, t + q, frame_step * Index(sizeof(double)));
+    d[q] = interleaved3_frame_d(t + q, row, frame_step, g.m0, g.m1, g.m2, g.pick01, g.pick2, sh, dst);
+  }
+  add_eight_frames_d(d, sum, nz);
+}
+
+/// Frames k8 .. kc (kc - k8 < 8) of pack_interleaved3_avx512_d, their sums and flags added as
+/// pack_panel_generic adds them: column by column, frame by frame.
+OPTIMARK_TARGET_AVX512 inline void pack_rows3_tail_d(const double* row, Index frame_step, const Interleaved3D& g,
+                                                     __m512d sh, Index k8, Index kc, double* dst, double* sums,
+                                                     unsigned char* nonzero) {
+  for (Index t = k8; t < kc; ++t) (void)interleaved3_frame_d(t, row, frame_step, g.m0, g.m1, g.m2, g.pick01, g.pick2, sh, dst);
+  for (int c = 0; c < 8 && k8 < kc; ++c) {
+    double tail = 0;
+    bool any = false;
+    for (Index t = k8; t < kc; ++t) {
+      tail += dst[t * 8 + c];
+      any = any || dst[t * 8 + c] != 0.0;
+    }
+    sums[c] += tail;
+    if (any) nonzero[c] = 1;
+  }
+}
+
 /// Packs one axis of a panel of 8 double columns straight from a frame-major source whose
 /// columns lie 3 apart (a C-order (T, M, 3) array: one axis of 8 markers spans 24 consecutive
 /// values of a frame): frame t of column c at row[t * frame_step + 3 c], for c < width;
@@ -522,35 +464,135 @@ OPTIMARK_TARGET_AVX512 inline __m512d interleaved3_frame_d(Index t, const double
 OPTIMARK_TARGET_AVX512 inline void pack_interleaved3_avx512_d(const double* row, Index frame_step, int width,
                                                               const double* shift, Index kc, double* dst,
                                                               double* sums, unsigned char* nonzero) {
-  const __mmask8 m0 = __mmask8(interleaved3_mask<8>(width, 0)), m1 = __mmask8(interleaved3_mask<8>(width, 1)),
-                 m2 = __mmask8(interleaved3_mask<8>(width, 2));
-  // lanes 0..5: offsets 0, 3, .., 15 of (v0, v1); lanes 6, 7: offsets 18, 21 = v2's lanes 2, 5.
-  const __m512i pick01 = _mm512_set_epi64(0, 0, 15, 12, 9, 6, 3, 0), pick2 = _mm512_set_epi64(5, 2, 0, 0, 0, 0, 0, 0);
+  const Interleaved3D g = interleaved3_setup_d(width);
   const __m512d sh = _mm512_loadu_pd(shift);
   __m512d sum = _mm512_setzero_pd();
   __mmask8 nz = 0;
   const Index k8 = kc - kc % 8;
-  for (Index t = 0; t < k8; t += 8) {
-    __m512d d[8];
-    for (int q = 0; q < 8; ++q) {
-      prefetch_row_ahead(row, t + q, frame_step * Index(sizeof(double)));
-      d[q] = interleaved3_frame_d(t + q, row, frame_step, m0, m1, m2, pick01, pick2, sh, dst);
-    }
-    add_eight_frames_d(d, sum, nz);
-  }
+  for (Index t = 0; t < k8; t += 8) pack_eight_rows3_d(row, frame_step, g, sh, t, dst, sum, nz);
   add_panel_sums_d(sum, nz, sums, nonzero);
-  // The last kc % 8 frames as pack_panel_generic adds them: column by column, frame by frame.
-  for (Index t = k8; t < kc; ++t) (void)interleaved3_frame_d(t, row, frame_step, m0, m1, m2, pick01, pick2, sh, dst);
-  for (int c = 0; c < 8 && k8 < kc; ++c) {
-    double tail = 0;
-    bool any = false;
-    for (Index t = k8; t < kc; ++t) {
-      tail += dst[t * 8 + c];
-      any = any || dst[t * 8 + c] != 0.0;
-    }
-    sums[c] += tail;
-    if (any) nonzero[c] = 1;
+  pack_rows3_tail_d(row, frame_step, g, sh, k8, kc, dst, sums, nonzero);
+}
+
+/// The packing of one phase's panels (one block of frames of one axis of a double source;
+/// panels [p0, p1), a thread's share), cut into steps of 8 frames that the micro-kernels of
+/// the phase before run between their own frames (micro_kernel_avx512_with): tick(units)
+/// counts the kernels' work, 2 units per 8 frames of a full tile, and every `every` units one
+/// step packs the next 8 frames. finish() (once a begin) packs what is left, then adds the
+/// panels' sums and packs their frames past the last multiple of 8, in the order
+/// pack_panel_avx512_d and pack_interleaved3_avx512_d do: the same values, bit for bit.
+/// The source: frame t of column j at src[j * ld + t * frame_step], either column-major
+/// (frame_step 1, ld >= frames) or a C-order (T, M, 3) array's axis (ld 3).
+///
+/// Why: at 141 x 6000 packing read the 20 MB input between the products, 15 % of the call.
+/// Run beside the multiply-adds it is mostly hidden, as long as the two packed phases stay in
+/// L2 (Engine::overlaps_packing says where). Steps spread evenly over the phase measured faster
+/// than packing as early as possible (3.80 against 3.94 ms for the sweep at 141 x 6000).
+struct PanelPackJob {
+  static constexpr bool active = true;  // a Between of the micro-kernels
+  /// Starts the job: frames [t0, t0 + kc) of columns j = p * 8 + c of `src` (m columns;
+  /// columns past m pack to zeros: column-major ones read `zeros`, kc of them), panel p into
+  /// dst + (p * ps), shifts `shift`, sums and flags `sums` / `nonzero` (indexed by column).
+  OPTIMARK_TARGET_AVX512 void begin(const double* src_, Index ld_, Index frame_step_, Index m_, Index t0_, Index kc_,
+                                    const double* zeros_, const double* shift_, double* dst_, std::size_t ps_,
+                                    double* sums_, unsigned char* nonzero_, Index p0_, Index p1_, int every_) {
+    src = src_, ld = ld_, frame_step = frame_step_, m = m_, t0 = t0_, kc = kc_, k8 = kc_ - kc_ % 8, zeros = zeros_;
+    shift = shift_, dst = dst_, ps = ps_, sums = sums_, nonzero = nonzero_, p0 = p0_, p1 = p1_;
+    every = std::max(1, every_), countdown = every;
+    panel_sum.resize(std::size_t(std::max<Index>(0, p1 - p0)) * 8);
+    panel_nz.resize(std::size_t(std::max<Index>(0, p1 - p0)));
+    p = p0, t = 0;
+    open = true;
+    pending = p < p1 && k8 > 0;
+    if (pending) start_panel();
   }
+  /// The kernels' work since the last call: a step when `every` units have passed.
+  OPTIMARK_TARGET_AVX512 inline __attribute__((always_inline)) void tick(int units) {
+    if ((countdown -= units) > 0 || !pending) return;
+    countdown += every;
+    step();
+  }
+  OPTIMARK_TARGET_AVX512 void finish() {
+    if (!open) return;  // finished already
+    open = false;
+    while (pending) step();
+    for (Index q = p0; q < p1; ++q) {
+      const std::size_t i = std::size_t(q - p0);
+      double* su = sums + q * 8;
+      unsigned char* nz_ = nonzero + q * 8;
+      add_panel_sums_d(k8 > 0 ? _mm512_loadu_pd(panel_sum.data() + i * 8) : _mm512_setzero_pd(), k8 > 0 ? panel_nz[i] : 0,
+                       su, nz_);
+      if (k8 == kc) continue;
+      double* out = dst + std::size_t(q) * ps;
+      if (frame_step == 1) {
+        const double* tail[8];
+        columns(q, tail);
+        for (int c = 0; c < 8; ++c) tail[c] += k8;
+        pack_panel_generic<8>(tail, shift + q * 8, kc - k8, out + std::size_t(k8) * 8, su, nz_);
+      } else {
+        pack_rows3_tail_d(src + q * 8 * 3 + t0 * frame_step, frame_step, interleaved3_setup_d(width(q)),
+                          _mm512_loadu_pd(shift + q * 8), k8, kc, out, su, nz_);
+      }
+    }
+  }
+
+ private:
+  int width(Index q) const { return int(std::clamp<Index>(m - q * 8, 0, 8)); }
+  void columns(Index q, const double** col) const {
+    for (int c = 0; c < 8; ++c) {
+      const Index j = q * 8 + c;
+      col[c] = j < m ? src + j * ld + t0 : zeros;
+    }
+  }
+  OPTIMARK_TARGET_AVX512 void start_panel() {
+    if (frame_step == 1) columns(p, col);
+    else row = src + p * 8 * 3 + t0 * frame_step, rows3 = interleaved3_setup_d(width(p));
+    sh = _mm512_loadu_pd(shift + p * 8);
+    sum = _mm512_setzero_pd();
+    nz = 0;
+  }
+  OPTIMARK_TARGET_AVX512 inline __attribute__((always_inline)) void step() {
+    double* out = dst + std::size_t(p) * ps;
+    if (frame_step == 1) pack_eight_frames_d(col, sh, t, out, sum, nz);
+    else pack_eight_rows3_d(row, frame_step, rows3, sh, t, out, sum, nz);
+    if ((t += 8) < k8) return;
+    const std::size_t i = std::size_t(p - p0);
+    _mm512_storeu_pd(panel_sum.data() + i * 8, sum);
+    panel_nz[i] = nz;
+    t = 0;
+    if (++p < p1) start_panel();
+    else pending = false;
+  }
+
+  const double* src = nullptr;
+  Index ld = 0, frame_step = 1, m = 0, t0 = 0, kc = 0, k8 = 0;
+  const double* zeros = nullptr;
+  const double* shift = nullptr;
+  double* dst = nullptr;
+  std::size_t ps = 0;
+  double* sums = nullptr;
+  unsigned char* nonzero = nullptr;
+  Index p0 = 0, p1 = 0, p = 0, t = 0;
+  int every = 1, countdown = 1;
+  bool open = false;     // begun, not yet finished
+  bool pending = false;  // steps left
+  const double* col[8] = {};  // column-major: the panel's columns at frame t0
+  const double* row = nullptr;  // C-order: the panel's first value at frame t0
+  Interleaved3D rows3{};
+  __m512d sh, sum;
+  __mmask8 nz = 0;
+  std::vector<double> panel_sum;   // each finished panel's running sums (8 a panel)
+  std::vector<__mmask8> panel_nz;  // and its non-zero flags
+};
+
+/// The AVX-512 double micro-kernels with a PanelPackJob between their frames.
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d_packing(const double* rp, const double* cp, std::size_t ps,
+                                                                 Index kc, double* tile, PanelPackJob& job) {
+  micro_kernel_avx512_with<Avx512Double>(rp, cp, ps, kc, tile, job);
+}
+OPTIMARK_TARGET_AVX512 inline void micro_kernel_avx512_d_tail_packing(const double* rp, const double* cp, std::size_t ps,
+                                                                      Index kc, double* tile, PanelPackJob& job) {
+  micro_kernel_avx512_tail_with<Avx512Double>(rp, cp, ps, kc, tile, job);
 }
 
 /// The same for 16 float columns (48 consecutive values a frame): sums in double, frame by
