@@ -27,7 +27,8 @@ namespace detail {
 namespace simd {
 
 /// A reusable barrier for a fixed team (C++17 has no std::barrier). The sweep meets it twice
-/// per block of frames and axis (144 times a call at 6000 frames): a waiter spins on the
+/// per block of frames and axis (144 times a call at 6000 frames; once where the packing runs
+/// inside the micro-kernels, Engine::overlaps_packing): a waiter spins on the
 /// generation (up to 2^14 pause instructions, a fraction of a millisecond) before it sleeps on the condition variable, because a
 /// sleep and wake-up per meeting cost more than the block's work at face sizes (measured,
 /// BM_CorrelationOptimizedThreads at 141 x 6000: 2 threads took 6.5 ms against 5.4 ms for one
