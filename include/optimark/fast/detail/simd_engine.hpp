@@ -281,9 +281,9 @@ class Engine {
     // (A C-order (T, M, 3) source too, where the AVX-512 packer reads it in place.)
     bool in_place = std::is_same<Src, T>::value && (frame_step == 1 || ks_.pack_interleaved3);
     for (int a = 0; a < axes && frame_step != 1; ++a) in_place = in_place && ld[a] == 3;
-    const bool overlap = overlaps_packing(in_place, std::size_t(panels) * ps);
-    T* packed = packed_.get((overlap ? 2 : 1) * std::size_t(panels) * ps);
-    const std::size_t phase_size = std::size_t(panels) * ps;  // the second buffer's offset
+    const std::size_t phase_size = std::size_t(panels) * ps;  // one phase's panels; the second buffer's offset
+    const bool overlap = overlaps_packing(in_place, phase_size);
+    T* packed = packed_.get((overlap ? 2 : 1) * phase_size);
 
     Barrier barrier(team);
     run_team(team, [&](int th) {
@@ -291,6 +291,9 @@ class Engine {
       const Index c0 = col_begin[std::size_t(th)], c1 = col_begin[std::size_t(th) + 1];
       // The products of one phase (a block of one axis) from the packed panels `pk`, this
       // thread's column tiles; call(tail, rp, cp, tile) runs one micro-kernel.
+      // Rows at or past j0 + NC - W of column tile c see only the tile's last W columns on or
+      // above the diagonal (a tenth of the work at m = 141 lies in such half tiles).
+      const auto tail_from = [&](Index c) { return ks_.kernel_tail ? c * NC + NC - W : rows_[std::size_t(c)]; };
       const auto products = [&](const T* pk, int a, auto&& call) {
         double* tiles = tiles_.axis(a);
         for (Index r0 = 0; r0 < mp; r0 += chunk)
@@ -300,12 +303,10 @@ class Engine {
             const Index r1 = std::min(rows, r0 + chunk);
             const T* cp = pk + std::size_t(c * NC / W) * ps;
             double* tile = tiles + offsets_[std::size_t(c)];
-            // Rows at or past j0 + NC - W see only the tile's last W columns on or above the
-            // diagonal (a tenth of the work at m = 141 lies in such half tiles).
-            const Index tail_from = ks_.kernel_tail ? c * NC + NC - W : rows;
+            const Index tail = tail_from(c);
             for (Index i0 = r0; i0 < r1; i0 += MR) {
               if (i0 + MR < r1) prefetch_tile(tile + std::size_t(i0 + MR) * std::size_t(NC), MR * NC);
-              call(i0 >= tail_from, pk + std::size_t(i0 / W) * ps + std::size_t(i0 % W), cp,
+              call(i0 >= tail, pk + std::size_t(i0 / W) * ps + std::size_t(i0 % W), cp,
                    tile + std::size_t(i0) * std::size_t(NC));
             }
           }
@@ -318,7 +319,7 @@ class Engine {
           // all of q's products done before q + 2 overwrites q's buffer).
           Index units = 0;  // this thread's kernel work per 8 frames of a phase: 2 a tile, 1 a half tile
           for (Index c = c0; c < c1; ++c)
-            for (Index i0 = 0; i0 < rows_[std::size_t(c)]; i0 += MR) units += i0 >= c * NC + NC - W ? 1 : 2;
+            for (Index i0 = 0; i0 < rows_[std::size_t(c)]; i0 += MR) units += i0 >= tail_from(c) ? 1 : 2;
           // A step every `every` units, so that the packing ends at about 90 % of the phase.
           const int every = p1 > p0 ? int(std::max<Index>(1, units * 9 / 10 / (p1 - p0))) : 1;
           const Index blocks = (n + kc_max - 1) / kc_max, phases = blocks * axes;

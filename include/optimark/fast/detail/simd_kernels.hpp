@@ -336,6 +336,16 @@ OPTIMARK_TARGET_AVX512 inline __attribute__((always_inline)) void pack_eight_fra
   add_eight_frames_d(d, sum, nz);
 }
 
+/// Frames k8 .. kc (kc - k8 < 8) of a full panel of 8 double columns, by the portable loop:
+/// the tail of pack_panel_avx512_d (and of PanelPackJob), after the panel's sums were added.
+inline void pack_columns_tail_d(const double* const* col, const double* shift, Index k8, Index kc, double* dst,
+                                double* sums, unsigned char* nonzero) {
+  if (k8 == kc) return;
+  const double* tail[8];
+  for (int c = 0; c < 8; ++c) tail[c] = col[c] + k8;
+  pack_panel_generic<8>(tail, shift, kc - k8, dst + k8 * 8, sums, nonzero);
+}
+
 /// Packs a full panel of 8 double columns, 8 frames at a time (pack_eight_frames_d). Frames
 /// past the last multiple of 8 go through the portable loop. `ahead` (or null): the next
 /// panel's 8 columns at the same frames, prefetched one line per column per 8 frames (see
@@ -352,11 +362,7 @@ OPTIMARK_TARGET_AVX512 inline void pack_panel_avx512_d(const double* const* col,
     pack_eight_frames_d(col, sh, t, dst, sum, nz);
   }
   add_panel_sums_d(sum, nz, sums, nonzero);
-  if (k8 < kc) {
-    const double* tail[8];
-    for (int c = 0; c < 8; ++c) tail[c] = col[c] + k8;
-    pack_panel_generic<8>(tail, shift, kc - k8, dst + k8 * 8, sums, nonzero);
-  }
+  pack_columns_tail_d(col, shift, k8, kc, dst, sums, nonzero);
 }
 
 /// Load masks of the three vectors that hold one axis of `width` (0..L) interleaved markers:
@@ -525,10 +531,9 @@ struct PanelPackJob {
       if (k8 == kc) continue;
       double* out = dst + std::size_t(q) * ps;
       if (frame_step == 1) {
-        const double* tail[8];
-        columns(q, tail);
-        for (int c = 0; c < 8; ++c) tail[c] += k8;
-        pack_panel_generic<8>(tail, shift + q * 8, kc - k8, out + std::size_t(k8) * 8, su, nz_);
+        const double* cols[8];
+        columns(q, cols);
+        pack_columns_tail_d(cols, shift + q * 8, k8, kc, out, su, nz_);
       } else {
         pack_rows3_tail_d(src + q * 8 * 3 + t0 * frame_step, frame_step, interleaved3_setup_d(width(q)),
                           _mm512_loadu_pd(shift + q * 8), k8, kc, out, su, nz_);
@@ -581,8 +586,10 @@ struct PanelPackJob {
   Interleaved3D rows3{};
   __m512d sh, sum;
   __mmask8 nz = 0;
-  std::vector<double> panel_sum;   // each finished panel's running sums (8 a panel)
-  std::vector<__mmask8> panel_nz;  // and its non-zero flags
+  // Each finished panel's running sums (8 a panel) and non-zero flags, added to `sums` by
+  // finish(): step() runs inside the micro-kernels' loop, and keeps to stores there.
+  std::vector<double> panel_sum;
+  std::vector<__mmask8> panel_nz;
 };
 
 /// The AVX-512 double micro-kernels with a PanelPackJob between their frames.
